@@ -1,0 +1,26 @@
+// Constrained Laplacian and Taubin smoothing of a classified non-manifold surface
+// (Reitinger et al. 2005, section 4).
+#pragma once
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::core {
+
+enum class SmoothMethod { kNone, kLaplacian, kTaubin };
+
+struct SmoothOptions {
+  SmoothMethod method = SmoothMethod::kTaubin;
+  int iterations = 20;   // Laplacian steps, or Taubin (lambda, mu) pairs
+  double lambda = 0.5;   // 0 < lambda < 1
+  double mu = -0.53;     // Taubin only; mu < -lambda
+  int threads = 0;       // 0 = all hardware threads; the result is identical for any count
+};
+
+// Moves the points of `mesh` (which must have node_classes) in place. Domain and interface nodes
+// average all neighbours, domain-junction nodes only domain and domain-junction neighbours,
+// junction nodes only junction and domain-junction neighbours; frozen nodes never move.
+Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options,
+                      const ProgressCallback& progress = {});
+
+}  // namespace labelmesh::core

@@ -1,0 +1,7 @@
+# meshing: validation, repair, simplification. CGAL lives here (PRIVATE).
+find_package(CGAL REQUIRED)
+file(GLOB LABELMESH_MESHING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(labelmesh_meshing ${LABELMESH_MESHING_SOURCES})
+add_library(labelmesh::meshing ALIAS labelmesh_meshing)
+target_include_directories(labelmesh_meshing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(labelmesh_meshing PUBLIC labelmesh_core PRIVATE CGAL::CGAL)

@@ -1,0 +1,17 @@
+# pipelines: the pipeline as a library, the CLI, presets and reports.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+file(GLOB LABELMESH_PIPELINES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER LABELMESH_PIPELINES_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
+add_library(labelmesh_pipelines ${LABELMESH_PIPELINES_SOURCES})
+add_library(labelmesh::pipelines ALIAS labelmesh_pipelines)
+target_include_directories(labelmesh_pipelines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_definitions(labelmesh_pipelines PRIVATE
+  LABELMESH_VERSION="${PROJECT_VERSION}"
+  LABELMESH_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
+target_link_libraries(labelmesh_pipelines PUBLIC labelmesh_core labelmesh_meshing labelmesh_tetra labelmesh_io
+                      PRIVATE nlohmann_json::nlohmann_json)
+add_executable(labelmesh ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
+target_link_libraries(labelmesh PRIVATE labelmesh_pipelines CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS labelmesh RUNTIME DESTINATION bin)
+install(DIRECTORY presets/ DESTINATION share/labelmesh/presets)

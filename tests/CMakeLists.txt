@@ -1,0 +1,20 @@
+# One GoogleTest executable per module: tests/<module>/*_test.cpp.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(LABELMESH_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+find_program(LABELMESH_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+
+foreach(module core meshing tetra io pipelines)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(sources)
+    add_executable(${module}_tests ${sources})
+    target_link_libraries(${module}_tests PRIVATE labelmesh_${module} GTest::gtest GTest::gtest_main)
+    target_include_directories(${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${module}_tests PRIVATE
+      LABELMESH_TEST_DATA_DIR="${LABELMESH_TEST_DATA_DIR}"
+      LABELMESH_SYSTEM_PYTHON="${LABELMESH_SYSTEM_PYTHON}"
+      LABELMESH_CLI="$<TARGET_FILE:labelmesh>")
+    gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  endif()
+endforeach()

@@ -1,0 +1,10 @@
+# tetra: the TetGen 1.5 adapter, the only code that includes tetgen.h (PRIVATE).
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
+file(GLOB LABELMESH_TETRA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(labelmesh_tetra ${LABELMESH_TETRA_SOURCES})
+add_library(labelmesh::tetra ALIAS labelmesh_tetra)
+target_include_directories(labelmesh_tetra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                           PRIVATE ${TETGEN_INCLUDE_DIR})
+target_compile_definitions(labelmesh_tetra PRIVATE TETLIBRARY)
+target_link_libraries(labelmesh_tetra PUBLIC labelmesh_core PRIVATE ${TETGEN_LIBRARY})
