@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -82,6 +83,13 @@ struct SurfaceMesh {
   std::vector<LabelPair> labels;        // one per triangle
   std::vector<NodeClass> node_classes;  // one per point, or empty when not classified
 };
+
+// Name and colour of a label, from a label table or the segmentation file itself.
+struct LabelInfo {
+  std::string name;                  // empty when unknown; writers then use "label_<value>"
+  std::array<double, 3> color{-1, -1, -1};  // RGB in [0, 1]; negative when unknown
+};
+using LabelTable = std::map<Label, LabelInfo>;
 
 // A tetrahedral mesh; every tet carries the input label of the region it fills.
 struct TetMesh {
