@@ -2,6 +2,10 @@
 find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
 file(GLOB LABELMESH_TETRA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT LABELMESH_TETRA_SOURCES)  # module still empty: keep the build configurable
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp "")
+  set(LABELMESH_TETRA_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp)
+endif()
 add_library(labelmesh_tetra ${LABELMESH_TETRA_SOURCES})
 add_library(labelmesh::tetra ALIAS labelmesh_tetra)
 target_include_directories(labelmesh_tetra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

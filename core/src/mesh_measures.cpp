@@ -1,0 +1,150 @@
+// Measures and adjacency of a labelled surface. Volumes use the divergence theorem about a
+// reference point near the surface (its bounding-box centre), which keeps round-off small for
+// images far from the origin.
+#include "labelmesh/core/mesh_measures.h"
+
+#include <algorithm>
+#include <set>
+
+namespace labelmesh::core {
+
+namespace {
+
+Vec3 bbox_centre(const std::vector<Vec3>& points) {
+  if (points.empty()) return {0, 0, 0};
+  Vec3 lo = points[0], hi = points[0];
+  for (const auto& p : points) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  }
+  return {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
+}
+
+Csr build_csr(std::size_t n, std::vector<std::pair<std::int32_t, std::int32_t>>& pairs, bool unique) {
+  Csr csr;
+  csr.offsets.assign(n + 1, 0);
+  for (const auto& [v, w] : pairs) ++csr.offsets[v + 1];
+  for (std::size_t i = 0; i < n; ++i) csr.offsets[i + 1] += csr.offsets[i];
+  csr.ids.resize(pairs.size());
+  std::vector<std::int64_t> fill(csr.offsets.begin(), csr.offsets.end() - 1);
+  for (const auto& [v, w] : pairs) csr.ids[fill[v]++] = w;
+  if (!unique) return csr;
+  // Sort and deduplicate each row, compacting in place.
+  std::int64_t out = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    auto first = csr.ids.begin() + csr.offsets[v];
+    auto last = csr.ids.begin() + csr.offsets[v + 1];
+    std::sort(first, last);
+    auto new_last = std::unique(first, last);
+    const std::int64_t count = new_last - first;
+    std::copy(first, new_last, csr.ids.begin() + out);
+    csr.offsets[v] = out;
+    out += count;
+  }
+  csr.offsets[n] = out;
+  csr.ids.resize(out);
+  return csr;
+}
+
+}  // namespace
+
+std::map<Label, double> enclosed_volume_per_label(const SurfaceMesh& mesh) {
+  const Vec3 c = bbox_centre(mesh.points);
+  std::map<Label, double> volume;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3& p = mesh.points[tri[0]];
+    const Vec3& q = mesh.points[tri[1]];
+    const Vec3& r = mesh.points[tri[2]];
+    const double ax = p[0] - c[0], ay = p[1] - c[1], az = p[2] - c[2];
+    const double bx = q[0] - c[0], by = q[1] - c[1], bz = q[2] - c[2];
+    const double cx = r[0] - c[0], cy = r[1] - c[1], cz = r[2] - c[2];
+    const double v = (ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx)) / 6.0;
+    const LabelPair& lp = mesh.labels[t];
+    if (lp[0] != 0) volume[lp[0]] += v;
+    if (lp[1] != 0) volume[lp[1]] -= v;
+  }
+  return volume;
+}
+
+std::map<Label, std::int64_t> open_edges_per_label(const SurfaceMesh& mesh) {
+  struct Entry {
+    Label label;
+    std::int32_t a, b;
+    bool operator<(const Entry& o) const {
+      if (label != o.label) return label < o.label;
+      if (a != o.a) return a < o.a;
+      return b < o.b;
+    }
+    bool operator==(const Entry& o) const { return label == o.label && a == o.a && b == o.b; }
+  };
+  std::vector<Entry> entries;
+  entries.reserve(mesh.triangles.size() * 6);
+  std::map<Label, std::int64_t> open;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    for (Label l : mesh.labels[t]) {
+      if (l == 0) continue;
+      open[l];  // list every label
+      for (int e = 0; e < 3; ++e) {
+        std::int32_t a = tri[e], b = tri[(e + 1) % 3];
+        if (a > b) std::swap(a, b);
+        entries.push_back({l, a, b});
+      }
+    }
+  }
+  std::sort(entries.begin(), entries.end());
+  for (std::size_t i = 0; i < entries.size();) {
+    std::size_t j = i + 1;
+    while (j < entries.size() && entries[j] == entries[i]) ++j;
+    if ((j - i) % 2 == 1) ++open[entries[i].label];
+    i = j;
+  }
+  return open;
+}
+
+std::map<LabelPair, std::int64_t> triangles_per_label_pair(const SurfaceMesh& mesh) {
+  std::map<LabelPair, std::int64_t> count;
+  for (const auto& lp : mesh.labels) ++count[lp];
+  return count;
+}
+
+Csr vertex_neighbors(const SurfaceMesh& mesh) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
+  pairs.reserve(mesh.triangles.size() * 6);
+  for (const auto& tri : mesh.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      pairs.emplace_back(tri[e], tri[(e + 1) % 3]);
+      pairs.emplace_back(tri[(e + 1) % 3], tri[e]);
+    }
+  }
+  return build_csr(mesh.points.size(), pairs, /*unique=*/true);
+}
+
+Csr vertex_triangles(const SurfaceMesh& mesh) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
+  pairs.reserve(mesh.triangles.size() * 3);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) pairs.emplace_back(mesh.triangles[t][k], static_cast<std::int32_t>(t));
+  }
+  return build_csr(mesh.points.size(), pairs, /*unique=*/false);  // rows already ascending
+}
+
+std::vector<Label> surface_labels(const SurfaceMesh& mesh) {
+  std::set<Label> labels;
+  for (const auto& lp : mesh.labels) {
+    if (lp[0] != 0) labels.insert(lp[0]);
+    if (lp[1] != 0) labels.insert(lp[1]);
+  }
+  return {labels.begin(), labels.end()};
+}
+
+std::array<std::int64_t, 5> node_class_counts(const SurfaceMesh& mesh) {
+  std::array<std::int64_t, 5> counts{0, 0, 0, 0, 0};
+  for (NodeClass c : mesh.node_classes) ++counts[static_cast<int>(c)];
+  return counts;
+}
+
+}  // namespace labelmesh::core

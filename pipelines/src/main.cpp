@@ -1,0 +1,2 @@
+// labelmesh command-line interface (being built).
+int main() { return 0; }
