@@ -24,7 +24,9 @@
 // (3D centre-point) 8. With S the set of distinct labels there: |S| = 2 gives domain (if 0 is in S)
 // or interface, |S| >= 3 gives domain-junction (if 0 is in S) or junction. This is the paper's
 // table, evaluated per vertex. A vertex is frozen when some label's voxels around it are not
-// face-connected among themselves: regions touching only through an edge or corner (section 4).
+// face-connected among themselves (a region pinched through an edge or corner), or when the
+// triangles around it do not form one edge-connected fan (two regions touching only at that
+// vertex): the 26-connected contacts of section 4.
 #include "labelmesh/core/extract_surface.h"
 
 #include <algorithm>
@@ -32,6 +34,7 @@
 #include <cstring>
 #include <string>
 
+#include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
 
 namespace labelmesh::core {
@@ -224,6 +227,26 @@ class Extractor {
       for (int c = b; c < 8; ++c) mask |= (block[c] == block[b]) << c;
       if (!connectivity().connected[mask]) frozen = true;
     }
+    // A voxel corner on a voxel edge along which regions touch only diagonally is frozen with the
+    // edge's mid-point, so the whole contact edge stays put.
+    if (!frozen && (p[0] & 1) && (p[1] & 1) && (p[2] & 1)) {
+      for (int axis = 0; axis < 3 && !frozen; ++axis) {
+        const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+        for (int side = -1; side <= 1 && !frozen; side += 2) {
+          std::int64_t idx[3];
+          idx[axis] = (p[axis] + side) / 2;  // the voxel layer on that side (p odd, so exact)
+          Label r[4];
+          const int ring[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+          for (int q = 0; q < 4; ++q) {
+            idx[u] = (p[u] - 1) / 2 + ring[q][0];
+            idx[w] = (p[w] - 1) / 2 + ring[q][1];
+            r[q] = at(idx[0], idx[1], idx[2]);
+          }
+          frozen = (r[0] == r[2] && r[1] != r[0] && r[3] != r[0]) ||
+                   (r[1] == r[3] && r[0] != r[1] && r[2] != r[1]);
+        }
+      }
+    }
     if (frozen) return NodeClass::kFrozen;
     if (distinct <= 2) return has_zero ? NodeClass::kDomain : NodeClass::kInterface;
     return has_zero ? NodeClass::kDomainJunction : NodeClass::kJunction;
@@ -235,6 +258,45 @@ class Extractor {
   std::array<std::vector<std::int32_t>, 3> planes_;
   std::array<std::vector<std::int64_t>, 3> touched_;
 };
+
+// Freezes every vertex whose incident triangles fall apart into several fans (connected through
+// edges at the vertex): regions that touch only in that vertex.
+void freeze_pinched_vertices(SurfaceMesh& mesh) {
+  const Csr vt = vertex_triangles(mesh);
+  std::vector<std::int32_t> parent, other;
+  for (std::size_t v = 0; v < vt.size(); ++v) {
+    const std::int64_t lo = vt.offsets[v], n = vt.offsets[v + 1] - lo;
+    if (mesh.node_classes[v] == NodeClass::kFrozen || n < 2) continue;
+    parent.resize(static_cast<std::size_t>(n));
+    for (std::int64_t i = 0; i < n; ++i) parent[i] = static_cast<std::int32_t>(i);
+    auto find = [&](std::int32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    // other[2i], other[2i+1]: the two other vertices of incident triangle i.
+    other.resize(static_cast<std::size_t>(2 * n));
+    for (std::int64_t i = 0; i < n; ++i) {
+      const Triangle& t = mesh.triangles[vt.ids[lo + i]];
+      int o = 0;
+      for (int k = 0; k < 3; ++k)
+        if (t[k] != static_cast<std::int32_t>(v)) other[2 * i + o++] = t[k];
+    }
+    int components = static_cast<int>(n);
+    for (std::int64_t i = 0; i < n; ++i) {
+      for (std::int64_t j = i + 1; j < n; ++j) {
+        const bool share = other[2 * i] == other[2 * j] || other[2 * i] == other[2 * j + 1] ||
+                           other[2 * i + 1] == other[2 * j] || other[2 * i + 1] == other[2 * j + 1];
+        if (!share) continue;
+        const std::int32_t a = find(static_cast<std::int32_t>(i)), b = find(static_cast<std::int32_t>(j));
+        if (a != b) {
+          parent[a] = b;
+          --components;
+        }
+      }
+    }
+    if (components > 1) mesh.node_classes[v] = NodeClass::kFrozen;
+  }
+}
 
 }  // namespace
 
@@ -275,6 +337,7 @@ StatusOr<SurfaceMesh> extract_surface(const LabelVolume& volume, const ExtractOp
       if (progress) progress(static_cast<double>(s + 1) / static_cast<double>(slabs));
     }
   }
+  freeze_pinched_vertices(mesh);
   // A left-handed direction matrix mirrors the image: flip every triangle so normals still point
   // into labels[1].
   if (volume.direction_determinant() < 0) {
