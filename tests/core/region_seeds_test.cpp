@@ -1,0 +1,299 @@
+// Tests of find_region_seeds on hand-made surfaces and on surfaces extracted from small volumes.
+#include "labelmesh/core/region_seeds.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/mesh_measures.h"
+
+namespace labelmesh::core {
+namespace {
+
+// Builds a surface from quads, merging equal points.
+class QuadSurface {
+ public:
+  // Quad p0..p3 counter-clockwise seen from the front; `behind` and `front` are its labels.
+  void add_quad(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, Label behind,
+                Label front) {
+    const std::int32_t a = id(p0), b = id(p1), c = id(p2), d = id(p3);
+    mesh_.triangles.push_back({a, b, c});
+    mesh_.triangles.push_back({a, c, d});
+    mesh_.labels.push_back({behind, front});
+    mesh_.labels.push_back({behind, front});
+  }
+  // The six faces of box [lo, hi], normals outward (or inward when `inward`); `skip_axis_face`
+  // leaves out one face (axis * 2 + (0 for the low face, 1 for the high face)), -1 for none.
+  void add_box(const Vec3& lo, const Vec3& hi, Label behind, Label front, bool inward = false,
+               int skip_face = -1) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int side = 0; side < 2; ++side) {
+        if (axis * 2 + side == skip_face) continue;
+        auto corner = [&](double su, double sv) {
+          Vec3 p;
+          p[axis] = side ? hi[axis] : lo[axis];
+          p[u] = su ? hi[u] : lo[u];
+          p[v] = sv ? hi[v] : lo[v];
+          return p;
+        };
+        // (u, v) counter-clockwise seen from +axis; reversed for the low face.
+        Vec3 q[4] = {corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)};
+        const bool outward_is_plus = side == 1;
+        if (outward_is_plus == inward) std::swap(q[1], q[3]);
+        add_quad(q[0], q[1], q[2], q[3], behind, front);
+      }
+    }
+  }
+  const SurfaceMesh& mesh() const { return mesh_; }
+
+ private:
+  std::int32_t id(const Vec3& p) {
+    auto it = ids_.find(p);
+    if (it != ids_.end()) return it->second;
+    const auto i = static_cast<std::int32_t>(mesh_.points.size());
+    mesh_.points.push_back(p);
+    ids_.emplace(p, i);
+    return i;
+  }
+  SurfaceMesh mesh_;
+  std::map<Vec3, std::int32_t> ids_;
+};
+
+std::vector<RegionSeed> seeds_of(const SurfaceMesh& mesh) {
+  auto seeds = find_region_seeds(mesh);
+  EXPECT_TRUE(seeds.ok()) << seeds.status().message();
+  return seeds.ok() ? *seeds : std::vector<RegionSeed>{};
+}
+
+bool inside_box(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  for (int a = 0; a < 3; ++a)
+    if (!(p[a] > lo[a] && p[a] < hi[a])) return false;
+  return true;
+}
+
+// Checks the common invariants: exactly one outer seed (label 0), and per label the seeds'
+// volumes add up to the enclosed volume of the surface.
+void expect_consistent(const SurfaceMesh& mesh, const std::vector<RegionSeed>& seeds) {
+  int outer = 0;
+  std::map<Label, double> volume;
+  for (const auto& s : seeds) {
+    if (s.outer) {
+      ++outer;
+      EXPECT_EQ(s.label, 0);
+      continue;
+    }
+    EXPECT_GT(s.volume, 0);
+    if (s.label != 0) volume[s.label] += s.volume;
+  }
+  EXPECT_EQ(outer, 1);
+  const auto enclosed = enclosed_volume_per_label(mesh);
+  for (const auto& [label, v] : enclosed) {
+    EXPECT_NEAR(volume[label], v, 1e-9 * std::max(1.0, v)) << "label " << label;
+  }
+  EXPECT_EQ(volume.size(), enclosed.size());
+}
+
+TEST(RegionSeeds, EmptySurfaceGivesNoSeed) {
+  SurfaceMesh mesh;
+  auto seeds = find_region_seeds(mesh);
+  ASSERT_TRUE(seeds.ok());
+  EXPECT_TRUE(seeds->empty());
+}
+
+TEST(RegionSeeds, CubeSplitIntoTwoLabels) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0, false, /*skip +x*/ 1);
+  s.add_box({1, 0, 0}, {2, 1, 1}, 2, 0, false, /*skip -x*/ 0);
+  s.add_quad({1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}, 1, 2);  // normal +x, into label 2
+  const auto seeds = seeds_of(s.mesh());
+  ASSERT_EQ(seeds.size(), 3u);
+  expect_consistent(s.mesh(), seeds);
+  for (const auto& seed : seeds) {
+    if (seed.label == 1) {
+      EXPECT_TRUE(inside_box(seed.point, {0, 0, 0}, {1, 1, 1}));
+      EXPECT_NEAR(seed.volume, 1.0, 1e-12);
+    } else if (seed.label == 2) {
+      EXPECT_TRUE(inside_box(seed.point, {1, 0, 0}, {2, 1, 1}));
+    } else {
+      EXPECT_TRUE(seed.outer);
+      EXPECT_FALSE(inside_box(seed.point, {0, 0, 0}, {2, 1, 1}));
+    }
+  }
+}
+
+TEST(RegionSeeds, CubeWithCavityHasACavitySeed) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {3, 3, 3}, 1, 0);
+  s.add_box({1, 1, 1}, {2, 2, 2}, 1, 0, /*inward*/ true);
+  const auto seeds = seeds_of(s.mesh());
+  ASSERT_EQ(seeds.size(), 3u);
+  expect_consistent(s.mesh(), seeds);
+  int cavities = 0;
+  for (const auto& seed : seeds) {
+    if (seed.label == 1) {
+      EXPECT_NEAR(seed.volume, 26.0, 1e-12);
+      EXPECT_TRUE(inside_box(seed.point, {0, 0, 0}, {3, 3, 3}));
+      EXPECT_FALSE(inside_box(seed.point, {1, 1, 1}, {2, 2, 2}));
+    } else if (!seed.outer) {
+      ++cavities;
+      EXPECT_NEAR(seed.volume, 1.0, 1e-12);
+      EXPECT_TRUE(inside_box(seed.point, {1, 1, 1}, {2, 2, 2}));
+    }
+  }
+  EXPECT_EQ(cavities, 1);
+}
+
+TEST(RegionSeeds, IslandInsideCavityIsNestedCorrectly) {
+  // Label 1 shell with a background cavity that holds a floating label-2 island.
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {5, 5, 5}, 1, 0);
+  s.add_box({1, 1, 1}, {4, 4, 4}, 1, 0, true);
+  s.add_box({2, 2, 2}, {3, 3, 3}, 2, 0);
+  const auto seeds = seeds_of(s.mesh());
+  ASSERT_EQ(seeds.size(), 4u);  // label 1, cavity, label 2, outside
+  expect_consistent(s.mesh(), seeds);
+  for (const auto& seed : seeds) {
+    if (seed.label == 0 && !seed.outer) EXPECT_NEAR(seed.volume, 27.0 - 1.0, 1e-12);
+    if (seed.label == 1) EXPECT_NEAR(seed.volume, 125.0 - 27.0, 1e-12);
+  }
+}
+
+TEST(RegionSeeds, CubesTouchingAlongAnEdgeAreTwoComponents) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  s.add_box({1, 1, 0}, {2, 2, 1}, 1, 0);
+  const auto seeds = seeds_of(s.mesh());
+  ASSERT_EQ(seeds.size(), 3u);
+  expect_consistent(s.mesh(), seeds);
+  int in_a = 0, in_b = 0;
+  for (const auto& seed : seeds) {
+    if (seed.label != 1) continue;
+    EXPECT_NEAR(seed.volume, 1.0, 1e-12);
+    in_a += inside_box(seed.point, {0, 0, 0}, {1, 1, 1});
+    in_b += inside_box(seed.point, {1, 1, 0}, {2, 2, 1});
+  }
+  EXPECT_EQ(in_a, 1);
+  EXPECT_EQ(in_b, 1);
+}
+
+TEST(RegionSeeds, OpenSurfaceIsAnError) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0, false, 3);  // one face missing
+  auto seeds = find_region_seeds(s.mesh());
+  EXPECT_FALSE(seeds.ok());
+  EXPECT_EQ(seeds.status().code(), StatusCode::kInvalidInput);
+}
+
+TEST(RegionSeeds, MislabelledInterfaceIsAnError) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0, false, 1);
+  s.add_box({1, 0, 0}, {2, 1, 1}, 2, 0, false, 0);
+  s.add_quad({1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}, 2, 1);  // labels swapped
+  EXPECT_FALSE(find_region_seeds(s.mesh()).ok());
+}
+
+// A volume of dims with labels from f(i, j, k); spacing 1.
+template <class F>
+LabelVolume make_volume(std::int64_t nx, std::int64_t ny, std::int64_t nz, F f,
+                        Vec3 spacing = {1, 1, 1}) {
+  LabelVolume v;
+  v.dims = {nx, ny, nz};
+  v.spacing = spacing;
+  v.labels.resize(v.voxel_count());
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i) v.labels[v.index(i, j, k)] = f(i, j, k);
+  return v;
+}
+
+// Number of 6-connected components of each label (0 included, padded outside counted once).
+std::map<Label, int> component_counts(const LabelVolume& v) {
+  const std::int64_t nx = v.dims[0] + 2, ny = v.dims[1] + 2, nz = v.dims[2] + 2;
+  auto at = [&](std::int64_t i, std::int64_t j, std::int64_t k) { return v.at(i - 1, j - 1, k - 1); };
+  std::vector<char> seen(static_cast<std::size_t>(nx * ny * nz), 0);
+  std::map<Label, int> counts;
+  std::vector<std::array<std::int64_t, 3>> stack;
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i) {
+        if (seen[i + nx * (j + ny * k)]) continue;
+        const Label l = at(i, j, k);
+        ++counts[l];
+        stack.push_back({i, j, k});
+        seen[i + nx * (j + ny * k)] = 1;
+        while (!stack.empty()) {
+          auto [a, b, c] = stack.back();
+          stack.pop_back();
+          const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+          for (const auto& o : d) {
+            const std::int64_t x = a + o[0], y = b + o[1], z = c + o[2];
+            if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) continue;
+            if (seen[x + nx * (y + ny * z)] || at(x, y, z) != l) continue;
+            seen[x + nx * (y + ny * z)] = 1;
+            stack.push_back({x, y, z});
+          }
+        }
+      }
+  return counts;
+}
+
+// The label of the voxel containing physical point p (spacing as given, origin 0, identity).
+Label label_at_point(const LabelVolume& v, const Vec3& p) {
+  const auto i = static_cast<std::int64_t>(std::floor(p[0] / v.spacing[0] + 0.5));
+  const auto j = static_cast<std::int64_t>(std::floor(p[1] / v.spacing[1] + 0.5));
+  const auto k = static_cast<std::int64_t>(std::floor(p[2] / v.spacing[2] + 0.5));
+  return v.at(i, j, k);
+}
+
+void check_volume(const LabelVolume& v) {
+  auto surface = extract_surface(v);
+  ASSERT_TRUE(surface.ok()) << surface.status().message();
+  const auto seeds = seeds_of(*surface);
+  expect_consistent(*surface, seeds);
+  std::map<Label, int> counts;
+  for (const auto& s : seeds) {
+    if (s.outer) continue;
+    ++counts[s.label];
+    EXPECT_EQ(label_at_point(v, s.point), s.label);
+  }
+  auto expected = component_counts(v);
+  expected[0] -= 1;  // the outside
+  if (expected[0] == 0) expected.erase(0);
+  EXPECT_EQ(counts, expected);
+}
+
+TEST(RegionSeeds, EightLabelsInABlock) {
+  check_volume(make_volume(2, 2, 2, [](auto i, auto j, auto k) { return Label(1 + i + 2 * j + 4 * k); }));
+}
+
+TEST(RegionSeeds, Checkerboard) {
+  check_volume(make_volume(4, 4, 4, [](auto i, auto j, auto k) { return Label((i + j + k) % 2 ? 1 : 2); }));
+  // Diagonal-only contacts: every other voxel label 1, the rest background.
+  check_volume(make_volume(4, 4, 4, [](auto i, auto j, auto k) { return Label((i + j + k) % 2 ? 1 : 0); }));
+}
+
+TEST(RegionSeeds, ThinSheetAndHollowShellsAnisotropic) {
+  check_volume(make_volume(5, 5, 1, [](auto, auto, auto) { return Label(3); }, {0.5, 0.7, 2.0}));
+  // Nested one-voxel shells: 1 outside, cavity, 2 shell, cavity, 3 core.
+  check_volume(make_volume(9, 9, 9, [](auto i, auto j, auto k) {
+    const auto d = std::max({std::abs(i - 4), std::abs(j - 4), std::abs(k - 4)});
+    return Label(d == 4 ? 1 : d == 2 ? 2 : d == 0 ? 3 : 0);
+  }));
+}
+
+TEST(RegionSeeds, RandomLabelsAgreeWithVoxelComponents) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 5; ++trial) {
+    std::uniform_int_distribution<int> dist(0, 3);
+    const LabelVolume v = make_volume(6, 5, 4, [&](auto, auto, auto) { return Label(dist(rng)); });
+    SCOPED_TRACE(trial);
+    check_volume(v);
+  }
+}
+
+}  // namespace
+}  // namespace labelmesh::core
