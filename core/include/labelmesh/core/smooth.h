@@ -11,9 +11,9 @@ enum class SmoothMethod { kNone, kLaplacian, kTaubin };
 
 struct SmoothOptions {
   SmoothMethod method = SmoothMethod::kTaubin;
-  int iterations = 20;   // Laplacian steps, or Taubin (lambda, mu) pairs
-  double lambda = 0.5;   // 0 < lambda < 1
-  double mu = -0.53;     // Taubin only; mu < -lambda
+  int iterations = 40;   // Laplacian steps, or Taubin (lambda, mu) pairs
+  double lambda = 0.7;   // 0 < lambda < 1
+  double mu = -0.73;     // Taubin only; mu < -lambda
   int threads = 0;       // 0 = all hardware threads; the result is identical for any count
 };
 
