@@ -1,0 +1,263 @@
+// Self-intersection test of an indexed, possibly non-manifold triangle set.
+//
+// Broad phase: one axis-aligned box per non-degenerate triangle (float, rounded outward so it is
+// conservative), and CGAL's box_intersection_d (Zomorodian and Edelsbrunner's streamed segment
+// tree) for the pairs of overlapping boxes. For threads, the boxes are cut into slabs along x at
+// fixed quantiles of the boxes' lower x (the count of slabs depends only on the input size); a
+// box goes into every slab it overlaps, and a pair is kept only in the slab that holds the larger
+// of its two lower x coordinates, so each pair is found exactly once. The pairs are sorted at the
+// end, so the result does not depend on the thread count.
+//
+// Narrow phase, exact (Exact_predicates_inexact_constructions_kernel), the same case analysis as
+// CGAL PMP's do_faces_intersect (self_intersections.h) but on vertex ids instead of halfedges,
+// and with vertices at the same position treated as shared:
+//  - three shared vertices (a duplicate triangle): intersecting;
+//  - a shared edge pq with opposite vertices r and s: intersecting only if p, q, r, s are coplanar
+//    and r, s lie on the same side of pq (a fold-over); otherwise the two planes meet only along
+//    pq, which both triangles contain entirely;
+//  - one shared vertex v: intersecting if the edge opposite v in either triangle meets the other
+//    triangle (the intersection of two triangles sharing v is convex and contains v, so if it is
+//    more than v its far boundary lies on an opposite edge);
+//  - nothing shared: CGAL::do_intersect of the two triangles.
+// Degenerate triangles (repeated or invalid vertex ids, collinear points) are left out of the
+// test; validate_surface reports them separately.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/box_intersection_d.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "labelmesh/core/parallel.h"
+#include "labelmesh/meshing/validate.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Segment = Kernel::Segment_3;
+using CgalTriangle = Kernel::Triangle_3;
+using Pair = std::array<std::int32_t, 2>;
+
+// The box of one triangle, in the interface box_intersection_d expects.
+struct TriBox {
+  using NT = float;
+  using ID = std::size_t;
+  std::array<float, 3> lo;
+  std::array<float, 3> hi;
+  std::int32_t tri;
+  static int dimension() { return 3; }
+  float min_coord(int d) const { return lo[d]; }
+  float max_coord(int d) const { return hi[d]; }
+  std::size_t id() const { return static_cast<std::size_t>(tri); }
+};
+
+float round_down(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+float round_up(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
+Point to_point(const Vec3& p) { return Point(p[0], p[1], p[2]); }
+
+bool ids_valid(const Triangle& t, std::size_t n_points) {
+  for (std::int32_t v : t) {
+    if (v < 0 || static_cast<std::size_t>(v) >= n_points) return false;
+  }
+  return true;
+}
+
+bool is_degenerate(const SurfaceMesh& mesh, const Triangle& t) {
+  if (!ids_valid(t, mesh.points.size())) return true;
+  if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return true;
+  return CGAL::collinear(to_point(mesh.points[t[0]]), to_point(mesh.points[t[1]]),
+                         to_point(mesh.points[t[2]]));
+}
+
+TriBox make_box(const SurfaceMesh& mesh, std::int32_t id) {
+  const Triangle& t = mesh.triangles[id];
+  TriBox box;
+  box.tri = id;
+  for (int d = 0; d < 3; ++d) {
+    const double a = mesh.points[t[0]][d], b = mesh.points[t[1]][d], c = mesh.points[t[2]][d];
+    box.lo[d] = round_down(std::min({a, b, c}));
+    box.hi[d] = round_up(std::max({a, b, c}));
+  }
+  return box;
+}
+
+// Vertices are shared when their ids are equal or their positions are.
+bool same_vertex(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b) {
+  return a == b || mesh.points[a] == mesh.points[b];
+}
+
+// The narrow phase for two non-degenerate triangles (see the overview).
+bool triangles_intersect(const SurfaceMesh& mesh, std::int32_t ta, std::int32_t tb) {
+  const Triangle& a = mesh.triangles[ta];
+  const Triangle& b = mesh.triangles[tb];
+  int ia[3], ib[3], shared = 0;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (same_vertex(mesh, a[i], b[j])) {
+        ia[shared] = i;
+        ib[shared] = j;
+        ++shared;
+        break;  // a vertex of a matches at most one of b (b is not degenerate)
+      }
+    }
+  }
+  const auto pa = [&](int i) { return to_point(mesh.points[a[i]]); };
+  const auto pb = [&](int j) { return to_point(mesh.points[b[j]]); };
+  if (shared >= 3) return true;
+  if (shared == 2) {
+    const Point p = pa(ia[0]), q = pa(ia[1]);
+    const Point r = pa(3 - ia[0] - ia[1]);
+    const Point s = pb(3 - ib[0] - ib[1]);
+    return CGAL::coplanar(p, q, r, s) && CGAL::coplanar_orientation(p, q, r, s) == CGAL::POSITIVE;
+  }
+  const CgalTriangle tri_a(pa(0), pa(1), pa(2));
+  const CgalTriangle tri_b(pb(0), pb(1), pb(2));
+  if (shared == 1) {
+    const int i = ia[0], j = ib[0];
+    const Segment opp_a(pa((i + 1) % 3), pa((i + 2) % 3));
+    const Segment opp_b(pb((j + 1) % 3), pb((j + 2) % 3));
+    return CGAL::do_intersect(tri_a, opp_b) || CGAL::do_intersect(tri_b, opp_a);
+  }
+  return CGAL::do_intersect(tri_a, tri_b);
+}
+
+// Boxes of the non-degenerate triangles among `ids` (all triangles when ids is null), keeping
+// only those that overlap `clip` when given.
+std::vector<TriBox> make_boxes(const SurfaceMesh& mesh, const std::vector<std::int32_t>* ids,
+                               const TriBox* clip) {
+  std::vector<TriBox> boxes;
+  const std::size_t n = ids ? ids->size() : mesh.triangles.size();
+  boxes.reserve(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t t = ids ? (*ids)[k] : static_cast<std::int32_t>(k);
+    if (is_degenerate(mesh, mesh.triangles[t])) continue;
+    TriBox box = make_box(mesh, t);
+    if (clip) {
+      bool overlap = true;
+      for (int d = 0; d < 3; ++d) {
+        overlap = overlap && box.lo[d] <= clip->hi[d] && box.hi[d] >= clip->lo[d];
+      }
+      if (!overlap) continue;
+    }
+    boxes.push_back(box);
+  }
+  return boxes;
+}
+
+// All intersecting pairs between `queries` and `targets` (self: the two are the same list and
+// each unordered pair is wanted once), sorted, as {min, max}.
+std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<TriBox>& queries,
+                                     const std::vector<TriBox>& targets, bool self, int threads) {
+  if (queries.empty() || targets.empty()) return {};
+  // Slab limits along x: fixed quantiles of the queries' lower x; count depends on size only.
+  constexpr std::size_t kBoxesPerSlab = 1 << 16;
+  const std::size_t slabs = std::clamp<std::size_t>(queries.size() / kBoxesPerSlab, 1, 64);
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> limits(slabs + 1);
+  limits[0] = -inf;
+  limits[slabs] = inf;
+  if (slabs > 1) {
+    std::vector<float> lows(queries.size());
+    for (std::size_t i = 0; i < queries.size(); ++i) lows[i] = queries[i].lo[0];
+    std::sort(lows.begin(), lows.end());
+    for (std::size_t s = 1; s < slabs; ++s) limits[s] = lows[s * lows.size() / slabs];
+  }
+  std::vector<std::vector<Pair>> found(slabs);
+  core::parallel_for_chunks(0, static_cast<std::int64_t>(slabs), 1, threads,
+                            [&](std::int64_t s_begin, std::int64_t s_end, std::int64_t) {
+    for (std::int64_t s = s_begin; s < s_end; ++s) {
+      const float x0 = limits[s], x1 = limits[s + 1];
+      const auto in_slab = [&](const TriBox& b) { return b.lo[0] < x1 && b.hi[0] >= x0; };
+      std::vector<TriBox> q, t;
+      if (slabs == 1) {
+        q = queries;
+      } else {
+        for (const TriBox& b : queries) if (in_slab(b)) q.push_back(b);
+      }
+      std::vector<Pair>& out = found[s];
+      const auto callback = [&](const TriBox& a, const TriBox& b) {
+        if (a.tri == b.tri) return;
+        const float ref = std::max(a.lo[0], b.lo[0]);
+        if (ref < x0 || ref >= x1) return;  // this pair belongs to another slab
+        if (triangles_intersect(mesh, a.tri, b.tri)) {
+          out.push_back({std::min(a.tri, b.tri), std::max(a.tri, b.tri)});
+        }
+      };
+      if (self) {
+        CGAL::box_self_intersection_d(q.begin(), q.end(), callback,
+                                      CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 10,
+                                      CGAL::Box_intersection_d::CLOSED);
+      } else {
+        if (slabs == 1) {
+          t = targets;
+        } else {
+          for (const TriBox& b : targets) if (in_slab(b)) t.push_back(b);
+        }
+        CGAL::box_intersection_d(q.begin(), q.end(), t.begin(), t.end(), callback,
+                                 CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 10,
+                                 CGAL::Box_intersection_d::CLOSED,
+                                 CGAL::Box_intersection_d::BIPARTITE);
+      }
+    }
+  });
+  std::vector<Pair> pairs;
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  pairs.reserve(total);
+  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+}  // namespace
+
+std::vector<std::int32_t> find_degenerate_triangles(const SurfaceMesh& mesh) {
+  std::vector<std::int32_t> ids;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    if (is_degenerate(mesh, mesh.triangles[t])) ids.push_back(static_cast<std::int32_t>(t));
+  }
+  return ids;
+}
+
+std::vector<std::array<std::int32_t, 2>> find_self_intersections(const SurfaceMesh& mesh,
+                                                                 int threads) {
+  const std::vector<TriBox> boxes = make_boxes(mesh, nullptr, nullptr);
+  return intersecting_pairs(mesh, boxes, boxes, /*self=*/true, threads);
+}
+
+std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(
+    const SurfaceMesh& mesh, std::span<const std::int32_t> subset, int threads) {
+  std::vector<std::int32_t> ids;
+  ids.reserve(subset.size());
+  for (std::int32_t t : subset) {
+    if (t >= 0 && static_cast<std::size_t>(t) < mesh.triangles.size()) ids.push_back(t);
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  const std::vector<TriBox> queries = make_boxes(mesh, &ids, nullptr);
+  if (queries.empty()) return {};
+  // Only targets that overlap the bounding box of the queries can matter.
+  TriBox clip = queries.front();
+  for (const TriBox& b : queries) {
+    for (int d = 0; d < 3; ++d) {
+      clip.lo[d] = std::min(clip.lo[d], b.lo[d]);
+      clip.hi[d] = std::max(clip.hi[d], b.hi[d]);
+    }
+  }
+  const std::vector<TriBox> targets = make_boxes(mesh, nullptr, &clip);
+  return intersecting_pairs(mesh, queries, targets, /*self=*/false, threads);
+}
+
+}  // namespace labelmesh::meshing
