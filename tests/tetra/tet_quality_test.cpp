@@ -1,0 +1,57 @@
+// Tests of measure_tets on tets with known angles and ratios.
+#include "labelmesh/tetra/tet_quality.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace labelmesh::tetra {
+namespace {
+
+TEST(TetQuality, RegularTet) {
+  TetMesh m;
+  m.points = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
+  m.tets = {{0, 1, 2, 3}};
+  m.labels = {5};
+  // Make it positively oriented for the test's assumption.
+  const auto& p = m.points;
+  auto s = [](const Vec3& a, const Vec3& b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  const Vec3 a = s(p[1], p[0]), b = s(p[2], p[0]), c = s(p[3], p[0]);
+  const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                     a[2] * (b[0] * c[1] - b[1] * c[0]);
+  if (det < 0) std::swap(m.tets[0][2], m.tets[0][3]);
+  const TetMeasures q = measure_tets(m);
+  EXPECT_EQ(q.tets, 1);
+  EXPECT_EQ(q.inverted, 0);
+  EXPECT_EQ(q.count_per_label.at(5), 1);
+  EXPECT_NEAR(q.volume_per_label.at(5), 8.0 / 3.0, 1e-12);  // edge 2*sqrt(2): a^3 / (6 sqrt 2)
+  const double dihedral = std::acos(1.0 / 3.0) * 180.0 / M_PI;  // 70.53 degrees
+  EXPECT_NEAR(q.min_dihedral_deg, dihedral, 1e-9);
+  EXPECT_NEAR(q.max_dihedral_deg, dihedral, 1e-9);
+  EXPECT_NEAR(q.max_radius_edge, std::sqrt(6.0) / 4.0, 1e-12);
+}
+
+TEST(TetQuality, CornerTetAndInverted) {
+  TetMesh m;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  m.tets = {{0, 1, 2, 3}, {0, 2, 1, 3}};
+  m.labels = {1, 2};
+  const TetMeasures q = measure_tets(m);
+  EXPECT_EQ(q.inverted, 1);  // the second is negatively oriented
+  EXPECT_NEAR(q.volume_per_label.at(1), 1.0 / 6.0, 1e-15);
+  EXPECT_NEAR(q.volume_per_label.at(2), -1.0 / 6.0, 1e-15);
+  // Right-angle corner: three 90 degree dihedrals at the axes, the others acos(1/sqrt 3) = 54.7.
+  EXPECT_NEAR(q.max_dihedral_deg, 90.0, 1e-9);
+  EXPECT_NEAR(q.min_dihedral_deg, std::acos(1.0 / std::sqrt(3.0)) * 180.0 / M_PI, 1e-9);
+  // Circumradius sqrt(3)/2, shortest edge 1.
+  EXPECT_NEAR(q.max_radius_edge, std::sqrt(3.0) / 2.0, 1e-12);
+}
+
+TEST(TetQuality, EmptyMesh) {
+  const TetMeasures q = measure_tets(TetMesh{});
+  EXPECT_EQ(q.tets, 0);
+  EXPECT_EQ(q.max_radius_edge, 0);
+}
+
+}  // namespace
+}  // namespace labelmesh::tetra

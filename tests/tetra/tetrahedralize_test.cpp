@@ -1,0 +1,376 @@
+// Tests of the TetGen adapter on hand-made surfaces and on surfaces extracted from small label
+// volumes: every label present, per-label tet volume == enclosed volume == voxel volume, no
+// inverted tets, cavities not meshed, -Y keeps the surface, regional volume limits, failures
+// become a Status.
+#include "labelmesh/tetra/tetrahedralize.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/smooth.h"
+#include "labelmesh/tetra/tet_quality.h"
+
+namespace labelmesh::tetra {
+namespace {
+
+// Builds a surface from quads, merging equal points.
+class QuadSurface {
+ public:
+  // Quad p0..p3 counter-clockwise seen from the front; `behind` and `front` are its labels.
+  void add_quad(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, Label behind,
+                Label front) {
+    const std::int32_t a = id(p0), b = id(p1), c = id(p2), d = id(p3);
+    mesh_.triangles.push_back({a, b, c});
+    mesh_.triangles.push_back({a, c, d});
+    mesh_.labels.push_back({behind, front});
+    mesh_.labels.push_back({behind, front});
+  }
+  // The faces of box [lo, hi], normals outward (inward when `inward`); skip_face = axis * 2 +
+  // (0 low, 1 high) is left out, -1 for none.
+  void add_box(const Vec3& lo, const Vec3& hi, Label behind, Label front, bool inward = false,
+               int skip_face = -1) {
+    for (int axis = 0; axis < 3; ++axis) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int side = 0; side < 2; ++side) {
+        if (axis * 2 + side == skip_face) continue;
+        auto corner = [&](int su, int sv) {
+          Vec3 p;
+          p[axis] = side ? hi[axis] : lo[axis];
+          p[u] = su ? hi[u] : lo[u];
+          p[v] = sv ? hi[v] : lo[v];
+          return p;
+        };
+        Vec3 q[4] = {corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)};
+        if ((side == 1) == inward) std::swap(q[1], q[3]);
+        add_quad(q[0], q[1], q[2], q[3], behind, front);
+      }
+    }
+  }
+  const SurfaceMesh& mesh() const { return mesh_; }
+
+ private:
+  std::int32_t id(const Vec3& p) {
+    auto it = ids_.find(p);
+    if (it != ids_.end()) return it->second;
+    const auto i = static_cast<std::int32_t>(mesh_.points.size());
+    mesh_.points.push_back(p);
+    ids_.emplace(p, i);
+    return i;
+  }
+  SurfaceMesh mesh_;
+  std::map<Vec3, std::int32_t> ids_;
+};
+
+template <class F>
+LabelVolume make_volume(std::int64_t nx, std::int64_t ny, std::int64_t nz, F f,
+                        Vec3 spacing = {1, 1, 1}) {
+  LabelVolume v;
+  v.dims = {nx, ny, nz};
+  v.spacing = spacing;
+  v.origin = {10.5, -20.25, 3.0};
+  v.labels.resize(v.voxel_count());
+  for (std::int64_t k = 0; k < nz; ++k)
+    for (std::int64_t j = 0; j < ny; ++j)
+      for (std::int64_t i = 0; i < nx; ++i) v.labels[v.index(i, j, k)] = f(i, j, k);
+  return v;
+}
+
+using Face = std::array<Vec3, 3>;  // sorted corner positions
+
+Face face_of(const Vec3& a, const Vec3& b, const Vec3& c) {
+  Face f{a, b, c};
+  std::sort(f.begin(), f.end());
+  return f;
+}
+
+// Faces of the tet mesh between different labels or on its boundary.
+std::multiset<Face> boundary_faces(const TetMesh& mesh) {
+  std::map<std::array<std::int32_t, 3>, std::vector<Label>> faces;
+  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+    for (const auto& f : kFace) {
+      std::array<std::int32_t, 3> key{mesh.tets[t][f[0]], mesh.tets[t][f[1]], mesh.tets[t][f[2]]};
+      std::sort(key.begin(), key.end());
+      faces[key].push_back(mesh.labels[t]);
+    }
+  std::multiset<Face> out;
+  for (const auto& [key, labels] : faces)
+    if (labels.size() == 1 || labels[0] != labels[1])
+      out.insert(face_of(mesh.points[key[0]], mesh.points[key[1]], mesh.points[key[2]]));
+  return out;
+}
+
+std::multiset<Face> surface_faces(const SurfaceMesh& s) {
+  std::multiset<Face> out;
+  for (const auto& t : s.triangles) out.insert(face_of(s.points[t[0]], s.points[t[1]], s.points[t[2]]));
+  return out;
+}
+
+// The common checks; returns the mesh.
+TetMesh check_tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
+                             const std::map<Label, double>& expected_volume = {}) {
+  TetrahedralizeReport report;
+  testing::internal::CaptureStdout();
+  auto result = tetrahedralize(surface, options, &report);
+  const std::string printed = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(printed, "") << "TetGen printed something";
+  EXPECT_TRUE(result.ok()) << result.status().message();
+  if (!result.ok()) return {};
+  const TetMesh& mesh = *result;
+  EXPECT_EQ(mesh.tets.size(), mesh.labels.size());
+  EXPECT_EQ(report.input_triangles, static_cast<std::int64_t>(surface.triangles.size()));
+  EXPECT_NE(report.switches.find('p'), std::string::npos);
+
+  const TetMeasures m = measure_tets(mesh);
+  EXPECT_EQ(m.inverted, 0);
+  EXPECT_GT(m.min_dihedral_deg, 0);
+  const auto enclosed = core::enclosed_volume_per_label(surface);
+  EXPECT_EQ(m.volume_per_label.size(), enclosed.size());
+  for (const auto& [label, v] : enclosed) {
+    EXPECT_TRUE(m.volume_per_label.count(label)) << "label " << label << " missing";
+    if (!m.volume_per_label.count(label)) continue;
+    EXPECT_NEAR(m.volume_per_label.at(label), v, 1e-9 * v) << "label " << label;
+    EXPECT_GT(m.count_per_label.at(label), 0);
+  }
+  for (const auto& [label, v] : expected_volume) {
+    EXPECT_TRUE(m.volume_per_label.count(label)) << "label " << label << " missing";
+    if (!m.volume_per_label.count(label)) continue;
+    EXPECT_NEAR(m.volume_per_label.at(label), v, 1e-9 * v) << "label " << label;
+  }
+  // Every point is used.
+  std::vector<char> used(mesh.points.size(), 0);
+  for (const auto& t : mesh.tets)
+    for (auto v : t) used[v] = 1;
+  EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0);
+  if (options.preserve_surface) EXPECT_EQ(boundary_faces(mesh), surface_faces(surface));
+  return mesh;
+}
+
+TEST(Tetrahedralize, CubeSplitIntoTwoLabels) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0, false, 1);
+  s.add_box({1, 0, 0}, {2, 1, 1}, 2, 0, false, 0);
+  s.add_quad({1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}, 1, 2);
+  TetrahedralizeOptions options;
+  check_tetrahedralize(s.mesh(), options, {{1, 1.0}, {2, 1.0}});
+  options.preserve_surface = true;
+  check_tetrahedralize(s.mesh(), options, {{1, 1.0}, {2, 1.0}});
+}
+
+TEST(Tetrahedralize, CavityIsNotMeshed) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {3, 3, 3}, 1, 0);
+  s.add_box({1, 1, 1}, {2, 2, 2}, 1, 0, true);
+  TetrahedralizeOptions options;
+  options.max_volume = 0.5;
+  TetrahedralizeReport report;
+  const TetMesh mesh = check_tetrahedralize(s.mesh(), options, {{1, 26.0}});
+  // No tet centroid inside the cavity.
+  for (const auto& t : mesh.tets) {
+    Vec3 c{0, 0, 0};
+    for (auto v : t)
+      for (int a = 0; a < 3; ++a) c[a] += mesh.points[v][a] / 4;
+    const bool in_cavity = c[0] > 1 && c[0] < 2 && c[1] > 1 && c[1] < 2 && c[2] > 1 && c[2] < 2;
+    EXPECT_FALSE(in_cavity);
+  }
+  ASSERT_TRUE(tetrahedralize(s.mesh(), options, &report).ok());
+  EXPECT_EQ(report.holes, 1);
+  EXPECT_EQ(report.regions, 1);
+}
+
+TEST(Tetrahedralize, CubesTouchingAlongAnEdge) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  s.add_box({1, 1, 0}, {2, 2, 1}, 2, 0);
+  TetrahedralizeOptions options;
+  options.preserve_surface = true;
+  check_tetrahedralize(s.mesh(), options, {{1, 1.0}, {2, 1.0}});
+  // Same label on both: two components, both filled.
+  QuadSurface same;
+  same.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  same.add_box({1, 1, 0}, {2, 2, 1}, 1, 0);
+  TetrahedralizeReport report;
+  ASSERT_TRUE(tetrahedralize(same.mesh(), options, &report).ok());
+  EXPECT_EQ(report.regions, 2);
+  check_tetrahedralize(same.mesh(), options, {{1, 2.0}});
+}
+
+TEST(Tetrahedralize, SwitchesFollowOptions) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  TetrahedralizeOptions options;
+  options.max_volume = 0.01;
+  options.max_volume_per_label = {{1, 0.001}};
+  options.preserve_surface = true;
+  TetrahedralizeReport report;
+  ASSERT_TRUE(tetrahedralize(s.mesh(), options, &report).ok());
+  EXPECT_EQ(report.switches, "pzQAq1.6/10a0.01aY");
+  options.quality = false;
+  options.max_volume = 0;
+  options.max_volume_per_label.clear();
+  options.preserve_surface = false;
+  ASSERT_TRUE(tetrahedralize(s.mesh(), options, &report).ok());
+  EXPECT_EQ(report.switches, "pzQA");
+}
+
+TEST(Tetrahedralize, BadInputAndOptionsAreErrors) {
+  TetrahedralizeOptions options;
+  EXPECT_EQ(tetrahedralize(SurfaceMesh{}, options).status().code(), StatusCode::kInvalidInput);
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  options.max_radius_edge = 0.5;
+  EXPECT_EQ(tetrahedralize(s.mesh(), options).status().code(), StatusCode::kInvalidArgument);
+  options = {};
+  options.max_volume = -1;
+  EXPECT_EQ(tetrahedralize(s.mesh(), options).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(Tetrahedralize, SelfIntersectionIsAStatusNotACrash) {
+  // Label 1 box with a label-2 box poking through its face: crossing triangles.
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {2, 2, 2}, 1, 0);
+  s.add_box({1.5, 0.5, 0.5}, {3, 1.5, 1.5}, 2, 0);
+  testing::internal::CaptureStdout();
+  auto result = tetrahedralize(s.mesh(), {});
+  const std::string printed = testing::internal::GetCapturedStdout();
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), StatusCode::kTetgenFailed) << result.status().message();
+  EXPECT_NE(result.status().message().find("self-intersection"), std::string::npos)
+      << result.status().message();
+  EXPECT_EQ(printed, "");
+  // The adapter stays usable after a failure.
+  QuadSurface ok;
+  ok.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  EXPECT_TRUE(tetrahedralize(ok.mesh(), {}).ok());
+}
+
+TEST(Tetrahedralize, SelfIntersectionReachingTetgen) {
+  // Two label-1 boxes whose seeds are unambiguous (each seed ray escapes), overlapping in a
+  // corner: TetGen must report the crossing facets.
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {2, 2, 2}, 1, 0);
+  s.add_box({1.7, 1.7, 1.7}, {3.7, 3.7, 3.7}, 2, 0);
+  TetrahedralizeOptions options;
+  options.preserve_surface = true;
+  auto result = tetrahedralize(s.mesh(), options);
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), StatusCode::kTetgenFailed) << result.status().message();
+}
+
+// --- On extracted (raw, unsmoothed) voxel surfaces ---------------------------------------------
+
+template <class F>
+void check_volume_case(const LabelVolume& v, F&& extra) {
+  auto surface = core::extract_surface(v);
+  ASSERT_TRUE(surface.ok()) << surface.status().message();
+  std::map<Label, double> voxels;
+  for (Label l : v.labels)
+    if (l != 0) voxels[l] += v.voxel_volume();
+  for (bool preserve : {false, true}) {
+    SCOPED_TRACE(preserve ? "-Y" : "default");
+    TetrahedralizeOptions options;
+    options.preserve_surface = preserve;
+    const TetMesh mesh = check_tetrahedralize(*surface, options, voxels);
+    std::set<Label> labels(mesh.labels.begin(), mesh.labels.end());
+    EXPECT_EQ(labels.size(), voxels.size());
+    extra(*surface, mesh);
+  }
+}
+
+void check_volume_case(const LabelVolume& v) {
+  check_volume_case(v, [](const SurfaceMesh&, const TetMesh&) {});
+}
+
+TEST(TetrahedralizeVoxels, EightLabelsInABlock) {
+  check_volume_case(make_volume(2, 2, 2, [](auto i, auto j, auto k) { return Label(1 + i + 2 * j + 4 * k); }));
+}
+
+TEST(TetrahedralizeVoxels, Checkerboard) {
+  check_volume_case(make_volume(4, 4, 4, [](auto i, auto j, auto k) { return Label(1 + (i + j + k) % 2); }));
+}
+
+TEST(TetrahedralizeVoxels, DiagonalOnlyContacts) {
+  // Label 1 on every other voxel, background between: every piece touches others only along
+  // edges or at corners, and background pockets are enclosed only diagonally.
+  check_volume_case(make_volume(4, 4, 3, [](auto i, auto j, auto k) { return Label((i + j + k) % 2 ? 1 : 0); }));
+  // Two labels touching only at one corner.
+  check_volume_case(make_volume(2, 2, 2, [](auto i, auto j, auto k) {
+    return Label(i == 0 && j == 0 && k == 0 ? 1 : i == 1 && j == 1 && k == 1 ? 2 : 0);
+  }));
+}
+
+TEST(TetrahedralizeVoxels, OneVoxelSheetAnisotropic) {
+  LabelVolume v = make_volume(6, 5, 1, [](auto, auto, auto) { return Label(4); }, {0.8, 0.6, 1.5});
+  check_volume_case(v);
+}
+
+TEST(TetrahedralizeVoxels, HollowShellCavityNotMeshed) {
+  const LabelVolume v = make_volume(5, 5, 5, [](auto i, auto j, auto k) {
+    const auto d = std::max({std::abs(i - 2), std::abs(j - 2), std::abs(k - 2)});
+    return Label(d == 2 ? 1 : 0);
+  });
+  check_volume_case(v, [](const SurfaceMesh&, const TetMesh& mesh) {
+    // 98 shell voxels of volume 1 (the cavity of 27 voxels is not meshed).
+    const TetMeasures m = measure_tets(mesh);
+    EXPECT_NEAR(m.volume_per_label.at(1), 98.0, 1e-9);
+  });
+}
+
+TEST(TetrahedralizeVoxels, NestedShells) {
+  check_volume_case(make_volume(9, 9, 9, [](auto i, auto j, auto k) {
+    const auto d = std::max({std::abs(i - 4), std::abs(j - 4), std::abs(k - 4)});
+    return Label(d == 4 ? 1 : d == 2 ? 2 : d == 0 ? 3 : 0);
+  }));
+}
+
+TEST(TetrahedralizeVoxels, LabelsOnTheImageBorder) {
+  // Labels fill the whole image, up to every border face.
+  check_volume_case(make_volume(4, 3, 3, [](auto i, auto j, auto k) { return Label(1 + (i >= 2) + 2 * (k == 0)); }));
+}
+
+TEST(TetrahedralizeVoxels, RegionalMaxVolumeRefinesOnlyThatLabel) {
+  const LabelVolume v = make_volume(8, 4, 4, [](auto i, auto, auto) { return Label(i < 4 ? 1 : 2); });
+  auto surface = core::extract_surface(v);
+  ASSERT_TRUE(surface.ok());
+  TetrahedralizeOptions options;
+  const TetMesh coarse = check_tetrahedralize(*surface, options);
+  options.max_volume_per_label = {{2, 0.02}};
+  const TetMesh fine = check_tetrahedralize(*surface, options);
+  const TetMeasures mc = measure_tets(coarse), mf = measure_tets(fine);
+  EXPECT_GT(mf.count_per_label.at(2), 2 * mc.count_per_label.at(2));
+  double max_volume_2 = 0, max_volume_1 = 0;
+  for (std::size_t t = 0; t < fine.tets.size(); ++t) {
+    const auto& p = fine.points;
+    const auto& q = fine.tets[t];
+    TetMesh one{{p[q[0]], p[q[1]], p[q[2]], p[q[3]]}, {{0, 1, 2, 3}}, {1}};
+    const double vol = measure_tets(one).volume_per_label[1];
+    (fine.labels[t] == 2 ? max_volume_2 : max_volume_1) =
+        std::max(fine.labels[t] == 2 ? max_volume_2 : max_volume_1, vol);
+  }
+  EXPECT_LE(max_volume_2, 0.02 * (1 + 1e-9));
+  EXPECT_GT(max_volume_1, 0.02);  // label 1 is not constrained
+}
+
+TEST(TetrahedralizeVoxels, SmoothedSurface) {
+  // A ball of label 1 with a label-2 core, smoothed: volumes match the smoothed surface.
+  const LabelVolume v = make_volume(9, 9, 9, [](auto i, auto j, auto k) {
+    const double r2 = double((i - 4) * (i - 4) + (j - 4) * (j - 4) + (k - 4) * (k - 4));
+    return Label(r2 <= 4 ? 2 : r2 <= 14 ? 1 : 0);
+  });
+  auto surface = core::extract_surface(v);
+  ASSERT_TRUE(surface.ok());
+  core::SmoothOptions smooth;
+  ASSERT_TRUE(core::smooth_surface(*surface, smooth).ok());
+  TetrahedralizeOptions options;
+  check_tetrahedralize(*surface, options);
+  options.preserve_surface = true;
+  check_tetrahedralize(*surface, options);
+}
+
+}  // namespace
+}  // namespace labelmesh::tetra

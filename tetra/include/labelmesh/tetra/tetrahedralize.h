@@ -1,0 +1,57 @@
+// Tetrahedralization of a labelled non-manifold surface with TetGen 1.5 (Si 2015, "TetGen, a
+// Delaunay-based quality tetrahedral mesh generator", ACM TOMS 41(2)). The surface is given to
+// TetGen as one piecewise linear complex; every region gets its label as attribute.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::tetra {
+
+struct TetrahedralizeOptions {
+  // Quality refinement (TetGen -q): adds interior Steiner points until every tet's radius-edge
+  // ratio is at most max_radius_edge and its dihedral angles are at least min_dihedral_deg.
+  bool quality = true;
+  double max_radius_edge = 1.6;  // circumradius / shortest edge; must be >= 1.0 (-q ratio)
+  double min_dihedral_deg = 10;  // degrees, in [0, 70); TetGen 1.5 syntax -q<ratio>/<angle>
+  // Global maximum tet volume in mm^3 (TetGen -a<v>); 0 = none.
+  double max_volume = 0;
+  // Maximum tet volume in mm^3 per label (regional -a via the region list); labels not listed
+  // (and values <= 0) have no regional constraint. Labels absent from the surface are ignored.
+  std::map<Label, double> max_volume_per_label;
+  // No Steiner points on the surface (TetGen -Y): the boundary triangles of the output are
+  // exactly the input triangles. Refinement then happens in the interior only.
+  bool preserve_surface = false;
+  // Largest accepted relative difference between a label's tet volume and the volume its
+  // surface encloses (core::enclosed_volume_per_label); beyond it the result is an error,
+  // which catches a misplaced region seed or a region TetGen did not fill. Unitless, >= 0.
+  double volume_tolerance = 1e-6;
+};
+
+// What was asked of TetGen, for reports and logs.
+struct TetrahedralizeReport {
+  std::string switches;                // the TetGen switch string used, e.g. "pzQAq1.6/10a"
+  std::int64_t input_points = 0;       // surface points given to TetGen (unused ones dropped)
+  std::int64_t input_triangles = 0;    // facets given to TetGen
+  std::int64_t regions = 0;            // region seeds (one per non-background component)
+  std::int64_t holes = 0;              // hole seeds (background cavities)
+};
+
+// Tetrahedralizes the regions bounded by `surface` (closed per label; regions may touch along
+// edges or at vertices). Returns points, positively oriented tets and one label per tet;
+// background (including cavities) is not meshed, and every point is used by a tet.
+//
+// Errors: kInvalidInput for an empty or malformed surface or one whose regions cannot be seeded
+// (see core::find_region_seeds); kInvalidArgument for out-of-range options; kTetgenFailed when
+// TetGen fails (the message explains its error code: self-intersection, close facets, ...), or
+// when a label is missing from the result or its tet volume differs from the enclosed volume.
+// TetGen prints nothing (-Q) and never ends the process.
+StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
+                                 TetrahedralizeReport* report = nullptr,
+                                 const ProgressCallback& progress = {});
+
+}  // namespace labelmesh::tetra

@@ -1,0 +1,312 @@
+// TetGen 1.5 adapter: the only code that includes tetgen.h.
+//
+// 1. The whole non-manifold surface becomes one PLC (-p): points (only those used by a
+//    triangle), one facet per triangle (facet marker = triangle index + 1).
+// 2. core::find_region_seeds gives one seed strictly inside every volumetric component. Each
+//    non-background component becomes a region (-A, attribute = label, 5th entry = its label's
+//    max volume when max_volume_per_label has it, enabled by a bare -a); each background cavity
+//    becomes a hole. The outside needs no seed: TetGen removes the exterior of the PLC itself.
+// 3. TetGen runs with -Q (silent) and -z (zero-based). Built with TETLIBRARY, it reports failure
+//    by throwing an int (1 out of memory, 2 internal error, 3 self-intersection, 4 small
+//    feature, 5 close facets, 10 input error); that and every other exception becomes a Status.
+// 4. The output keeps the tets with a non-zero attribute (as label), orients them positively,
+//    and compacts the points. Each label must be present and its tet volume must match the
+//    volume its surface encloses: a misplaced seed would fill a cavity or leave a region empty.
+#include "labelmesh/tetra/tetrahedralize.h"
+
+#include <tetgen.h>
+
+#include <cmath>
+#include <ctime>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <new>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/region_seeds.h"
+
+namespace labelmesh::tetra {
+
+namespace {
+
+Status tetgen_failed(std::string message) {
+  return Status(StatusCode::kTetgenFailed, std::move(message));
+}
+
+std::string explain_tetgen_code(int code) {
+  switch (code) {
+    case 1: return "TetGen ran out of memory (code 1)";
+    case 2: return "TetGen hit an internal error (code 2)";
+    case 3:
+      return "TetGen found a self-intersection in the surface (code 3): two triangles cross or "
+             "overlap";
+    case 4:
+      return "TetGen found a very small input feature (code 4): points or edges too close to "
+             "each other relative to the model size";
+    case 5:
+      return "TetGen found two very close (nearly coincident) facets (code 5); a surface that "
+             "folds onto itself, or try preserve_surface (-Y)";
+    case 10: return "TetGen rejected its input (code 10): invalid or degenerate facets";
+    default: return "TetGen failed with code " + std::to_string(code);
+  }
+}
+
+// A positive number as text TetGen's switch parser reads (digits and '.', no exponent).
+std::string number(double v) {
+  int digits = 8;
+  if (v > 0) digits = std::max(0, 8 - static_cast<int>(std::floor(std::log10(v))));
+  digits = std::min(digits, 40);
+  char buffer[128];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, v);
+  std::string s = buffer;
+  if (s.find('.') != std::string::npos) {
+    while (!s.empty() && s.back() == '0') s.pop_back();
+    if (!s.empty() && s.back() == '.') s.pop_back();
+  }
+  return s;
+}
+
+std::string format(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.10g", v);
+  return buffer;
+}
+
+// Runs TetGen's stages for the switches this adapter uses (-p, -q, -a, -A, -Y, -Q, -z), like
+// the library's own tetrahedralize(tetgenbehavior*, ...). Its own driver cannot be used: when a
+// stage fails, terminatetetgen() frees the mesh's pools without resetting the pointers and throws,
+// and the driver's local tetgenmesh then frees them again while unwinding (a crash in TetGen
+// 1.5.0). Here the mesh lives on the heap and is deliberately not destroyed after a failure;
+// what leaks is the tetgenmesh object itself (its pools were freed), or, after an out-of-memory
+// failure raised without a mesh, its pools.
+void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
+  auto* m = new tetgenmesh();
+  m->b = &b;
+  m->in = &in;
+  m->addin = nullptr;
+  // A throw from here on leaves m allocated on purpose (see above).
+  m->initializepools();
+  m->transfernodes();
+  exactinit(b.verbose, b.noexact, b.nostaticfilter, m->xmax - m->xmin, m->ymax - m->ymin,
+            m->zmax - m->zmin);
+  clock_t stage_time;
+  m->incrementaldelaunay(stage_time);
+  m->meshsurface();
+  if (b.nobisect)
+    m->recoverboundary(stage_time);
+  else
+    m->constraineddelaunay(stage_time);
+  m->carveholes();
+  if (b.nobisect && m->subvertstack->objects > 0l) m->suppresssteinerpoints();
+  if (b.nobisect) m->recoverdelaunay();
+  if (b.quality) m->delaunayrefinement();
+  if (b.optlevel > 0) m->optimizemesh();
+  if (!b.nojettison && (m->dupverts > 0 || m->unuverts > 0)) m->jettisonnodes();
+  out.firstnumber = in.firstnumber;
+  out.mesh_dim = in.mesh_dim;
+  m->outnodes(&out);
+  if (m->tetrahedrons->items > 0l) m->outelements(&out);
+  delete m;
+}
+
+double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const double bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
+  const double cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
+  const double dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
+  return (bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx)) / 6.0;
+}
+
+}  // namespace
+
+StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
+                                 TetrahedralizeReport* report, const ProgressCallback& progress) {
+  // Options.
+  if (options.quality) {
+    if (!(options.max_radius_edge >= 1.0) || !std::isfinite(options.max_radius_edge))
+      return InvalidArgument("tetrahedralize: max_radius_edge must be >= 1.0, got " +
+                             std::to_string(options.max_radius_edge));
+    if (!(options.min_dihedral_deg >= 0 && options.min_dihedral_deg < 70))
+      return InvalidArgument("tetrahedralize: min_dihedral_deg must be in [0, 70), got " +
+                             std::to_string(options.min_dihedral_deg));
+  }
+  if (!(options.max_volume >= 0) || !std::isfinite(options.max_volume))
+    return InvalidArgument("tetrahedralize: max_volume must be >= 0");
+  if (!(options.volume_tolerance >= 0))
+    return InvalidArgument("tetrahedralize: volume_tolerance must be >= 0");
+  for (const auto& [label, v] : options.max_volume_per_label)
+    if (!std::isfinite(v))
+      return InvalidArgument("tetrahedralize: max_volume_per_label[" + std::to_string(label) +
+                             "] is not finite");
+
+  // Surface.
+  if (surface.triangles.empty()) return InvalidInput("tetrahedralize: the surface is empty");
+  if (surface.labels.size() != surface.triangles.size())
+    return InvalidInput("tetrahedralize: labels size does not match triangles");
+  const auto np = static_cast<std::int64_t>(surface.points.size());
+  std::vector<std::int32_t> new_id(surface.points.size(), -1);
+  std::vector<std::int32_t> used_points;
+  for (const auto& tri : surface.triangles)
+    for (std::int32_t v : tri) {
+      if (v < 0 || v >= np) return InvalidInput("tetrahedralize: triangle vertex id out of range");
+      if (new_id[v] < 0) {
+        new_id[v] = static_cast<std::int32_t>(used_points.size());
+        used_points.push_back(v);
+      }
+    }
+  if (progress) progress(0.0);
+
+  LABELMESH_ASSIGN_OR_RETURN(const std::vector<core::RegionSeed> seeds,
+                             core::find_region_seeds(surface));
+  const std::map<Label, double> enclosed = core::enclosed_volume_per_label(surface);
+
+  std::vector<const core::RegionSeed*> regions, holes;
+  for (const auto& s : seeds) {
+    if (s.outer) continue;
+    (s.label == 0 ? holes : regions).push_back(&s);
+  }
+  bool regional_volume = false;
+  for (const auto* r : regions) {
+    auto it = options.max_volume_per_label.find(r->label);
+    if (it != options.max_volume_per_label.end() && it->second > 0) regional_volume = true;
+  }
+
+  std::string switches = "pzQA";
+  if (options.quality)
+    switches += "q" + number(options.max_radius_edge) + "/" + number(options.min_dihedral_deg);
+  if (options.max_volume > 0) switches += "a" + number(options.max_volume);
+  if (regional_volume) switches += "a";
+  if (options.preserve_surface) switches += "Y";
+
+  if (report) {
+    report->switches = switches;
+    report->input_points = static_cast<std::int64_t>(used_points.size());
+    report->input_triangles = static_cast<std::int64_t>(surface.triangles.size());
+    report->regions = static_cast<std::int64_t>(regions.size());
+    report->holes = static_cast<std::int64_t>(holes.size());
+  }
+
+  TetMesh result;
+  try {
+    tetgenio in, out;
+    in.firstnumber = 0;
+    in.numberofpoints = static_cast<int>(used_points.size());
+    in.pointlist = new REAL[3 * used_points.size()];
+    for (std::size_t i = 0; i < used_points.size(); ++i)
+      for (int a = 0; a < 3; ++a) in.pointlist[3 * i + a] = surface.points[used_points[i]][a];
+    const int nf = static_cast<int>(surface.triangles.size());
+    in.numberoffacets = nf;
+    in.facetlist = new tetgenio::facet[nf];
+    in.facetmarkerlist = new int[nf];
+    for (int f = 0; f < nf; ++f) {  // null first, so that a bad_alloc below frees cleanly
+      in.facetlist[f].polygonlist = nullptr;
+      in.facetlist[f].numberofpolygons = 0;
+      in.facetlist[f].holelist = nullptr;
+      in.facetlist[f].numberofholes = 0;
+    }
+    for (int f = 0; f < nf; ++f) {
+      tetgenio::facet& facet = in.facetlist[f];
+      facet.polygonlist = new tetgenio::polygon[1];
+      facet.numberofpolygons = 1;
+      facet.polygonlist[0].numberofvertices = 3;
+      facet.polygonlist[0].vertexlist = new int[3];
+      for (int k = 0; k < 3; ++k) facet.polygonlist[0].vertexlist[k] = new_id[surface.triangles[f][k]];
+      in.facetmarkerlist[f] = f + 1;
+    }
+    in.numberofregions = static_cast<int>(regions.size());
+    in.regionlist = regions.empty() ? nullptr : new REAL[5 * regions.size()];
+    for (std::size_t r = 0; r < regions.size(); ++r) {
+      for (int a = 0; a < 3; ++a) in.regionlist[5 * r + a] = regions[r]->point[a];
+      in.regionlist[5 * r + 3] = static_cast<REAL>(regions[r]->label);
+      auto it = options.max_volume_per_label.find(regions[r]->label);
+      in.regionlist[5 * r + 4] =
+          it != options.max_volume_per_label.end() && it->second > 0 ? it->second : -1.0;
+    }
+    in.numberofholes = static_cast<int>(holes.size());
+    in.holelist = holes.empty() ? nullptr : new REAL[3 * holes.size()];
+    for (std::size_t h = 0; h < holes.size(); ++h)
+      for (int a = 0; a < 3; ++a) in.holelist[3 * h + a] = holes[h]->point[a];
+    if (progress) progress(0.05);
+
+    std::vector<char> buffer(switches.begin(), switches.end());
+    buffer.push_back('\0');
+    tetgenbehavior behavior;
+    if (!behavior.parse_commandline(buffer.data()))
+      return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");
+    run_tetgen(behavior, in, out);
+    if (progress) progress(0.9);
+
+    if (out.numberoftetrahedra <= 0 || out.tetrahedronlist == nullptr)
+      return tetgen_failed("TetGen produced no tetrahedra");
+    if (out.numberoftetrahedronattributes < 1 || out.tetrahedronattributelist == nullptr)
+      return tetgen_failed("TetGen produced no region attributes");
+    if (out.numberofcorners < 4) return tetgen_failed("TetGen produced malformed tetrahedra");
+
+    std::set<Label> known;
+    for (const auto& [label, v] : enclosed) known.insert(label);
+    std::vector<std::int32_t> point_id(static_cast<std::size_t>(out.numberofpoints), -1);
+    const int stride = out.numberofcorners;
+    const int nattr = out.numberoftetrahedronattributes;
+    for (int t = 0; t < out.numberoftetrahedra; ++t) {
+      const double attribute = out.tetrahedronattributelist[static_cast<std::size_t>(t) * nattr];
+      const auto label = static_cast<Label>(std::llround(attribute));
+      if (label == 0) continue;
+      if (!known.count(label))
+        return tetgen_failed("TetGen returned a tet with attribute " + format(attribute) +
+                             ", which is not a label of the surface");
+      Tet tet;
+      for (int k = 0; k < 4; ++k) {
+        const int v = out.tetrahedronlist[static_cast<std::size_t>(t) * stride + k];
+        if (v < 0 || v >= out.numberofpoints) return tetgen_failed("TetGen returned a bad vertex id");
+        if (point_id[v] < 0) {
+          point_id[v] = static_cast<std::int32_t>(result.points.size());
+          result.points.push_back({out.pointlist[3 * v], out.pointlist[3 * v + 1],
+                                   out.pointlist[3 * v + 2]});
+        }
+        tet[k] = point_id[v];
+      }
+      result.tets.push_back(tet);
+      result.labels.push_back(label);
+    }
+  } catch (int code) {
+    return tetgen_failed(explain_tetgen_code(code));
+  } catch (const std::bad_alloc&) {
+    return tetgen_failed("out of memory while tetrahedralizing");
+  } catch (const std::exception& e) {
+    return tetgen_failed(std::string("TetGen failed: ") + e.what());
+  } catch (...) {
+    return tetgen_failed("TetGen failed with an unknown exception");
+  }
+
+  // Orientation and the volume check.
+  std::map<Label, double> tet_volume;
+  for (std::size_t t = 0; t < result.tets.size(); ++t) {
+    Tet& tet = result.tets[t];
+    double v = signed_volume(result.points[tet[0]], result.points[tet[1]], result.points[tet[2]],
+                             result.points[tet[3]]);
+    if (v < 0) {
+      std::swap(tet[2], tet[3]);
+      v = -v;
+    }
+    tet_volume[result.labels[t]] += v;
+  }
+  for (const auto& [label, expected] : enclosed) {
+    auto it = tet_volume.find(label);
+    if (it == tet_volume.end())
+      return tetgen_failed("label " + std::to_string(label) +
+                           " has no tetrahedra (a region seed was misplaced or TetGen dropped it)");
+    const double got = it->second;
+    if (std::abs(got - expected) > options.volume_tolerance * std::max(std::abs(expected), 1e-300))
+      return tetgen_failed("label " + std::to_string(label) + ": tet volume " + format(got) +
+                           " mm^3 differs from the enclosed surface volume " +
+                           format(expected) +
+                           " mm^3 (a region seed was misplaced or a cavity was filled)");
+  }
+  if (progress) progress(1.0);
+  return result;
+}
+
+}  // namespace labelmesh::tetra
