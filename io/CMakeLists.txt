@@ -13,7 +13,7 @@ add_library(labelmesh_io ${LABELMESH_IO_SOURCES})
 add_library(labelmesh::io ALIAS labelmesh_io)
 target_include_directories(labelmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(labelmesh_io PUBLIC labelmesh_core PRIVATE ${ITK_LIBRARIES})
+target_link_libraries(labelmesh_io PUBLIC labelmesh_core PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)
 
 # The io tests build their fixtures with ITK writers (every pixel type, a DICOM series) and zlib
 # (gzip-encoded .seg.nrrd). This interface target carries those dependencies to io_tests only;
