@@ -19,12 +19,15 @@
 //    triangle (the intersection of two triangles sharing v is convex and contains v, so if it is
 //    more than v its far boundary lies on an opposite edge);
 //  - nothing shared: CGAL::do_intersect of the two triangles.
+// Coplanar pairs take the same cases in 2D (projected on a coordinate plane where they keep
+// their area), which is exact too and much faster than CGAL's 3D coplanar branches.
 // Degenerate triangles (repeated or invalid vertex ids, collinear points) are left out of the
 // test; validate_surface reports them separately.
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
+#include <utility>
 #include <cmath>
 #include <limits>
 
@@ -36,6 +39,7 @@ namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Point = Kernel::Point_3;
+using Point2 = Kernel::Point_2;
 using Segment = Kernel::Segment_3;
 using CgalTriangle = Kernel::Triangle_3;
 using Pair = std::array<std::int32_t, 2>;
@@ -92,9 +96,72 @@ TriBox make_box(const SurfaceMesh& mesh, std::int32_t id) {
   return box;
 }
 
+// Whether r and s lie strictly on the same side of the line pq, for coplanar p, q, r, s with
+// p, q, r not collinear: the 2D orientations in a coordinate plane where pqr does not collapse.
+// (CGAL::coplanar_orientation does the same but without static filters, which made it the
+// bottleneck on raw voxel surfaces.)
+bool same_side_coplanar(const Point& p, const Point& q, const Point& r, const Point& s) {
+  for (const auto [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
+    const Point2 p2(p[a], p[b]), q2(q[a], q[b]);
+    const CGAL::Orientation o_r = CGAL::orientation(p2, q2, Point2(r[a], r[b]));
+    if (o_r == CGAL::COLLINEAR) continue;
+    return CGAL::orientation(p2, q2, Point2(s[a], s[b])) == o_r;
+  }
+  return false;  // p, q, r collinear: excluded by the caller
+}
+
 // Vertices are shared when their ids are equal or their positions are.
 bool same_vertex(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b) {
   return a == b || mesh.points[a] == mesh.points[b];
+}
+
+// Exact 2D tests on closed sets with orientation predicates only (CGAL's 2D do_intersect builds
+// lines with interval arithmetic, which is slower).
+// q on the closed segment [p, r], given p, q, r collinear.
+bool on_segment_2(const Point2& p, const Point2& q, const Point2& r) {
+  return std::min(p.x(), r.x()) <= q.x() && q.x() <= std::max(p.x(), r.x()) &&
+         std::min(p.y(), r.y()) <= q.y() && q.y() <= std::max(p.y(), r.y());
+}
+
+bool segments_intersect_2(const Point2& p1, const Point2& p2, const Point2& q1, const Point2& q2) {
+  const CGAL::Orientation o1 = CGAL::orientation(p1, p2, q1);
+  const CGAL::Orientation o2 = CGAL::orientation(p1, p2, q2);
+  const CGAL::Orientation o3 = CGAL::orientation(q1, q2, p1);
+  const CGAL::Orientation o4 = CGAL::orientation(q1, q2, p2);
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+  return (o1 == CGAL::COLLINEAR && on_segment_2(p1, q1, p2)) ||
+         (o2 == CGAL::COLLINEAR && on_segment_2(p1, q2, p2)) ||
+         (o3 == CGAL::COLLINEAR && on_segment_2(q1, p1, q2)) ||
+         (o4 == CGAL::COLLINEAR && on_segment_2(q1, p2, q2));
+}
+
+// p in the closed triangle t (not degenerate).
+bool in_triangle_2(const std::array<Point2, 3>& t, const Point2& p) {
+  const CGAL::Orientation o = CGAL::orientation(t[0], t[1], t[2]);
+  for (int e = 0; e < 3; ++e) {
+    if (CGAL::orientation(t[e], t[(e + 1) % 3], p) == -o) return false;
+  }
+  return true;
+}
+
+bool segment_triangle_2(const Point2& s0, const Point2& s1, const std::array<Point2, 3>& t) {
+  if (in_triangle_2(t, s0) || in_triangle_2(t, s1)) return true;
+  for (int e = 0; e < 3; ++e) {
+    if (segments_intersect_2(s0, s1, t[e], t[(e + 1) % 3])) return true;
+  }
+  return false;
+}
+
+bool triangles_intersect_2(const std::array<Point2, 3>& a, const std::array<Point2, 3>& b) {
+  for (int k = 0; k < 3; ++k) {
+    if (in_triangle_2(a, b[k]) || in_triangle_2(b, a[k])) return true;
+  }
+  for (int e = 0; e < 3; ++e) {
+    for (int f = 0; f < 3; ++f) {
+      if (segments_intersect_2(a[e], a[(e + 1) % 3], b[f], b[(f + 1) % 3])) return true;
+    }
+  }
+  return false;
 }
 
 // The narrow phase for two non-degenerate triangles (see the overview).
@@ -119,10 +186,36 @@ bool triangles_intersect(const SurfaceMesh& mesh, std::int32_t ta, std::int32_t 
     const Point p = pa(ia[0]), q = pa(ia[1]);
     const Point r = pa(3 - ia[0] - ia[1]);
     const Point s = pb(3 - ib[0] - ib[1]);
-    return CGAL::coplanar(p, q, r, s) && CGAL::coplanar_orientation(p, q, r, s) == CGAL::POSITIVE;
+    return CGAL::coplanar(p, q, r, s) && same_side_coplanar(p, q, r, s);
   }
-  const CgalTriangle tri_a(pa(0), pa(1), pa(2));
-  const CgalTriangle tri_b(pb(0), pb(1), pb(2));
+  // Coplanar triangles (common on raw voxel surfaces) are tested in 2D, in a coordinate plane
+  // where they do not collapse: CGAL's 3D coplanar branches are not statically filtered.
+  const Point a0 = pa(0), a1 = pa(1), a2 = pa(2);
+  const Point b0 = pb(0), b1 = pb(1), b2 = pb(2);
+  if (CGAL::orientation(a0, a1, a2, b0) == CGAL::COPLANAR &&
+      CGAL::orientation(a0, a1, a2, b1) == CGAL::COPLANAR &&
+      CGAL::orientation(a0, a1, a2, b2) == CGAL::COPLANAR) {
+    int x = 0, y = 1;
+    for (const auto [c, d] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
+      if (CGAL::orientation(Point2(a0[c], a0[d]), Point2(a1[c], a1[d]), Point2(a2[c], a2[d])) !=
+          CGAL::COLLINEAR) {
+        x = c;
+        y = d;
+        break;
+      }
+    }
+    const auto flat = [&](const Point& p) { return Point2(p[x], p[y]); };
+    const std::array<Point2, 3> ta2{flat(a0), flat(a1), flat(a2)};
+    const std::array<Point2, 3> tb2{flat(b0), flat(b1), flat(b2)};
+    if (shared == 1) {
+      const int i = ia[0], j = ib[0];
+      return segment_triangle_2(tb2[(j + 1) % 3], tb2[(j + 2) % 3], ta2) ||
+             segment_triangle_2(ta2[(i + 1) % 3], ta2[(i + 2) % 3], tb2);
+    }
+    return triangles_intersect_2(ta2, tb2);
+  }
+  const CgalTriangle tri_a(a0, a1, a2);
+  const CgalTriangle tri_b(b0, b1, b2);
   if (shared == 1) {
     const int i = ia[0], j = ib[0];
     const Segment opp_a(pa((i + 1) % 3), pa((i + 2) % 3));
@@ -196,7 +289,7 @@ std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<
       };
       if (self) {
         CGAL::box_self_intersection_d(q.begin(), q.end(), callback,
-                                      CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 10,
+                                      CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 2000,
                                       CGAL::Box_intersection_d::CLOSED);
       } else {
         if (slabs == 1) {
@@ -205,7 +298,7 @@ std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<
           for (const TriBox& b : targets) if (in_slab(b)) t.push_back(b);
         }
         CGAL::box_intersection_d(q.begin(), q.end(), t.begin(), t.end(), callback,
-                                 CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 10,
+                                 CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 2000,
                                  CGAL::Box_intersection_d::CLOSED,
                                  CGAL::Box_intersection_d::BIPARTITE);
       }

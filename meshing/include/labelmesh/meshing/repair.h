@@ -1,0 +1,46 @@
+// Repair of self-intersections that smoothing created, by locally undoing the smoothing.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::meshing {
+
+struct RepairOptions {
+  // Rounds of local undo (each: move the vertices around offending triangles back, re-check
+  // locally). >= 0.
+  int max_rounds = 30;
+  // Also move back this many rings of neighbouring vertices around offending triangles. >= 0.
+  // Triangles still offending after two rounds get one more ring per further round.
+  int ring = 1;
+  // Worker threads for the intersection checks; 0 = all hardware threads. The result is
+  // identical for any count.
+  int threads = 0;
+};
+
+struct RepairReport {
+  int rounds = 0;                    // rounds actually run
+  std::int64_t initial_pairs = 0;    // intersecting triangle pairs before the repair
+  std::int64_t vertices_moved = 0;   // distinct vertices whose position changed
+  std::int64_t remaining_pairs = 0;  // intersecting pairs after the repair
+  // Centroids (mm) of still-intersecting triangles, at most 1000 (for the error report).
+  std::vector<Vec3> remaining_locations;
+};
+
+// Removes self-intersections created by smoothing by locally undoing it: the vertices of
+// offending triangles (and `ring` rings of neighbours around them) are moved back toward
+// `reference_points` (positions known to be intersection-free, e.g. the raw surface; same size
+// as mesh.points), halfway the first time a vertex is touched and fully the second time,
+// re-checking only the triangles around moved vertices, until none remain or max_rounds.
+// Frozen vertices (node class kFrozen) are never moved.
+// Errors: kInvalidArgument for a size mismatch or negative options; kValidationFailed, with the
+// count and the positions of the first remaining intersections, when intersections remain.
+StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
+                                                 std::span<const Vec3> reference_points,
+                                                 const RepairOptions& options = {});
+
+}  // namespace labelmesh::meshing

@@ -1,0 +1,184 @@
+// Repair of self-intersections by local undo of the smoothing.
+//
+// Smoothing (Reitinger et al. 2005, section 4) moves vertices of a surface whose raw form is
+// free of self-intersections; where it folds thin structures into each other, the cure is to
+// give back some of the movement locally. Each round:
+//  1. the offending triangles are the triangles of all intersecting pairs;
+//  2. the vertices to move back are those of the offending triangles plus `ring` rings of
+//     neighbours (one more ring per round for triangles that have offended for more than two
+//     rounds, so stubborn spots widen the undo);
+//  3. each such vertex, unless frozen, goes halfway back to its reference position the first
+//     time it is touched and all the way the second time;
+//  4. only triangles around moved vertices are re-checked (find_self_intersections_among); pairs
+//     of untouched triangles keep their previous verdict.
+// The reference is intersection-free by assumption, so growing rings end at the reference in
+// the worst case; max_rounds bounds the work.
+#include "labelmesh/meshing/repair.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/meshing/validate.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+using Pair = std::array<std::int32_t, 2>;
+
+Vec3 centroid(const SurfaceMesh& mesh, std::int32_t t) {
+  const Triangle& tri = mesh.triangles[t];
+  Vec3 c{0, 0, 0};
+  for (std::int32_t v : tri) {
+    for (int d = 0; d < 3; ++d) c[d] += mesh.points[v][d] / 3.0;
+  }
+  return c;
+}
+
+std::vector<std::int32_t> triangles_of(const std::vector<Pair>& pairs) {
+  std::vector<std::int32_t> tris;
+  tris.reserve(2 * pairs.size());
+  for (const Pair& p : pairs) {
+    tris.push_back(p[0]);
+    tris.push_back(p[1]);
+  }
+  std::sort(tris.begin(), tris.end());
+  tris.erase(std::unique(tris.begin(), tris.end()), tris.end());
+  return tris;
+}
+
+}  // namespace
+
+StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
+                                                 std::span<const Vec3> reference_points,
+                                                 const RepairOptions& options) {
+  if (reference_points.size() != mesh.points.size()) {
+    return InvalidArgument("repair_self_intersections: " + std::to_string(reference_points.size()) +
+                           " reference points for " + std::to_string(mesh.points.size()) +
+                           " mesh points");
+  }
+  if (options.max_rounds < 0) return InvalidArgument("repair: max_rounds must be >= 0");
+  if (options.ring < 0) return InvalidArgument("repair: ring must be >= 0");
+  const std::size_t n_points = mesh.points.size();
+  for (const Triangle& t : mesh.triangles) {
+    for (std::int32_t v : t) {
+      if (v < 0 || static_cast<std::size_t>(v) >= n_points) {
+        return InvalidInput("repair_self_intersections: triangle vertex id out of range");
+      }
+    }
+  }
+  const bool have_classes = mesh.node_classes.size() == n_points;
+
+  RepairReport report;
+  std::vector<Pair> pairs = find_self_intersections(mesh, options.threads);
+  report.initial_pairs = static_cast<std::int64_t>(pairs.size());
+  if (!pairs.empty()) {
+    const core::Csr neighbors = core::vertex_neighbors(mesh);
+    const core::Csr incident = core::vertex_triangles(mesh);
+    std::vector<std::uint8_t> level(n_points, 0);  // 0 untouched, 1 halfway back, 2 at reference
+    std::vector<std::uint8_t> moved(n_points, 0);
+    std::vector<int> budget(n_points, -1);            // rings left to spread, -1 = not reached
+    std::vector<int> offended(mesh.triangles.size(), 0);  // rounds each triangle has offended
+    std::vector<std::uint8_t> tri_mark(mesh.triangles.size(), 0);
+
+    for (int round = 0; round < options.max_rounds && !pairs.empty(); ++round) {
+      report.rounds = round + 1;
+      const std::vector<std::int32_t> offending = triangles_of(pairs);
+
+      // Vertices to move back: a multi-source breadth-first spread where each seed vertex
+      // carries its own ring count, processed from the largest count down.
+      std::vector<std::vector<std::int32_t>> buckets;
+      std::vector<std::int32_t> reached;
+      const auto reach = [&](std::int32_t v, int b) {
+        if (budget[v] >= b) return;
+        if (budget[v] < 0) reached.push_back(v);
+        budget[v] = b;
+        if (static_cast<std::size_t>(b) >= buckets.size()) buckets.resize(b + 1);
+        buckets[b].push_back(v);
+      };
+      for (std::int32_t t : offending) {
+        const int r = options.ring + std::max(0, offended[t] - 2);
+        ++offended[t];
+        for (std::int32_t v : mesh.triangles[t]) reach(v, r);
+      }
+      for (int b = static_cast<int>(buckets.size()) - 1; b >= 1; --b) {
+        for (std::size_t k = 0; k < buckets[b].size(); ++k) {
+          const std::int32_t v = buckets[b][k];
+          if (budget[v] != b) continue;  // superseded by a larger budget
+          for (std::int64_t e = neighbors.offsets[v]; e < neighbors.offsets[v + 1]; ++e) {
+            reach(neighbors.ids[e], b - 1);
+          }
+        }
+      }
+      std::sort(reached.begin(), reached.end());
+
+      // Move them back: halfway the first time, fully the second.
+      std::vector<std::int32_t> changed;
+      for (std::int32_t v : reached) {
+        budget[v] = -1;
+        if (have_classes && mesh.node_classes[v] == NodeClass::kFrozen) continue;
+        if (level[v] >= 2) continue;
+        ++level[v];
+        Vec3 target = reference_points[v];
+        if (level[v] == 1) {
+          for (int d = 0; d < 3; ++d) target[d] = 0.5 * (mesh.points[v][d] + target[d]);
+        }
+        if (target != mesh.points[v]) {
+          mesh.points[v] = target;
+          moved[v] = 1;
+          changed.push_back(v);
+        }
+      }
+      if (changed.empty()) continue;  // nothing moved: the next round spreads wider
+
+      // Local re-check: pairs between untouched triangles keep their verdict.
+      std::vector<std::int32_t> touched;
+      for (std::int32_t v : changed) {
+        for (std::int64_t e = incident.offsets[v]; e < incident.offsets[v + 1]; ++e) {
+          const std::int32_t t = incident.ids[e];
+          if (!tri_mark[t]) {
+            tri_mark[t] = 1;
+            touched.push_back(t);
+          }
+        }
+      }
+      std::vector<Pair> next;
+      next.reserve(pairs.size());
+      for (const Pair& p : pairs) {
+        if (!tri_mark[p[0]] && !tri_mark[p[1]]) next.push_back(p);
+      }
+      const std::vector<Pair> local =
+          find_self_intersections_among(mesh, touched, options.threads);
+      for (std::int32_t t : touched) tri_mark[t] = 0;
+      next.insert(next.end(), local.begin(), local.end());
+      std::sort(next.begin(), next.end());
+      next.erase(std::unique(next.begin(), next.end()), next.end());
+      pairs = std::move(next);
+    }
+    for (std::uint8_t m : moved) report.vertices_moved += m;
+  }
+
+  report.remaining_pairs = static_cast<std::int64_t>(pairs.size());
+  if (pairs.empty()) return report;
+
+  const std::vector<std::int32_t> remaining = triangles_of(pairs);
+  constexpr std::size_t kMaxLocations = 1000;
+  for (std::size_t k = 0; k < remaining.size() && k < kMaxLocations; ++k) {
+    report.remaining_locations.push_back(centroid(mesh, remaining[k]));
+  }
+  std::string message = std::to_string(pairs.size()) +
+                        " self-intersecting triangle pairs remain after " +
+                        std::to_string(report.rounds) + " rounds of repair (" +
+                        std::to_string(report.initial_pairs) + " before); first at";
+  for (std::size_t k = 0; k < pairs.size() && k < 5; ++k) {
+    const Vec3 c = centroid(mesh, pairs[k][0]);
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%s (%.2f, %.2f, %.2f) mm [triangles %d, %d]",
+                  k == 0 ? "" : ";", c[0], c[1], c[2], pairs[k][0], pairs[k][1]);
+    message += buf;
+  }
+  return Status(StatusCode::kValidationFailed, message);
+}
+
+}  // namespace labelmesh::meshing
