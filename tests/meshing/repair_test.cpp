@@ -136,5 +136,58 @@ TEST(Repair, ResultDoesNotDependOnThreads) {
   EXPECT_EQ(a.points, b.points);
 }
 
+// Heavy random noise on a non-manifold surface (thin plates, junctions, frozen pinch vertices)
+// folds many triangles; the repair must remove every intersection while keeping frozen vertices
+// in place and leaving part of the noise alone.
+TEST(Repair, RemovesFoldsFromNoiseOnANonManifoldSurface) {
+  LabelVolume v;
+  v.dims = {16, 16, 8};
+  v.labels.assign(v.voxel_count(), 0);
+  for (std::int64_t k = 1; k < 7; ++k)
+    for (std::int64_t j = 1; j < 15; ++j)
+      for (std::int64_t i = 1; i < 15; ++i) {
+        if ((i + j + k) % 3 == 0) v.labels[v.index(i, j, k)] = 1 + static_cast<Label>(i % 2);
+      }
+  auto surface = core::extract_surface(v);
+  ASSERT_TRUE(surface.ok()) << surface.status().message();
+  const SurfaceMesh& raw = *surface;
+  ASSERT_EQ(raw.node_classes.size(), raw.points.size());
+  ASSERT_TRUE(find_self_intersections(raw).empty());
+
+  SurfaceMesh mesh = raw;
+  std::uint64_t state = 12345;  // a small LCG: deterministic on every platform
+  const auto next = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(state >> 11) / 9007199254740992.0;  // [0, 1)
+  };
+  std::int64_t frozen = 0;
+  for (std::size_t p = 0; p < mesh.points.size(); ++p) {
+    if (mesh.node_classes[p] == NodeClass::kFrozen) {
+      ++frozen;
+      continue;  // smoothing never moves frozen vertices either
+    }
+    for (double& x : mesh.points[p]) x += 0.6 * (next() - 0.5);
+  }
+  ASSERT_GT(frozen, 0);
+  const SurfaceMesh noisy = mesh;
+  const auto before = find_self_intersections(mesh);
+  ASSERT_GT(before.size(), 10u);
+
+  auto result = repair_self_intersections(mesh, raw.points);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_EQ(result->initial_pairs, static_cast<std::int64_t>(before.size()));
+  EXPECT_EQ(result->remaining_pairs, 0);
+  EXPECT_TRUE(find_self_intersections(mesh).empty());
+  EXPECT_LT(result->vertices_moved, static_cast<std::int64_t>(mesh.points.size()));
+  for (std::size_t p = 0; p < mesh.points.size(); ++p) {
+    if (mesh.node_classes[p] == NodeClass::kFrozen) EXPECT_EQ(mesh.points[p], raw.points[p]);
+  }
+  std::int64_t kept_noise = 0;
+  for (std::size_t p = 0; p < mesh.points.size(); ++p) {
+    kept_noise += mesh.points[p] == noisy.points[p] && noisy.points[p] != raw.points[p];
+  }
+  EXPECT_GT(kept_noise, 0);
+}
+
 }  // namespace
 }  // namespace labelmesh::meshing
