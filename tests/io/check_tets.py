@@ -1,0 +1,244 @@
+#!/usr/bin/python3
+"""Independent reader for the tet-mesh files labelmesh writes; prints JSON for the C++ tests.
+
+Usage: check_tets.py <kind> <path>
+kinds: vtu (vtkXMLUnstructuredGridReader), vtu-meshio, msh (meshio), gmsh (the gmsh binary:
+-check, then re-save with -0 and read that with meshio), medit (meshio), inp (meshio), feb
+(xml.etree), tetgen (meshio for .node/.ele, a plain parse of .face; path = base name).
+Common output: points, tets, volume_per_label {label: volume}, min_tet_volume (signed, > 0 for
+positive tets), tets_per_label, tri_groups {tag or name: {count, signed_volume}} where
+signed_volume is the sum over the group's triangles of det(a, b, c) / 6.
+Run with the system python (/usr/bin/python3: vtk 9.1, meshio 5).
+"""
+import json
+import subprocess
+import sys
+import tempfile
+import os
+
+import numpy as np
+
+
+def tet_volumes(points, tets):
+    p = np.asarray(points, dtype=float)
+    t = np.asarray(tets, dtype=np.int64).reshape(-1, 4)
+    if len(t) == 0:
+        return np.zeros(0)
+    a, b, c, d = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]], p[t[:, 3]]
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a) / 6.0
+
+
+def tri_signed_volume(points, tris):
+    p = np.asarray(points, dtype=float)
+    t = np.asarray(tris, dtype=np.int64).reshape(-1, 3)
+    if len(t) == 0:
+        return 0.0
+    a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def summarize(points, tet_blocks, tri_blocks):
+    """tet_blocks: list of (label, tets); tri_blocks: list of (key, tris)."""
+    out = {"points": int(len(points)), "tets": 0, "volume_per_label": {}, "tets_per_label": {},
+           "tri_groups": {}, "min_tet_volume": None}
+    mins = []
+    for label, tets in tet_blocks:
+        vols = tet_volumes(points, tets)
+        key = str(int(label))
+        out["tets"] += int(len(vols))
+        out["volume_per_label"][key] = out["volume_per_label"].get(key, 0.0) + float(vols.sum())
+        out["tets_per_label"][key] = out["tets_per_label"].get(key, 0) + int(len(vols))
+        if len(vols):
+            mins.append(float(vols.min()))
+    for key, tris in tri_blocks:
+        g = out["tri_groups"].setdefault(str(key), {"count": 0, "signed_volume": 0.0})
+        g["count"] += int(len(tris))
+        g["signed_volume"] += tri_signed_volume(points, tris)
+    out["min_tet_volume"] = min(mins) if mins else None
+    return out
+
+
+def split_by(cells, labels):
+    cells = np.asarray(cells)
+    labels = np.asarray(labels).reshape(-1)
+    return [(l, cells[labels == l]) for l in np.unique(labels)]
+
+
+def check_vtu(path):
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+    r = vtk.vtkXMLUnstructuredGridReader()
+    r.SetFileName(path)
+    r.Update()
+    if r.GetErrorCode() != 0:
+        raise RuntimeError("vtkXMLUnstructuredGridReader error %d" % r.GetErrorCode())
+    g = r.GetOutput()
+    points = vtk_to_numpy(g.GetPoints().GetData())
+    types = [g.GetCellType(i) for i in range(g.GetNumberOfCells())]
+    tets = []
+    for i in range(g.GetNumberOfCells()):
+        ids = g.GetCell(i).GetPointIds()
+        tets.append([ids.GetId(k) for k in range(ids.GetNumberOfIds())])
+    material = vtk_to_numpy(g.GetCellData().GetArray("material"))
+    out = summarize(points, split_by(tets, material), [])
+    out["cell_types"] = sorted(set(types))
+    out["labels"] = material.tolist()
+    out["material_type"] = g.GetCellData().GetArray("material").GetDataTypeAsString()
+    out["first_points"] = points[:4].tolist()
+    return out
+
+
+def check_vtu_meshio(path):
+    import meshio
+    m = meshio.read(path)
+    tets = np.concatenate([c.data for c in m.cells if c.type == "tetra"])
+    material = np.concatenate([d for c, d in zip(m.cells, m.cell_data["material"])
+                               if c.type == "tetra"])
+    out = summarize(m.points, split_by(tets, material), [])
+    out["block_types"] = [c.type for c in m.cells]
+    out["labels"] = material.tolist()
+    return out
+
+
+def summarize_gmsh_mesh(m):
+    tet_blocks, tri_blocks = [], []
+    for c, phys in zip(m.cells, m.cell_data["gmsh:physical"]):
+        if c.type == "tetra":
+            tet_blocks += split_by(c.data, phys)
+        elif c.type == "triangle":
+            tri_blocks += split_by(c.data, phys)
+    out = summarize(m.points, tet_blocks, tri_blocks)
+    out["block_types"] = [c.type for c in m.cells]
+    names = {"2": {}, "3": {}}
+    for name, (tag, dim) in m.field_data.items():
+        names[str(int(dim))][str(int(tag))] = name
+    out["physical_names"] = names
+    return out
+
+
+def check_msh(path):
+    import meshio
+    return summarize_gmsh_mesh(meshio.read(path, file_format="gmsh"))
+
+
+def check_gmsh(path):
+    import meshio
+    check = subprocess.run(["gmsh", "-check", path], capture_output=True, text=True, timeout=120)
+    out = {"check_returncode": check.returncode,
+           "check_errors": [l for l in (check.stdout + check.stderr).splitlines() if "Error" in l]}
+    with tempfile.TemporaryDirectory() as d:
+        resaved = os.path.join(d, "resaved.msh")
+        save = subprocess.run(["gmsh", path, "-0", "-format", "msh41", "-save_all", "-o", resaved],
+                              capture_output=True, text=True, timeout=120)
+        out["save_returncode"] = save.returncode
+        out["save_errors"] = [l for l in (save.stdout + save.stderr).splitlines() if "Error" in l]
+        if save.returncode == 0 and os.path.exists(resaved):
+            out["resaved"] = summarize_gmsh_mesh(meshio.read(resaved, file_format="gmsh"))
+    return out
+
+
+def check_medit(path):
+    import meshio
+    m = meshio.read(path, file_format="medit")
+    tet_blocks, tri_blocks = [], []
+    for c, ref in zip(m.cells, m.cell_data["medit:ref"]):
+        if c.type == "tetra":
+            tet_blocks += split_by(c.data, ref)
+        elif c.type == "triangle":
+            tri_blocks += split_by(c.data, ref)
+    out = summarize(m.points, tet_blocks, tri_blocks)
+    out["block_types"] = [c.type for c in m.cells]
+    return out
+
+
+def check_inp(path):
+    import meshio
+    m = meshio.read(path, file_format="abaqus")
+    tet_blocks = []
+    for name, per_block in m.cell_sets.items():
+        for c, ids in zip(m.cells, per_block):
+            if c.type == "tetra" and len(ids):
+                tet_blocks.append((0, c.data[ids]))
+    out = summarize(m.points, [], [])
+    out["block_types"] = [c.type for c in m.cells]
+    out["tets"] = int(sum(len(c.data) for c in m.cells if c.type == "tetra"))
+    sets = {}
+    for name, per_block in m.cell_sets.items():
+        tets = np.concatenate([c.data[ids] for c, ids in zip(m.cells, per_block)
+                               if c.type == "tetra" and len(ids)] or [np.zeros((0, 4), int)])
+        vols = tet_volumes(m.points, tets)
+        sets[name] = {"count": int(len(tets)), "volume": float(vols.sum()),
+                      "min_volume": float(vols.min()) if len(vols) else None}
+    out["cell_sets"] = sets
+    out["point_sets"] = {name: sorted(int(i) for i in ids) for name, ids in m.point_sets.items()}
+    return out
+
+
+def check_feb(path):
+    import xml.etree.ElementTree as ET
+    root = ET.parse(path).getroot()
+    mesh = root.find("Mesh")
+    ids, coords = [], []
+    for node in mesh.find("Nodes").findall("node"):
+        ids.append(int(node.get("id")))
+        coords.append([float(x) for x in node.text.split(",")])
+    index = {i: k for k, i in enumerate(ids)}
+    points = np.array(coords)
+    tet_blocks, elem_ids, names = [], [], []
+    for el in mesh.findall("Elements"):
+        if el.get("type") != "tet4":
+            raise RuntimeError("unexpected element type " + str(el.get("type")))
+        tets = []
+        for e in el.findall("elem"):
+            elem_ids.append(int(e.get("id")))
+            tets.append([index[int(x)] for x in e.text.split(",")])
+        names.append(el.get("name"))
+        tet_blocks.append((len(names) - 1, tets))
+    tri_blocks = []
+    for s in mesh.findall("Surface"):
+        tris = [[index[int(x)] for x in t.text.split(",")] for t in s.findall("tri3")]
+        tri_blocks.append((s.get("name"), tris))
+    out = summarize(points, tet_blocks, tri_blocks)
+    # Re-key the volumes by element block name.
+    out["volume_per_name"] = {names[int(k)]: v for k, v in out.pop("volume_per_label").items()}
+    out["tets_per_name"] = {names[int(k)]: v for k, v in out.pop("tets_per_label").items()}
+    out["spec_version"] = root.get("version")
+    out["element_ids_sequential"] = sorted(elem_ids) == list(range(1, len(elem_ids) + 1))
+    out["domains"] = [(d.get("name"), d.get("mat")) for d in root.find("MeshDomains")]
+    out["materials"] = [m.get("name") for m in root.find("Material").findall("material")]
+    return out
+
+
+def check_tetgen(base):
+    import meshio
+    m = meshio.read(base + ".node", file_format="tetgen")
+    tets = np.concatenate([c.data for c in m.cells if c.type == "tetra"])
+    ref = np.concatenate(m.cell_data["tetgen:ref"])
+    with open(base + ".face") as f:
+        rows = [l.split() for l in f if l.strip() and not l.lstrip().startswith("#")]
+    n, markers = int(rows[0][0]), int(rows[0][1])
+    faces = np.array([[int(x) for x in r[:5]] for r in rows[1:1 + n]], dtype=np.int64)
+    tri_blocks = []
+    if len(faces):
+        tri_blocks = split_by(faces[:, 1:4] - 1, faces[:, 4])
+    out = summarize(m.points, split_by(tets, ref), tri_blocks)
+    out["face_rows"] = len(rows) - 1
+    out["face_markers"] = markers
+    return out
+
+
+def main():
+    kind, path = sys.argv[1], sys.argv[2]
+    fn = {"vtu": check_vtu, "vtu-meshio": check_vtu_meshio, "msh": check_msh,
+          "gmsh": check_gmsh, "medit": check_medit, "inp": check_inp, "feb": check_feb,
+          "tetgen": check_tetgen}[kind]
+    try:
+        out = fn(path)
+        out["ok"] = True
+    except Exception as e:  # report, the C++ test fails on ok == false
+        out = {"ok": False, "error": "%s: %s" % (type(e).__name__, e)}
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
