@@ -1,6 +1,8 @@
 # pipelines: the pipeline as a library, the CLI, presets and reports.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 file(GLOB LABELMESH_PIPELINES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 list(FILTER LABELMESH_PIPELINES_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 if(NOT LABELMESH_PIPELINES_SOURCES)  # module still empty: keep the build configurable
@@ -10,11 +12,11 @@ endif()
 add_library(labelmesh_pipelines ${LABELMESH_PIPELINES_SOURCES})
 add_library(labelmesh::pipelines ALIAS labelmesh_pipelines)
 target_include_directories(labelmesh_pipelines PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_definitions(labelmesh_pipelines PRIVATE
+target_compile_definitions(labelmesh_pipelines PUBLIC
   LABELMESH_VERSION="${PROJECT_VERSION}"
   LABELMESH_PRESET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/presets")
 target_link_libraries(labelmesh_pipelines PUBLIC labelmesh_core labelmesh_meshing labelmesh_tetra labelmesh_io
-                      PRIVATE nlohmann_json::nlohmann_json)
+                      PRIVATE nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 add_executable(labelmesh ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp)
 target_link_libraries(labelmesh PRIVATE labelmesh_pipelines CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS labelmesh RUNTIME DESTINATION bin)

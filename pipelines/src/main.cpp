@@ -1,2 +1,469 @@
-// labelmesh command-line interface (being built).
-int main() { return 0; }
+// labelmesh: multi-label segmentation -> conforming non-manifold surface -> labelled tetrahedra.
+//
+//   labelmesh mesh INPUT -o OUTDIR [options]
+//   labelmesh demo -o OUTDIR [--size N] [options]
+//
+// This file only parses options, reads the input, calls pipelines::run_pipeline and writes the
+// outputs through io::OutputSet (all or nothing). Exit codes are listed in kExitCodes.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "labelmesh/core/phantom.h"
+#include "labelmesh/io/label_table.h"
+#include "labelmesh/io/output_set.h"
+#include "labelmesh/io/read_label_image.h"
+#include "labelmesh/io/relabel.h"
+#include "labelmesh/io/write_surface.h"
+#include "labelmesh/io/write_tets.h"
+#include "labelmesh/pipelines/config.h"
+#include "labelmesh/pipelines/pipeline.h"
+
+namespace {
+
+using namespace labelmesh;
+using json = nlohmann::ordered_json;
+
+enum ExitCode {
+  kExitOk = 0,
+  kExitInternal = 1,
+  kExitUsage = 2,
+  kExitBadInput = 3,
+  kExitValidation = 4,
+  kExitTetgen = 5,
+  kExitOutput = 6,
+};
+
+const char* kExitCodes =
+    "Exit codes:\n"
+    "  0  success\n"
+    "  1  internal error\n"
+    "  2  bad command line, config file or preset\n"
+    "  3  bad input (unreadable, corrupt, 2D/4D, non-integral or negative labels, no labelled voxel)\n"
+    "  4  surface validation failed (self-intersections that could not be repaired)\n"
+    "  5  TetGen failed\n"
+    "  6  the output folder cannot be written\n";
+
+int exit_code_for(const Status& s) {
+  switch (s.code()) {
+    case StatusCode::kOk: return kExitOk;
+    case StatusCode::kInvalidInput: return kExitBadInput;
+    case StatusCode::kIoError: return kExitBadInput;
+    case StatusCode::kValidationFailed: return kExitValidation;
+    case StatusCode::kTetgenFailed: return kExitTetgen;
+    case StatusCode::kInvalidArgument: return kExitUsage;
+    case StatusCode::kInternal: return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+struct CliSettings {
+  std::string input;
+  std::string output;
+  int size = 96;
+  bool quiet = false;
+  std::string smooth_method = "taubin";
+  bool no_tets = false;
+  std::string formats = "vtp,vtu,msh";
+  std::string space = "LPS";
+  std::string labels_file;
+  std::string labels_only;
+  std::vector<std::string> merges;
+  bool flatten_layers = false;
+  std::vector<std::string> max_volume_label;
+  std::string preset;
+  std::string config;
+};
+
+const std::set<std::string> kFormats = {"vtp", "vtk", "stl", "obj", "ply", "vtu", "msh", "mesh", "inp", "feb", "tetgen"};
+
+void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOptions& o) {
+  app->add_option("-o,--output", s.output, "Output folder (created if needed)")->required();
+  app->add_option("--preset", s.preset, "Named preset from pipelines/presets (e.g. liver-fe); options given here override it");
+  app->add_option("--config", s.config, "Config file (TOML or JSON) of option = value; command-line options override it");
+  app->add_option("--threads", o.threads, "Worker threads, 0 = all cores")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_flag("-q,--quiet", s.quiet, "No progress on stderr");
+  // Smoothing (paper section 4).
+  app->add_option("--smooth", s.smooth_method, "Smoothing: taubin, laplacian or none")
+      ->capture_default_str()->check(CLI::IsMember({"taubin", "laplacian", "none"}));
+  app->add_option("--smooth-iterations", o.smooth.iterations, "Smoothing iterations (Taubin: lambda/mu pairs)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--smooth-lambda", o.smooth.lambda, "Smoothing factor lambda, 0 < lambda < 1")->capture_default_str();
+  app->add_option("--smooth-mu", o.smooth.mu, "Taubin factor mu, mu < -lambda")->capture_default_str();
+  app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect")->capture_default_str();
+  app->add_option("--repair-rounds", o.repair_options.max_rounds, "Rounds of local repair")->capture_default_str();
+  // Simplification (paper section 5).
+  app->add_flag("--simplify,!--no-simplify", o.simplify, "QEM simplification before tetrahedralisation")->capture_default_str();
+  app->add_option("--target-triangles", o.simplify_options.target_triangles, "Simplify to at most N triangles (0 = unused)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--target-ratio", o.simplify_options.target_ratio, "Simplify to at most RATIO x the raw triangles (0 = unused)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app->add_option("--max-error", o.simplify_options.max_error, "Largest simplification error, mm (0 = unbounded)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--min-angle", o.simplify_options.min_angle_deg, "Smallest triangle angle a collapse may create, degrees")
+      ->capture_default_str()->check(CLI::Range(0.0, 60.0));
+  // Tetrahedralisation (TetGen).
+  app->add_flag("--no-tets", s.no_tets, "Surface only: no tetrahedra");
+  app->add_flag("--quality,!--no-quality", o.tetra_options.quality, "TetGen quality refinement (-q)")->capture_default_str();
+  app->add_option("--max-radius-edge", o.tetra_options.max_radius_edge, "TetGen -q radius-edge bound")->capture_default_str();
+  app->add_option("--min-dihedral", o.tetra_options.min_dihedral_deg, "TetGen -q minimum dihedral angle, degrees")->capture_default_str();
+  app->add_option("--max-volume", o.tetra_options.max_volume, "Largest tet volume, mm^3 (0 = unbounded)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--max-volume-label", s.max_volume_label, "Largest tet volume for one label, LABEL:MM3 (repeatable)");
+  app->add_flag("--preserve-surface,!--no-preserve-surface", o.tetra_options.preserve_surface,
+                "Keep the surface unchanged: no Steiner points on it (TetGen -Y)")->capture_default_str();
+  // Labels and formats.
+  app->add_option("--labels", s.labels_file, "Label names/colours: ITK-SNAP, 3D Slicer or FreeSurfer table");
+  app->add_option("--labels-only", s.labels_only, "Mesh only these labels, e.g. 3,5,7 (the rest becomes background)");
+  app->add_option("--merge", s.merges, "Merge label A into label B, A:B (repeatable)");
+  app->add_flag("--flatten-layers", s.flatten_layers, "Flatten an overlapping multi-layer .seg.nrrd (highest layer wins)");
+  app->add_option("--formats", s.formats, "Comma-separated outputs: vtp,vtk,stl,obj,ply (surface); vtu,msh,mesh,inp,feb,tetgen (tets)")
+      ->capture_default_str();
+  app->add_option("--space", s.space, "Coordinate frame of the outputs: LPS (ITK, default) or RAS (3D Slicer models)")
+      ->capture_default_str()->check(CLI::IsMember({"LPS", "RAS"}));
+}
+
+// Progress on stderr: a percentage on a terminal, one line per stage otherwise.
+pipelines::StageCallbacks progress_printer(bool quiet) {
+  pipelines::StageCallbacks cb;
+  if (quiet) return cb;
+  const bool tty = isatty(STDERR_FILENO);
+  cb.begin = [tty](const std::string& stage) {
+    if (tty) std::fprintf(stderr, "%-9s ...", stage.c_str());
+  };
+  cb.progress = [tty](const std::string& stage, double f) {
+    if (tty) std::fprintf(stderr, "\r%-9s %3d%%", stage.c_str(), static_cast<int>(std::lround(100 * f)));
+  };
+  cb.end = [tty](const std::string& stage, double s) {
+    std::fprintf(stderr, "%s%-9s done in %.2f s\n", tty ? "\r" : "", stage.c_str(), s);
+  };
+  return cb;
+}
+
+void to_ras(std::vector<Vec3>& points) {
+  for (auto& p : points) {
+    p[0] = -p[0];
+    p[1] = -p[1];
+  }
+}
+
+json input_json(const std::string& path, const io::LabelImage& image, const LabelTable& table) {
+  const LabelVolume& v = image.volume;
+  std::map<Label, std::int64_t> counts;
+  for (Label l : v.labels) ++counts[l];
+  json labels = json::array();
+  for (const auto& [l, n] : counts) {
+    json e{{"label", l}, {"voxels", n}, {"volume_mm3", n * v.voxel_volume()}};
+    auto it = table.find(l);
+    if (it != table.end()) {
+      if (!it->second.name.empty()) e["name"] = it->second.name;
+      if (it->second.color[0] >= 0) e["color"] = it->second.color;
+    }
+    labels.push_back(e);
+  }
+  return json{{"path", path},
+              {"pixel_type", image.pixel_type},
+              {"dimensions", v.dims},
+              {"spacing", v.spacing},
+              {"origin", v.origin},
+              {"direction", v.direction},
+              {"voxel_volume_mm3", v.voxel_volume()},
+              {"labels", labels}};
+}
+
+json effective_config(const CLI::App* app) {
+  json j = json::object();
+  for (const CLI::Option* opt : app->get_options()) {
+    if (opt->get_lnames().empty()) continue;
+    const std::string key = opt->get_lnames()[0];
+    if (key == "help" || key == "config" || key == "preset") continue;
+    if (opt->count() > 0) {
+      const auto& r = opt->results();
+      if (opt->get_expected_max() > 1 || r.size() > 1) {
+        j[key] = r;
+      } else {
+        j[key] = r.empty() ? std::string() : r.back();
+      }
+    } else {
+      j[key] = opt->get_default_str();
+    }
+  }
+  return j;
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
+struct Run {
+  CliSettings s;
+  pipelines::PipelineOptions o;
+};
+
+int fail(const std::string& message, int code) {
+  std::fprintf(stderr, "labelmesh: error: %s\n", message.c_str());
+  return code;
+}
+
+int execute(const std::string& command, CLI::App* sub, Run& run, const std::string& argv0) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  CliSettings& s = run.s;
+  pipelines::PipelineOptions& o = run.o;
+  o.tets = !s.no_tets;
+  o.smooth.method = s.smooth_method == "none"        ? core::SmoothMethod::kNone
+                    : s.smooth_method == "laplacian" ? core::SmoothMethod::kLaplacian
+                                                     : core::SmoothMethod::kTaubin;
+  for (const auto& spec : s.max_volume_label) {
+    const auto colon = spec.find(':');
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument(spec);
+      const long label = std::stol(spec.substr(0, colon));
+      const double vol = std::stod(spec.substr(colon + 1));
+      if (label <= 0 || label > 2147483647L || !(vol > 0)) throw std::invalid_argument(spec);
+      o.tetra_options.max_volume_per_label[static_cast<Label>(label)] = vol;
+    } catch (const std::exception&) {
+      return fail("--max-volume-label '" + spec + "': expected LABEL:MM3 with LABEL > 0 and MM3 > 0", kExitUsage);
+    }
+  }
+  std::vector<std::string> formats;
+  {
+    std::stringstream ss(s.formats);
+    std::string f;
+    while (std::getline(ss, f, ',')) {
+      f.erase(0, f.find_first_not_of(" "));
+      f.erase(f.find_last_not_of(" ") + 1);
+      if (f.empty()) continue;
+      if (!kFormats.count(f)) return fail("--formats: unknown format '" + f + "'", kExitUsage);
+      formats.push_back(f);
+    }
+  }
+  auto wants = [&](const std::string& f) { return std::find(formats.begin(), formats.end(), f) != formats.end(); };
+  auto relabel_or = io::parse_relabel_options(s.labels_only, s.merges);
+  if (!relabel_or.ok()) return fail(relabel_or.status().message(), kExitUsage);
+
+  // The output folder must be writable before any work is done.
+  io::OutputSet outputs(s.output);
+  if (Status st = outputs.prepare(); !st.ok()) return fail(st.message(), kExitOutput);
+
+  // Input.
+  io::LabelImage image;
+  std::string input_name;
+  if (command == "demo") {
+    image.volume = core::make_liver_phantom(s.size);
+    image.pixel_type = "int32";
+    for (Label l = 1; l <= 8; ++l) image.table[l].name = "segment_" + std::to_string(l);
+    image.table[9].name = "vessel";
+    input_name = "builtin:liver-phantom:" + std::to_string(s.size);
+  } else {
+    io::ReadOptions ro;
+    ro.flatten_layers = s.flatten_layers;
+    auto read = io::read_label_image(s.input, ro);
+    if (!read.ok()) return fail(read.status().message(), kExitBadInput);
+    image = std::move(read).value();
+    input_name = s.input;
+  }
+  const double read_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  LabelTable table = image.table;
+  if (!s.labels_file.empty()) {
+    auto t = io::read_label_table(s.labels_file);
+    if (!t.ok()) return fail(t.status().message(), kExitBadInput);
+    for (const auto& [l, info] : *t) table[l] = info;
+  }
+  if (!relabel_or->only.empty() || !relabel_or->merges.empty()) {
+    if (Status st = io::relabel(image.volume, *relabel_or); !st.ok()) {
+      return fail((command == "demo" ? input_name : s.input) + ": " + st.message(), kExitUsage);
+    }
+    if (std::none_of(image.volume.labels.begin(), image.volume.labels.end(), [](Label l) { return l != 0; })) {
+      return fail(input_name + ": no labelled voxel left after --labels-only/--merge", kExitBadInput);
+    }
+  }
+  if (!s.quiet) {
+    std::fprintf(stderr, "read      %s: %lldx%lldx%lld voxels, done in %.2f s\n", input_name.c_str(),
+                 static_cast<long long>(image.volume.dims[0]), static_cast<long long>(image.volume.dims[1]),
+                 static_cast<long long>(image.volume.dims[2]), read_seconds);
+  }
+
+  json report;
+  report["program"] = {{"name", "labelmesh"}, {"version", LABELMESH_VERSION}, {"command", command}};
+  report["config"] = effective_config(sub);
+  if (!s.preset.empty()) report["config"]["preset"] = s.preset;
+  if (!s.config.empty()) report["config"]["config_file"] = s.config;
+  report["input"] = input_json(input_name, image, table);
+
+  std::string failure;
+  auto result = pipelines::run_pipeline(image.volume, table, o, progress_printer(s.quiet), &failure);
+  if (!result.ok()) {
+    // Keep what is known for the user under a name that never replaces a good report.
+    if (!failure.empty()) {
+      const json f = json::parse(failure);
+      for (auto& [k, v] : f.items()) report[k] = v;
+      io::OutputSet fail_out(s.output);
+      const std::string path = fail_out.stage("report.failed.json");
+      std::ofstream(path) << report.dump(2) << "\n";
+      if (fail_out.commit().ok()) {
+        std::fprintf(stderr, "labelmesh: details in %s\n", fail_out.final_path("report.failed.json").c_str());
+      }
+    }
+    return fail(input_name + ": " + result.status().message(), exit_code_for(result.status()));
+  }
+  pipelines::PipelineResult& r = result.value();
+  const json stages_report = json::parse(r.report_json);
+  for (auto& [k, v] : stages_report.items()) report[k] = v;
+  report["timing_seconds"]["read"] = read_seconds;
+
+  // Outputs, all staged, renamed into place together.
+  const auto tw = Clock::now();
+  if (s.space == "RAS") {
+    to_ras(r.surface.points);
+    to_ras(r.tets.points);
+  }
+  auto write = [&](const std::string& name, auto&& writer) -> Status {
+    return writer(outputs.stage(name));
+  };
+  Status st;
+  auto check = [&](Status w) {
+    if (st.ok() && !w.ok()) st = w;
+  };
+  if (wants("vtp")) check(write("surface.vtp", [&](const std::string& p) { return io::write_surface_vtp(p, r.surface, table); }));
+  if (wants("vtk")) check(write("surface.vtk", [&](const std::string& p) { return io::write_surface_vtk(p, r.surface, table); }));
+  if (wants("obj")) check(write("surface.obj", [&](const std::string& p) { return io::write_surface_obj(p, r.surface, table); }));
+  if (wants("ply")) check(write("surface.ply", [&](const std::string& p) { return io::write_surface_ply(p, r.surface, table); }));
+  json written = json::array();
+  if (wants("stl") && st.ok()) {
+    auto stls = io::write_label_stls(outputs, r.surface, table);
+    if (!stls.ok()) check(stls.status());
+  }
+  if (o.tets) {
+    if (wants("vtu")) check(write("tets.vtu", [&](const std::string& p) { return io::write_tets_vtu(p, r.tets, table); }));
+    if (wants("msh")) check(write("tets.msh", [&](const std::string& p) { return io::write_tets_msh(p, r.tets, table); }));
+    if (wants("mesh")) check(write("tets.mesh", [&](const std::string& p) { return io::write_tets_medit(p, r.tets, table); }));
+    if (wants("inp")) check(write("tets.inp", [&](const std::string& p) { return io::write_tets_abaqus(p, r.tets, table); }));
+    if (wants("feb")) check(write("tets.feb", [&](const std::string& p) { return io::write_tets_febio(p, r.tets, table); }));
+    if (wants("tetgen")) {
+      // TetGen's three files share a base name: write them under a temporary base, then move
+      // each onto its staged name.
+      const std::string node = outputs.stage("tets.node");
+      const std::string ele = outputs.stage("tets.ele");
+      const std::string face = outputs.stage("tets.face");
+      const std::string base = node + ".base";
+      Status w = io::write_tets_tetgen(base, r.tets, table);
+      std::error_code ec;
+      for (const auto& [from, to] : {std::pair{base + ".node", node}, {base + ".ele", ele}, {base + ".face", face}}) {
+        if (w.ok()) {
+          std::filesystem::rename(from, to, ec);
+          if (ec) w = IoError(to + ": " + ec.message());
+        } else {
+          std::filesystem::remove(from, ec);
+        }
+      }
+      check(w);
+    }
+  }
+  for (const auto& n : outputs.staged_names()) written.push_back(n);
+  written.push_back("report.json");
+  report["outputs"] = {{"folder", s.output}, {"space", s.space}, {"files", written}};
+  report["timing_seconds"]["write"] = std::chrono::duration<double>(Clock::now() - tw).count();
+  report["timing_seconds"]["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
+  report["peak_memory_mb"] = peak_rss_mb();
+  if (st.ok()) {
+    const std::string rp = outputs.stage("report.json");
+    std::ofstream out(rp);
+    out << report.dump(2) << "\n";
+    out.close();
+    if (!out) st = IoError(rp + ": cannot write");
+  }
+  if (st.ok()) st = outputs.commit();
+  if (!st.ok()) return fail(st.message(), kExitOutput);
+  if (!s.quiet) {
+    std::fprintf(stderr, "wrote     %zu files to %s (surface: %zu triangles; tets: %zu) in %.2f s total\n",
+                 written.size(), s.output.c_str(), r.surface.triangles.size(), r.tets.tets.size(),
+                 report["timing_seconds"]["total"].get<double>());
+  }
+  return kExitOk;
+}
+
+// Finds "--preset X"/"--config X" (or "=X") in the raw arguments.
+std::string find_arg(const std::vector<std::string>& args, const std::string& name) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == name && i + 1 < args.size()) return args[i + 1];
+    if (args[i].rfind(name + "=", 0) == 0) return args[i].substr(name.size() + 1);
+  }
+  return {};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  // Settings from --preset and --config go before the command-line arguments (the last value
+  // of an option wins), right after the subcommand.
+  if (!args.empty() && (args[0] == "mesh" || args[0] == "demo")) {
+    std::vector<std::string> injected;
+    for (const char* key : {"--preset", "--config"}) {
+      const std::string value = find_arg(args, key);
+      if (value.empty()) continue;
+      std::string path = value;
+      if (std::string(key) == "--preset") {
+        auto p = pipelines::find_preset(value, argv[0]);
+        if (!p.ok()) return fail(p.status().message(), kExitUsage);
+        path = *p;
+      }
+      auto settings = pipelines::read_config_file(path);
+      if (!settings.ok()) return fail(settings.status().message(), kExitUsage);
+      for (const auto& [k, v] : *settings) {
+        if (k == "preset" || k == "config" || k == "output" || k == "input") {
+          return fail(path + ": option '" + k + "' cannot be set in a config file", kExitUsage);
+        }
+      }
+      for (auto& a : pipelines::settings_to_args(*settings)) injected.push_back(a);
+    }
+    args.insert(args.begin() + 1, injected.begin(), injected.end());
+  }
+
+  CLI::App app{"labelmesh: multi-label segmentation to a conforming non-manifold surface and labelled tetrahedra"};
+  app.footer(kExitCodes);
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("labelmesh ") + LABELMESH_VERSION);
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  Run mesh_run, demo_run;
+  CLI::App* mesh = app.add_subcommand("mesh", "Mesh a label image (NIfTI, NRRD, MetaImage, .seg.nrrd, DICOM folder)");
+  mesh->add_option("input", mesh_run.s.input, "Label image file or DICOM folder")->required();
+  add_pipeline_options(mesh, mesh_run.s, mesh_run.o);
+  mesh->footer(kExitCodes);
+  CLI::App* demo = app.add_subcommand("demo", "Mesh the built-in liver phantom (8 segments and a vessel)");
+  demo->add_option("--size", demo_run.s.size, "Phantom size in voxels per axis")->capture_default_str()->check(CLI::Range(8, 1024));
+  add_pipeline_options(demo, demo_run.s, demo_run.o);
+  demo->footer(kExitCodes);
+  for (CLI::App* sub : {mesh, demo}) {
+    for (CLI::Option* opt : sub->get_options()) {
+      if (opt->get_lnames().size() && (opt->get_lnames()[0] == "merge" || opt->get_lnames()[0] == "max-volume-label")) {
+        opt->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+      }
+    }
+  }
+  try {
+    std::reverse(args.begin(), args.end());
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitUsage;
+  }
+  try {
+    if (mesh->parsed()) return execute("mesh", mesh, mesh_run, argv[0]);
+    return execute("demo", demo, demo_run, argv[0]);
+  } catch (const std::exception& e) {
+    return fail(std::string("internal error: ") + e.what(), kExitInternal);
+  }
+}

@@ -1,0 +1,51 @@
+// The labelmesh pipeline as a library: label volume -> raw surface -> node classes -> smoothing
+// -> validation and repair -> simplification -> tetrahedra. The CLI (pipelines/src/main.cpp) is
+// a thin layer over run_pipeline; other C++ programs can call it the same way.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/smooth.h"
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+#include "labelmesh/meshing/repair.h"
+#include "labelmesh/meshing/simplify.h"
+#include "labelmesh/tetra/tetrahedralize.h"
+
+namespace labelmesh::pipelines {
+
+struct PipelineOptions {
+  int threads = 0;                   // worker threads for every stage; 0 = all cores
+  core::SmoothOptions smooth;        // constrained Taubin by default
+  bool repair = true;                // undo smoothing locally where it made self-intersections
+  meshing::RepairOptions repair_options;
+  bool simplify = true;              // QEM simplification before tetrahedralisation
+  meshing::SimplifyOptions simplify_options;
+  bool tets = true;                  // tetrahedralise (false: surface only)
+  tetra::TetrahedralizeOptions tetra_options;
+};
+
+// Progress of the stages, for a CLI or GUI. Any member may be empty.
+struct StageCallbacks {
+  std::function<void(const std::string& stage)> begin;
+  std::function<void(const std::string& stage, double fraction)> progress;
+  std::function<void(const std::string& stage, double seconds)> end;
+};
+
+struct PipelineResult {
+  SurfaceMesh surface;       // final surface (smoothed, repaired, simplified): the tets conform to it
+  TetMesh tets;              // empty when options.tets is false
+  std::string report_json;   // the "surface", "simplification", "tets" and "timing" sections
+};
+
+// Runs the pipeline on `volume`. `table` only feeds names into the report. On failure the status
+// says why; when `failure_report_json` is given it receives what is known (e.g. where
+// self-intersections remain).
+StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTable& table,
+                                      const PipelineOptions& options,
+                                      const StageCallbacks& callbacks = {},
+                                      std::string* failure_report_json = nullptr);
+
+}  // namespace labelmesh::pipelines

@@ -1,0 +1,290 @@
+// The pipeline: each stage is a library call of its module; this file only sequences them, times
+// them and gathers the report. Stages:
+//   extract   core::extract_surface (paper section 3: Algorithms 1 and 2, node classes)
+//   smooth    core::smooth_surface (section 4: constrained Taubin / Laplacian)
+//   validate  meshing::validate_surface, then meshing::repair_self_intersections when smoothing
+//             made triangles intersect (smoothing is undone locally, towards the raw surface)
+//   simplify  meshing::simplify_surface (section 5: QEM), then validated again
+//   tets      tetra::tetrahedralize (TetGen), measured by tetra::measure_tets
+#include "labelmesh/pipelines/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/meshing/distance.h"
+#include "labelmesh/meshing/validate.h"
+#include "labelmesh/tetra/tet_quality.h"
+
+namespace labelmesh::pipelines {
+
+namespace {
+
+using json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+std::string label_name(const LabelTable& table, Label l) {
+  auto it = table.find(l);
+  if (it != table.end() && !it->second.name.empty()) return it->second.name;
+  return l == 0 ? "background" : "label_" + std::to_string(l);
+}
+
+const char* class_name(int c) {
+  static const char* names[] = {"domain", "interface", "junction", "domain_junction", "frozen"};
+  return names[c];
+}
+
+json node_class_json(const SurfaceMesh& m) {
+  json j = json::object();
+  const auto counts = core::node_class_counts(m);
+  for (int c = 0; c < 5; ++c) j[class_name(c)] = counts[c];
+  return j;
+}
+
+json open_edges_json(const std::map<Label, std::int64_t>& open) {
+  std::int64_t total = 0;
+  json per = json::object();
+  for (const auto& [l, n] : open) {
+    total += n;
+    per[std::to_string(l)] = n;
+  }
+  return json{{"total", total}, {"per_label", per}};
+}
+
+// Runs one stage with timing and callbacks.
+class StageRunner {
+ public:
+  StageRunner(const StageCallbacks& cb, json& timing) : cb_(cb), timing_(timing) {}
+  template <class F>
+  auto run(const std::string& name, F&& f) {
+    if (cb_.begin) cb_.begin(name);
+    const auto t0 = Clock::now();
+    auto result = f([this, name](double fraction) {
+      if (cb_.progress) cb_.progress(name, fraction);
+    });
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    timing_[name] = timing_.value(name, 0.0) + s;
+    if (cb_.end) cb_.end(name, s);
+    return result;
+  }
+
+ private:
+  const StageCallbacks& cb_;
+  json& timing_;
+};
+
+json validation_json(const meshing::ValidationReport& r) {
+  json pairs = json::array();
+  for (const auto& p : r.intersecting_pairs) pairs.push_back({p[0], p[1]});
+  return json{{"self_intersecting_pairs", r.self_intersecting_pairs},
+              {"first_pairs", pairs},
+              {"degenerate_triangles", r.degenerate_triangles}};
+}
+
+}  // namespace
+
+StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTable& table,
+                                      const PipelineOptions& options, const StageCallbacks& callbacks,
+                                      std::string* failure_report_json) {
+  json report;
+  json timing = json::object();
+  StageRunner stages(callbacks, timing);
+  auto fail = [&](Status s) -> StatusOr<PipelineResult> {
+    if (failure_report_json) {
+      report["timing_seconds"] = timing;
+      report["error"] = s.message();
+      *failure_report_json = report.dump(2);
+    }
+    return s;
+  };
+
+  // Voxel counts per label.
+  std::map<Label, std::int64_t> voxels;
+  for (Label l : volume.labels) ++voxels[l];
+  const double voxel_volume = volume.voxel_volume();
+  const double min_spacing = std::min({volume.spacing[0], volume.spacing[1], volume.spacing[2]});
+
+  // 1. Extraction with node classes.
+  core::ExtractOptions eo;
+  eo.threads = options.threads;
+  auto raw_or = stages.run("extract", [&](auto progress) { return core::extract_surface(volume, eo, progress); });
+  if (!raw_or.ok()) return fail(raw_or.status());
+  SurfaceMesh surface = std::move(raw_or).value();
+  const auto raw_volume = core::enclosed_volume_per_label(surface);
+  const auto raw_open = core::open_edges_per_label(surface);
+  json surface_json;
+  surface_json["raw"] = {{"vertices", surface.points.size()},
+                         {"triangles", surface.triangles.size()},
+                         {"node_classes", node_class_json(surface)},
+                         {"open_edges", open_edges_json(raw_open)}};
+  report["surface"] = surface_json;
+
+  // 2. Smoothing.
+  std::vector<Vec3> raw_points = surface.points;
+  core::SmoothOptions so = options.smooth;
+  so.threads = options.threads;
+  Status st = stages.run("smooth", [&](auto progress) { return core::smooth_surface(surface, so, progress); });
+  if (!st.ok()) return fail(st);
+  const auto smoothed_volume = core::enclosed_volume_per_label(surface);
+
+  // 3. Validation and repair.
+  meshing::ValidateOptions vo;
+  vo.threads = options.threads;
+  json validation;
+  auto check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, vo); });
+  validation["after_smoothing"] = validation_json(check);
+  if (check.self_intersecting_pairs > 0) {
+    if (!options.repair) {
+      report["surface"]["validation"] = validation;
+      return fail(Status(StatusCode::kValidationFailed,
+                         "smoothing created " + std::to_string(check.self_intersecting_pairs) +
+                             " self-intersecting triangle pairs and repair is off"));
+    }
+    meshing::RepairOptions ro = options.repair_options;
+    ro.threads = options.threads;
+    auto repaired = stages.run("repair", [&](auto) {
+      return meshing::repair_self_intersections(surface, raw_points, ro);
+    });
+    if (!repaired.ok()) {
+      report["surface"]["validation"] = validation;
+      return fail(repaired.status());
+    }
+    validation["repair"] = {{"rounds", repaired->rounds},
+                            {"initial_pairs", repaired->initial_pairs},
+                            {"vertices_moved", repaired->vertices_moved},
+                            {"remaining_pairs", repaired->remaining_pairs}};
+  }
+  raw_points.clear();
+  raw_points.shrink_to_fit();
+  const auto repaired_volume = core::enclosed_volume_per_label(surface);
+
+  // 4. Simplification.
+  if (options.simplify) {
+    const SurfaceMesh before = surface;
+    auto simplified = stages.run("simplify", [&](auto progress) {
+      return meshing::simplify_surface(surface, options.simplify_options, progress);
+    });
+    if (!simplified.ok()) return fail(simplified.status());
+    const auto after_volume = core::enclosed_volume_per_label(surface);
+    const auto h = stages.run("hausdorff", [&](auto) { return meshing::hausdorff_distance(before, surface); });
+    json change = json::array();
+    double worst = 0;
+    for (const auto& [l, v] : repaired_volume) {
+      const double a = after_volume.count(l) ? after_volume.at(l) : 0.0;
+      const double pct = v != 0 ? 100.0 * (a - v) / v : 0.0;
+      worst = std::max(worst, std::abs(pct));
+      change.push_back({{"label", l}, {"before_mm3", v}, {"after_mm3", a}, {"change_percent", pct}});
+    }
+    report["simplification"] = {
+        {"triangles_before", simplified->triangles_before},
+        {"triangles_after", simplified->triangles_after},
+        {"vertices_before", simplified->points_before},
+        {"vertices_after", simplified->points_after},
+        {"collapses", simplified->collapses},
+        {"min_angle_deg", simplified->min_angle_deg_after},
+        {"hausdorff_mm", h.symmetric},
+        {"hausdorff_voxels", h.symmetric / min_spacing},
+        {"hausdorff_smoothed_to_simplified_mm", h.a_to_b},
+        {"hausdorff_simplified_to_smoothed_mm", h.b_to_a},
+        {"worst_volume_change_percent", worst},
+        {"volume_per_label", change}};
+  }
+
+  // Final validation of the surface the tets are built on.
+  auto final_check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, vo); });
+  validation["final"] = validation_json(final_check);
+  report["surface"]["validation"] = validation;
+  const auto final_volume = core::enclosed_volume_per_label(surface);
+  const auto final_open = core::open_edges_per_label(surface);
+  {
+    json& s = report["surface"];
+    s["vertices"] = surface.points.size();
+    s["triangles"] = surface.triangles.size();
+    s["node_classes"] = node_class_json(surface);
+    s["open_edges"] = open_edges_json(final_open);
+    s["self_intersecting_pairs"] = final_check.self_intersecting_pairs;
+    s["degenerate_triangles"] = final_check.degenerate_triangles;
+    json per_pair = json::array();
+    for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
+      per_pair.push_back({{"labels", {lp[0], lp[1]}},
+                          {"names", {label_name(table, lp[0]), label_name(table, lp[1])}},
+                          {"triangles", n}});
+    }
+    s["triangles_per_interface"] = per_pair;
+    json vols = json::array();
+    for (const auto& [l, n] : voxels) {
+      if (l == 0) continue;
+      auto get = [&](const std::map<Label, double>& m) { return m.count(l) ? m.at(l) : 0.0; };
+      const double vv = n * voxel_volume;
+      vols.push_back({{"label", l},
+                      {"name", label_name(table, l)},
+                      {"voxel_mm3", vv},
+                      {"raw_mm3", get(raw_volume)},
+                      {"smoothed_mm3", get(smoothed_volume)},
+                      {"repaired_mm3", get(repaired_volume)},
+                      {"final_mm3", get(final_volume)},
+                      {"smoothing_change_percent", vv > 0 ? 100.0 * (get(repaired_volume) - vv) / vv : 0.0},
+                      {"final_change_percent", vv > 0 ? 100.0 * (get(final_volume) - vv) / vv : 0.0}});
+    }
+    s["volume_per_label"] = vols;
+  }
+  if (final_check.self_intersecting_pairs > 0 || final_check.degenerate_triangles > 0) {
+    std::string where;
+    if (!final_check.intersecting_pairs.empty()) {
+      const auto& t = surface.triangles[final_check.intersecting_pairs[0][0]];
+      const Vec3& p = surface.points[t[0]];
+      where = " (first near " + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
+              std::to_string(p[2]) + " mm)";
+    }
+    return fail(Status(StatusCode::kValidationFailed,
+                       "the surface has " + std::to_string(final_check.self_intersecting_pairs) +
+                           " self-intersecting triangle pairs and " +
+                           std::to_string(final_check.degenerate_triangles) + " degenerate triangles" + where));
+  }
+  for (const auto& [l, n] : final_open) {
+    if (n > 0) {
+      return fail(Status(StatusCode::kValidationFailed,
+                         "the boundary of label " + std::to_string(l) + " has " + std::to_string(n) + " open edges"));
+    }
+  }
+
+  PipelineResult result;
+  // 5. Tetrahedralisation.
+  if (options.tets) {
+    tetra::TetrahedralizeReport tr;
+    auto tets = stages.run("tets", [&](auto progress) {
+      return tetra::tetrahedralize(surface, options.tetra_options, &tr, progress);
+    });
+    if (!tets.ok()) return fail(tets.status());
+    result.tets = std::move(tets).value();
+    const auto m = tetra::measure_tets(result.tets);
+    json per = json::array();
+    for (const auto& [l, n] : m.count_per_label) {
+      const double v = m.volume_per_label.count(l) ? m.volume_per_label.at(l) : 0.0;
+      const double sv = final_volume.count(l) ? final_volume.at(l) : 0.0;
+      per.push_back({{"label", l},
+                     {"name", label_name(table, l)},
+                     {"tets", n},
+                     {"volume_mm3", v},
+                     {"surface_volume_mm3", sv},
+                     {"voxel_mm3", voxels.count(l) ? voxels.at(l) * voxel_volume : 0.0}});
+    }
+    report["tets"] = {{"count", m.tets},
+                      {"points", result.tets.points.size()},
+                      {"per_label", per},
+                      {"min_dihedral_deg", m.min_dihedral_deg},
+                      {"max_dihedral_deg", m.max_dihedral_deg},
+                      {"max_radius_edge_ratio", m.max_radius_edge},
+                      {"inverted", m.inverted},
+                      {"tetgen_switches", tr.switches},
+                      {"regions", tr.regions},
+                      {"holes", tr.holes}};
+  }
+  report["timing_seconds"] = timing;
+  result.surface = std::move(surface);
+  result.report_json = report.dump(2);
+  return result;
+}
+
+}  // namespace labelmesh::pipelines
