@@ -53,6 +53,9 @@ namespace fs = std::filesystem;
 void register_itk_factories() {
   static std::once_flag once;
   std::call_once(once, [] {
+    // Library code never prints: ITK warnings (e.g. "No Series were found") would go to stderr.
+    // This is process-wide; every condition ITK warns about is reported through Status here.
+    itk::Object::GlobalWarningDisplayOff();
     itk::NiftiImageIOFactory::RegisterOneFactory();
     itk::NrrdImageIOFactory::RegisterOneFactory();
     itk::MetaImageIOFactory::RegisterOneFactory();

@@ -59,7 +59,7 @@ void expect_round_trip(const std::string& ext, const std::vector<T>& palette,
 }
 
 TEST(ReadLabelImage, RoundTripEveryPixelTypeAndFormat) {
-  for (const std::string ext : {".nii.gz", ".nii", ".nrrd", ".mha"}) {
+  for (const std::string ext : {".nii.gz", ".nii", ".nrrd", ".nhdr", ".mha", ".mhd"}) {
     SCOPED_TRACE(ext);
     expect_round_trip<std::uint8_t>(ext, {0, 1, 7, 255}, "uint8");
     expect_round_trip<std::int16_t>(ext, {0, 3, 1605, 32767}, "int16");
@@ -71,6 +71,9 @@ TEST(ReadLabelImage, RoundTripEveryPixelTypeAndFormat) {
     expect_round_trip<double>(ext, {0.0, 4.0, 2147483647.0}, "float64");
   }
   expect_round_trip<std::int8_t>(".nrrd", {0, 1, 127}, "int8");
+  // 64-bit integers are accepted when every value fits the label range.
+  expect_round_trip<std::int64_t>(".nrrd", {0, 1, 2147483647}, "int64");
+  expect_round_trip<std::uint64_t>(".nii.gz", {0, 6, 2147483647}, "uint64");
 }
 
 TEST(ReadLabelImage, MetaImageWithSeparateRawFile) {
@@ -186,6 +189,15 @@ TEST(ReadLabelImage, MissingAndUnreadableFiles) {
   auto img = read_label_image(garbage);
   ASSERT_FALSE(img.ok());
   EXPECT_EQ(img.status().message().rfind(garbage + ": ", 0), 0u) << img.status().message();
+  // A detached NRRD header whose data file is gone.
+  const std::string nhdr = dir.file("detached.nhdr");
+  write_itk_image<std::uint8_t>(nhdr, kDims, std::vector<std::uint8_t>(60, 1));
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    if (entry.path().filename().string().rfind("detached.raw", 0) == 0)
+      std::filesystem::remove(entry.path());
+  auto detached = read_label_image(nhdr);
+  ASSERT_FALSE(detached.ok());
+  EXPECT_EQ(detached.status().message().rfind(nhdr + ": ", 0), 0u) << detached.status().message();
   // An empty directory is no DICOM series.
   std::filesystem::create_directories(dir.file("empty_dir"));
   expect_error(dir.file("empty_dir"), StatusCode::kInvalidInput, "no DICOM series");
@@ -469,6 +481,38 @@ TEST(ReadLabelImage, RealTotalSegmentatorAndNoBackground) {
     EXPECT_NEAR(img->volume.spacing[0], 100.0, 1e-6);
     std::set<Label> labels(img->volume.labels.begin(), img->volume.labels.end());
     EXPECT_EQ(labels, (std::set<Label>{0, 1, 2, 3}));
+  }
+}
+
+}  // namespace
+}  // namespace labelmesh::io
+
+namespace labelmesh::io {
+namespace {
+
+TEST(ReadLabelImage, EveryRealFileMatchesTheDataReadme) {
+  struct Expect {
+    const char* file;
+    std::array<std::int64_t, 3> dims;
+    double spacing0;
+    std::size_t min_labels;  // non-zero labels present
+  };
+  const Expect files[] = {
+      {"cgal_420.nii.gz", {2, 2, 2}, 100.0, 2},
+      {"totalseg_example_seg_fast_force_split.nii.gz", {122, 101, 112}, 3.0, 61},
+      {"niivue_torsoLabel.nii.gz", {384, 320, 89}, 0.782, 11},
+      {"ndi_bigbrain_subcortical.nii.gz", {310, 374, 317}, 0.5, 22},
+  };
+  for (const auto& e : files) {
+    SCOPED_TRACE(e.file);
+    auto img = read_label_image(std::string(LABELMESH_TEST_DATA_DIR) + "/" + e.file);
+    ASSERT_TRUE(img.ok()) << img.status().message();
+    EXPECT_EQ(img->volume.dims, e.dims);
+    EXPECT_NEAR(img->volume.spacing[0], e.spacing0, 1e-3);
+    EXPECT_NEAR(std::abs(img->volume.direction_determinant()), 1.0, 1e-4);
+    std::set<Label> labels(img->volume.labels.begin(), img->volume.labels.end());
+    labels.erase(0);
+    EXPECT_EQ(labels.size(), e.min_labels);
   }
 }
 

@@ -256,3 +256,33 @@ TEST(ReadSegNrrd, BadSegmentMetadataIsAnError) {
 
 }  // namespace
 }  // namespace labelmesh::io
+
+namespace labelmesh::io {
+namespace {
+
+TEST(ReadSegNrrd, LayersAlongAFourthDomainAxis) {
+  // Not what Slicer writes, but a 4D scalar NRRD with segment metadata: layer = fourth axis.
+  TempDir dir;
+  std::vector<std::uint8_t> v(2 * 24, 0);
+  for (int voxel = 0; voxel < 24; ++voxel) {
+    v[voxel] = voxel % 4 == 0 ? 1 : 0;            // layer 0: x == 0
+    v[24 + voxel] = voxel % 4 >= 3 ? 1 : 0;       // layer 1: x == 3
+  }
+  const std::string h =
+      "NRRD0004\ntype: uint8\ndimension: 4\nsizes: 4 3 2 2\nspacings: 1 2 3 1\n"
+      "kinds: domain domain domain domain\nencoding: raw\n"
+      "Segment0_Name:=left\nSegment0_LabelValue:=1\nSegment0_Layer:=0\n"
+      "Segment1_Name:=right\nSegment1_LabelValue:=1\nSegment1_Layer:=1\n\n";
+  const std::string path = dir.file("axis3.seg.nrrd");
+  testing::write_bytes(path, h + as_bytes(v));
+  auto img = read_label_image(path);
+  ASSERT_TRUE(img.ok()) << img.status().message();
+  EXPECT_EQ(img->volume.dims, (std::array<std::int64_t, 3>{4, 3, 2}));
+  EXPECT_NEAR(img->volume.spacing[1], 2.0, 1e-12);
+  for (int voxel = 0; voxel < 24; ++voxel)
+    EXPECT_EQ(img->volume.labels[voxel], voxel % 4 == 0 ? 1 : (voxel % 4 == 3 ? 2 : 0)) << voxel;
+  EXPECT_EQ(img->table.at(2).name, "right");
+}
+
+}  // namespace
+}  // namespace labelmesh::io
