@@ -48,6 +48,15 @@ BENCHMARK(BM_FindSelfIntersections)
     ->Args({128, 1, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+// About 5.2 M triangles (the performance target: well under a minute on one core). The phantom
+// volume alone takes 0.5 GB; run with --benchmark_filter=Large.
+BENCHMARK(BM_FindSelfIntersections)
+    ->Name("Large/BM_FindSelfIntersections")
+    ->Args({512, 0, 1})
+    ->Args({512, 1, 1})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_ValidateSurface(benchmark::State& state) {
   const SurfaceMesh& mesh = phantom_surface(static_cast<int>(state.range(0)), true);

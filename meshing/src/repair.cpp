@@ -98,7 +98,7 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
         buckets[b].push_back(v);
       };
       for (std::int32_t t : offending) {
-        const int r = options.ring + std::max(0, offended[t] - 2);
+        const int r = options.ring + std::max(0, offended[t] - 1);
         ++offended[t];
         for (std::int32_t v : mesh.triangles[t]) reach(v, r);
       }

@@ -33,7 +33,8 @@ struct ValidationReport {
   bool ok() const;
 };
 
-// Runs every check below plus core::open_edges_per_label.
+// Runs every check below plus core::open_edges_per_label. mesh.labels must hold one pair per
+// triangle; if it does not, open_edges_per_label is {0: triangle count} (so ok() is false).
 ValidationReport validate_surface(const SurfaceMesh& mesh, const ValidateOptions& options = {});
 
 // Pairs {i, j} (i < j, sorted ascending) of triangles that intersect other than in their shared
