@@ -188,8 +188,8 @@ StatusOr<LabelTable> read_label_table(const std::string& path) {
       err = parse_index_name_rgba(line, e);
     }
     if (!err.empty()) return InvalidInput(where + err);
-    if (table.count(e.first)) return InvalidInput(where + "label " + std::to_string(e.first) +
-                                                  " listed twice");
+    if (table.count(e.first))
+      return InvalidInput(where + "label " + std::to_string(e.first) + " listed twice");
     table.emplace(e.first, std::move(e.second));
   }
   if (in.bad()) return IoError(path + ": read error");

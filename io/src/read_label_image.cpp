@@ -26,7 +26,6 @@
 #include <itkMetaImageIOFactory.h>
 #include <itkNiftiImageIOFactory.h>
 #include <itkNrrdImageIOFactory.h>
-
 #include <zlib.h>
 
 #include <algorithm>
@@ -97,11 +96,16 @@ std::string component_name(itk::IOComponentEnum t) {
 std::size_t component_size(itk::IOComponentEnum t) {
   using C = itk::IOComponentEnum;
   switch (t) {
-    case C::UCHAR: case C::CHAR: return 1;
-    case C::USHORT: case C::SHORT: return 2;
-    case C::UINT: case C::INT: return sizeof(int);
-    case C::ULONG: case C::LONG: return sizeof(long);
-    case C::ULONGLONG: case C::LONGLONG: return sizeof(long long);
+    case C::UCHAR:
+    case C::CHAR: return 1;
+    case C::USHORT:
+    case C::SHORT: return 2;
+    case C::UINT:
+    case C::INT: return sizeof(int);
+    case C::ULONG:
+    case C::LONG: return sizeof(long);
+    case C::ULONGLONG:
+    case C::LONGLONG: return sizeof(long long);
     case C::FLOAT: return sizeof(float);
     case C::DOUBLE: return sizeof(double);
     default: return 0;
@@ -261,21 +265,25 @@ Status check_stream(const std::string& path) {
     const auto ndim = get(40, std::int16_t{0}, swap);
     if (ndim < 1 || ndim > 7) return Status::Ok();  // let ITK report it
     std::uint64_t voxels = 1;
-    for (int d = 1; d <= ndim; ++d) voxels *= static_cast<std::uint64_t>(
-                                        std::max<std::int16_t>(1, get(40 + 2 * d, std::int16_t{0}, swap)));
+    for (int d = 1; d <= ndim; ++d)
+      voxels *= static_cast<std::uint64_t>(
+          std::max<std::int16_t>(1, get(40 + 2 * d, std::int16_t{0}, swap)));
     const auto bitpix = get(72, std::int16_t{0}, swap);
     const auto vox_offset = get(108, float{0}, swap);
-    expected = static_cast<std::uint64_t>(vox_offset) + voxels * static_cast<std::uint64_t>(bitpix) / 8;
+    expected =
+        static_cast<std::uint64_t>(vox_offset) + voxels * static_cast<std::uint64_t>(bitpix) / 8;
   } else if (header.size() >= 540 && std::memcmp(header.data() + 4, "n+2", 3) == 0) {
     const bool swap = get(0, std::int32_t{0}, false) != 540;
     const auto ndim = get(16, std::int64_t{0}, swap);
     if (ndim < 1 || ndim > 7) return Status::Ok();
     std::uint64_t voxels = 1;
-    for (int d = 1; d <= ndim; ++d) voxels *= static_cast<std::uint64_t>(
-                                        std::max<std::int64_t>(1, get(16 + 8 * d, std::int64_t{0}, swap)));
+    for (int d = 1; d <= ndim; ++d)
+      voxels *= static_cast<std::uint64_t>(
+          std::max<std::int64_t>(1, get(16 + 8 * d, std::int64_t{0}, swap)));
     const auto bitpix = get(14, std::int16_t{0}, swap);
     const auto vox_offset = get(168, std::int64_t{0}, swap);
-    expected = static_cast<std::uint64_t>(vox_offset) + voxels * static_cast<std::uint64_t>(bitpix) / 8;
+    expected =
+        static_cast<std::uint64_t>(vox_offset) + voxels * static_cast<std::uint64_t>(bitpix) / 8;
   } else {
     return Status::Ok();
   }
@@ -316,8 +324,8 @@ Status check_metaimage_length(const std::string& path) {
   if (keys.count("HeaderSize") || (is_compressed && !keys.count("CompressedDataSize")))
     return Status::Ok();
   static const std::map<std::string, std::uint64_t> kSize = {
-      {"MET_CHAR", 1},  {"MET_UCHAR", 1}, {"MET_SHORT", 2},     {"MET_USHORT", 2},
-      {"MET_INT", 4},   {"MET_UINT", 4},  {"MET_LONG", 4},      {"MET_ULONG", 4},
+      {"MET_CHAR", 1},      {"MET_UCHAR", 1},      {"MET_SHORT", 2}, {"MET_USHORT", 2},
+      {"MET_INT", 4},       {"MET_UINT", 4},       {"MET_LONG", 4},  {"MET_ULONG", 4},
       {"MET_LONG_LONG", 8}, {"MET_ULONG_LONG", 8}, {"MET_FLOAT", 4}, {"MET_DOUBLE", 8}};
   auto it = kSize.find(keys["ElementType"]);
   if (it == kSize.end()) return Status::Ok();
@@ -462,7 +470,8 @@ StatusOr<LabelImage> to_label_image(const std::string& path, RawImage raw, bool 
       layer_major = true;
     } else {
       return InvalidInput(path + ": " + std::to_string(ndim) + "D image (" + dims_text + ") with " +
-                          std::to_string(volumes) + " volumes; a single 3D label volume is required");
+                          std::to_string(volumes) +
+                          " volumes; a single 3D label volume is required");
     }
   }
   LabelVolume& vol = result.volume;

@@ -62,11 +62,13 @@ Status relabel(LabelVolume& volume, const RelabelOptions& options) {
   }
   std::set<Label> keep;
   for (Label l : options.only) {
-    if (l <= 0) return InvalidArgument("labels-only: label " + std::to_string(l) +
-                                       " is not a material label (must be > 0)");
+    if (l <= 0)
+      return InvalidArgument("labels-only: label " + std::to_string(l) +
+                             " is not a material label (must be > 0)");
     if (!after.count(l))
       return InvalidArgument("labels-only: label " + std::to_string(l) +
-                             " does not occur in the volume" + (merge.empty() ? "" : " (after merges)"));
+                             " does not occur in the volume" +
+                             (merge.empty() ? "" : " (after merges)"));
     keep.insert(l);
   }
 

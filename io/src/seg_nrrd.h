@@ -14,12 +14,12 @@ namespace labelmesh::io::detail {
 
 // One "Segment<N>_*" group of a .seg.nrrd header.
 struct SegmentInfo {
-  int index = 0;                             // N
-  std::string id;                            // Segment<N>_ID
-  std::string name;                          // Segment<N>_Name
-  std::array<double, 3> color{-1, -1, -1};   // Segment<N>_Color, RGB in [0, 1]; negative if absent
-  Label value = 1;                           // Segment<N>_LabelValue (Slicer < 4.11: absent, 1)
-  int layer = 0;                             // Segment<N>_Layer (absent: 0, or N if multi-layer)
+  int index = 0;                            // N
+  std::string id;                           // Segment<N>_ID
+  std::string name;                         // Segment<N>_Name
+  std::array<double, 3> color{-1, -1, -1};  // Segment<N>_Color, RGB in [0, 1]; negative if absent
+  Label value = 1;                          // Segment<N>_LabelValue (Slicer < 4.11: absent, 1)
+  int layer = 0;                            // Segment<N>_Layer (absent: 0, or N if multi-layer)
 };
 
 // True when the key/value dictionary holds Slicer segment metadata (a "Segment0_..." key).

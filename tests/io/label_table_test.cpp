@@ -106,7 +106,8 @@ TEST(LabelTable, ThreeColourColumnsAndMultiWordNames) {
 }
 
 // The message names the file and line and holds `needle`.
-void expect_error(const TempDir& dir, const std::string& text, int line, const std::string& needle) {
+void expect_error(const TempDir& dir, const std::string& text, int line,
+                  const std::string& needle) {
   auto t = table_from(dir, "bad.txt", text);
   ASSERT_FALSE(t.ok()) << text;
   EXPECT_EQ(t.status().code(), StatusCode::kInvalidInput);

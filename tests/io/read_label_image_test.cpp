@@ -153,7 +153,10 @@ TEST(ReadLabelImage, ValidEdgeCases) {
     Image4::SizeType size = {{3, 4, 5, 1}};
     image->SetRegions(Image4::RegionType(size));
     Image4::SpacingType sp;
-    sp[0] = 0.5; sp[1] = 0.6; sp[2] = 0.7; sp[3] = 1.0;
+    sp[0] = 0.5;
+    sp[1] = 0.6;
+    sp[2] = 0.7;
+    sp[3] = 1.0;
     image->SetSpacing(sp);
     image->Allocate();
     std::iota(image->GetBufferPointer(), image->GetBufferPointer() + 60, std::uint8_t{0});
@@ -451,7 +454,8 @@ TEST(ReadLabelImage, RealLiver) {
 
 TEST(ReadLabelImage, RealTotalSegmentatorAndNoBackground) {
   {
-    const std::string path = std::string(LABELMESH_TEST_DATA_DIR) + "/totalseg_example_seg_mr.nii.gz";
+    const std::string path =
+        std::string(LABELMESH_TEST_DATA_DIR) + "/totalseg_example_seg_mr.nii.gz";
     auto img = read_label_image(path);
     ASSERT_TRUE(img.ok()) << img.status().message();
     EXPECT_EQ(img->volume.dims, (std::array<std::int64_t, 3>{117, 91, 20}));

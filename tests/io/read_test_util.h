@@ -7,6 +7,7 @@
 #include <itkMetaImageIOFactory.h>
 #include <itkNiftiImageIOFactory.h>
 #include <itkNrrdImageIOFactory.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
@@ -16,7 +17,6 @@
 #include <mutex>
 #include <random>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 namespace labelmesh::io::testing {

@@ -84,12 +84,14 @@ TEST(Relabel, ParseOptions) {
     auto r = parse_relabel_options(bad, {});
     ASSERT_FALSE(r.ok()) << bad;
     EXPECT_EQ(r.status().code(), StatusCode::kInvalidArgument);
-    EXPECT_NE(r.status().message().find("'" + bad + "'"), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find("'" + bad + "'"), std::string::npos)
+        << r.status().message();
   }
   for (const std::string bad : {"4", "4:", ":5", "4:5:6", "a:b", "4:0", "4-5"}) {
     auto r = parse_relabel_options("", {bad});
     ASSERT_FALSE(r.ok()) << bad;
-    EXPECT_NE(r.status().message().find("'" + bad + "'"), std::string::npos) << r.status().message();
+    EXPECT_NE(r.status().message().find("'" + bad + "'"), std::string::npos)
+        << r.status().message();
   }
 }
 

@@ -10,8 +10,8 @@ namespace labelmesh::io {
 
 // A label image as read from a file, with what the file says about its labels.
 struct LabelImage {
-  LabelVolume volume;      // labels as int32; dims, spacing, origin, direction as ITK reports (LPS)
-  LabelTable table;        // names/colours found in the file itself (.seg.nrrd segments), else empty
+  LabelVolume volume;  // labels as int32; dims, spacing, origin, direction as ITK reports (LPS)
+  LabelTable table;    // names/colours found in the file itself (.seg.nrrd segments), else empty
   std::string pixel_type;  // component type as stored, e.g. "uint16", "int32", "float32"
 };
 

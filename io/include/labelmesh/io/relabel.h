@@ -12,7 +12,8 @@ namespace labelmesh::io {
 
 struct RelabelOptions {
   // Labels to keep (--labels-only 3,5,7); every other label becomes background 0. Empty (the
-  // default) keeps all labels. Applied after `merges`, so it names labels as they are after merging.
+  // default) keeps all labels. Applied after `merges`, so it names labels as they are after
+  // merging.
   std::vector<Label> only;
   // (from, to) pairs (--merge 4:5): voxels of label `from` become label `to` (> 0). All merges are
   // applied at once as one mapping; a label may be the source of one merge only, and a merge
