@@ -101,7 +101,7 @@ TriBox make_box(const SurfaceMesh& mesh, std::int32_t id) {
 // (CGAL::coplanar_orientation does the same but without static filters, which made it the
 // bottleneck on raw voxel surfaces.)
 bool same_side_coplanar(const Point& p, const Point& q, const Point& r, const Point& s) {
-  for (const auto [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
+  for (const auto& [a, b] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
     const Point2 p2(p[a], p[b]), q2(q[a], q[b]);
     const CGAL::Orientation o_r = CGAL::orientation(p2, q2, Point2(r[a], r[b]));
     if (o_r == CGAL::COLLINEAR) continue;
@@ -196,7 +196,7 @@ bool triangles_intersect(const SurfaceMesh& mesh, std::int32_t ta, std::int32_t 
       CGAL::orientation(a0, a1, a2, b1) == CGAL::COPLANAR &&
       CGAL::orientation(a0, a1, a2, b2) == CGAL::COPLANAR) {
     int x = 0, y = 1;
-    for (const auto [c, d] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
+    for (const auto& [c, d] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
       if (CGAL::orientation(Point2(a0[c], a0[d]), Point2(a1[c], a1[d]), Point2(a2[c], a2[d])) !=
           CGAL::COLLINEAR) {
         x = c;

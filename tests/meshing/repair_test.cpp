@@ -180,7 +180,9 @@ TEST(Repair, RemovesFoldsFromNoiseOnANonManifoldSurface) {
   EXPECT_TRUE(find_self_intersections(mesh).empty());
   EXPECT_LT(result->vertices_moved, static_cast<std::int64_t>(mesh.points.size()));
   for (std::size_t p = 0; p < mesh.points.size(); ++p) {
-    if (mesh.node_classes[p] == NodeClass::kFrozen) EXPECT_EQ(mesh.points[p], raw.points[p]);
+    if (mesh.node_classes[p] == NodeClass::kFrozen) {
+      EXPECT_EQ(mesh.points[p], raw.points[p]);
+    }
   }
   std::int64_t kept_noise = 0;
   for (std::size_t p = 0; p < mesh.points.size(); ++p) {
