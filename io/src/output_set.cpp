@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +15,11 @@
 namespace labelmesh::io {
 
 namespace fs = std::filesystem;
+
+namespace {
+// Shared by all sets of the process, so two sets staging the same name never collide.
+std::atomic<long> g_temp_counter{0};
+}  // namespace
 
 OutputSet::OutputSet(std::string dir) : dir_(std::move(dir)) {}
 
@@ -67,7 +73,7 @@ std::string OutputSet::stage(const std::string& relative_name) {
     // On failure the writer's open() reports "<temp path>: cannot open for writing: ...".
   }
   const std::string temp = (parent / ("." + final_p.filename().string() + ".labelmesh-tmp-" +
-                                      std::to_string(::getpid()) + "-" + std::to_string(counter_++)))
+                                      std::to_string(::getpid()) + "-" + std::to_string(g_temp_counter++)))
                                .string();
   staged_.push_back({relative_name, final_p.string(), temp});
   return temp;

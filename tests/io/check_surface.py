@@ -12,6 +12,8 @@ import json
 import struct
 import sys
 
+import vtk
+
 
 def signed_volume(points, triangles):
     vol = 0.0
@@ -26,14 +28,23 @@ def signed_volume(points, triangles):
 def vtk_polys(poly):
     from vtk.util.numpy_support import vtk_to_numpy
     points = vtk_to_numpy(poly.GetPoints().GetData()).tolist() if poly.GetPoints() else []
-    triangles = []
-    cell_types = set()
-    for i in range(poly.GetNumberOfCells()):
-        cell = poly.GetCell(i)
-        cell_types.add(cell.GetCellType())
-        ids = cell.GetPointIds()
-        triangles.append([ids.GetId(k) for k in range(ids.GetNumberOfIds())])
-    return points, triangles, sorted(cell_types)
+    n = poly.GetNumberOfCells()
+    cell_types = sorted({poly.GetCellType(i) for i in range(n)}) if n < 1000 else None
+    if cell_types is None:
+        types = vtk.vtkCellTypes()
+        poly.GetCellTypes(types)
+        cell_types = sorted(types.GetCellType(i) for i in range(types.GetNumberOfTypes()))
+    if poly.GetNumberOfPolys() == n:  # polys only: take the connectivity arrays directly
+        polys = poly.GetPolys()
+        conn = vtk_to_numpy(polys.GetConnectivityArray()).tolist()
+        offs = vtk_to_numpy(polys.GetOffsetsArray()).tolist()
+        triangles = [conn[offs[i]:offs[i + 1]] for i in range(n)]
+    else:
+        triangles = []
+        for i in range(n):
+            ids = poly.GetCell(i).GetPointIds()
+            triangles.append([ids.GetId(k) for k in range(ids.GetNumberOfIds())])
+    return points, triangles, cell_types
 
 
 def read_vtk_dataset(poly):

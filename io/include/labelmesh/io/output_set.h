@@ -52,7 +52,6 @@ class OutputSet {
   std::string dir_;
   std::vector<Staged> staged_;
   std::vector<std::string> created_dirs_;  // by stage(), deepest last
-  int counter_ = 0;
 };
 
 }  // namespace labelmesh::io
