@@ -36,8 +36,8 @@ void BM_FindSelfIntersections(benchmark::State& state) {
   }
   state.counters["triangles"] = static_cast<double>(mesh.triangles.size());
   state.counters["pairs"] = static_cast<double>(pairs);
-  state.counters["tri_per_s"] = benchmark::Counter(
-      static_cast<double>(mesh.triangles.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["tri_per_s"] = benchmark::Counter(static_cast<double>(mesh.triangles.size()),
+                                                   benchmark::Counter::kIsIterationInvariantRate);
 }
 // Args: phantom size, smoothed, threads.
 BENCHMARK(BM_FindSelfIntersections)

@@ -78,7 +78,7 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
     const core::Csr incident = core::vertex_triangles(mesh);
     std::vector<std::uint8_t> level(n_points, 0);  // 0 untouched, 1 halfway back, 2 at reference
     std::vector<std::uint8_t> moved(n_points, 0);
-    std::vector<int> budget(n_points, -1);            // rings left to spread, -1 = not reached
+    std::vector<int> budget(n_points, -1);                // rings left to spread, -1 = not reached
     std::vector<int> offended(mesh.triangles.size(), 0);  // rounds each triangle has offended
     std::vector<std::uint8_t> tri_mark(mesh.triangles.size(), 0);
 
@@ -148,8 +148,7 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
       for (const Pair& p : pairs) {
         if (!tri_mark[p[0]] && !tri_mark[p[1]]) next.push_back(p);
       }
-      const std::vector<Pair> local =
-          find_self_intersections_among(mesh, touched, options.threads);
+      const std::vector<Pair> local = find_self_intersections_among(mesh, touched, options.threads);
       for (std::int32_t t : touched) tri_mark[t] = 0;
       next.insert(next.end(), local.begin(), local.end());
       std::sort(next.begin(), next.end());

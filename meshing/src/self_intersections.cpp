@@ -27,9 +27,9 @@
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
-#include <utility>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/validate.h"
@@ -267,43 +267,46 @@ std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<
     for (std::size_t s = 1; s < slabs; ++s) limits[s] = lows[s * lows.size() / slabs];
   }
   std::vector<std::vector<Pair>> found(slabs);
-  core::parallel_for_chunks(0, static_cast<std::int64_t>(slabs), 1, threads,
-                            [&](std::int64_t s_begin, std::int64_t s_end, std::int64_t) {
-    for (std::int64_t s = s_begin; s < s_end; ++s) {
-      const float x0 = limits[s], x1 = limits[s + 1];
-      const auto in_slab = [&](const TriBox& b) { return b.lo[0] < x1 && b.hi[0] >= x0; };
-      std::vector<TriBox> q, t;
-      if (slabs == 1) {
-        q = queries;
-      } else {
-        for (const TriBox& b : queries) if (in_slab(b)) q.push_back(b);
-      }
-      std::vector<Pair>& out = found[s];
-      const auto callback = [&](const TriBox& a, const TriBox& b) {
-        if (a.tri == b.tri) return;
-        const float ref = std::max(a.lo[0], b.lo[0]);
-        if (ref < x0 || ref >= x1) return;  // this pair belongs to another slab
-        if (triangles_intersect(mesh, a.tri, b.tri)) {
-          out.push_back({std::min(a.tri, b.tri), std::max(a.tri, b.tri)});
+  core::parallel_for_chunks(
+      0, static_cast<std::int64_t>(slabs), 1, threads,
+      [&](std::int64_t s_begin, std::int64_t s_end, std::int64_t) {
+        for (std::int64_t s = s_begin; s < s_end; ++s) {
+          const float x0 = limits[s], x1 = limits[s + 1];
+          const auto in_slab = [&](const TriBox& b) { return b.lo[0] < x1 && b.hi[0] >= x0; };
+          std::vector<TriBox> q, t;
+          if (slabs == 1) {
+            q = queries;
+          } else {
+            for (const TriBox& b : queries)
+              if (in_slab(b)) q.push_back(b);
+          }
+          std::vector<Pair>& out = found[s];
+          const auto callback = [&](const TriBox& a, const TriBox& b) {
+            if (a.tri == b.tri) return;
+            const float ref = std::max(a.lo[0], b.lo[0]);
+            if (ref < x0 || ref >= x1) return;  // this pair belongs to another slab
+            if (triangles_intersect(mesh, a.tri, b.tri)) {
+              out.push_back({std::min(a.tri, b.tri), std::max(a.tri, b.tri)});
+            }
+          };
+          if (self) {
+            CGAL::box_self_intersection_d(q.begin(), q.end(), callback,
+                                          CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 2000,
+                                          CGAL::Box_intersection_d::CLOSED);
+          } else {
+            if (slabs == 1) {
+              t = targets;
+            } else {
+              for (const TriBox& b : targets)
+                if (in_slab(b)) t.push_back(b);
+            }
+            CGAL::box_intersection_d(q.begin(), q.end(), t.begin(), t.end(), callback,
+                                     CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 2000,
+                                     CGAL::Box_intersection_d::CLOSED,
+                                     CGAL::Box_intersection_d::BIPARTITE);
+          }
         }
-      };
-      if (self) {
-        CGAL::box_self_intersection_d(q.begin(), q.end(), callback,
-                                      CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 2000,
-                                      CGAL::Box_intersection_d::CLOSED);
-      } else {
-        if (slabs == 1) {
-          t = targets;
-        } else {
-          for (const TriBox& b : targets) if (in_slab(b)) t.push_back(b);
-        }
-        CGAL::box_intersection_d(q.begin(), q.end(), t.begin(), t.end(), callback,
-                                 CGAL::Box_intersection_d::Box_traits_d<TriBox>(), 2000,
-                                 CGAL::Box_intersection_d::CLOSED,
-                                 CGAL::Box_intersection_d::BIPARTITE);
-      }
-    }
-  });
+      });
   std::vector<Pair> pairs;
   std::size_t total = 0;
   for (const auto& f : found) total += f.size();

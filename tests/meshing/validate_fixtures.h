@@ -48,8 +48,8 @@ inline SurfaceMesh make_box(const Vec3& lo, const Vec3& hi, Label label = 1) {
 // A geodesic sphere: the icosahedron subdivided `levels` times (20 * 4^levels triangles).
 inline SurfaceMesh make_sphere(const Vec3& centre, double radius, int levels, Label label = 1) {
   const double g = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3> p{{-1, g, 0}, {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
-                      {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<Vec3> p{{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+                      {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
   std::vector<Triangle> t{{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                           {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                           {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
@@ -65,8 +65,8 @@ inline SurfaceMesh make_sphere(const Vec3& centre, double radius, int levels, La
       const auto key = std::minmax(a, b);
       auto it = mid.find(key);
       if (it != mid.end()) return it->second;
-      p.push_back(normalise({(p[a][0] + p[b][0]) / 2, (p[a][1] + p[b][1]) / 2,
-                             (p[a][2] + p[b][2]) / 2}));
+      p.push_back(
+          normalise({(p[a][0] + p[b][0]) / 2, (p[a][1] + p[b][1]) / 2, (p[a][2] + p[b][2]) / 2}));
       const int id = static_cast<int>(p.size()) - 1;
       mid.emplace(key, id);
       return id;

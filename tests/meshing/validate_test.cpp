@@ -58,19 +58,20 @@ TEST(SelfIntersections, SharedVertexWithPiercingEdgeIntersects) {
   mesh.points[3][2] = 1.0;
   EXPECT_TRUE(find_self_intersections(mesh).empty());
   // Coplanar wedges that overlap, sharing only vertex 0.
-  auto wedges = make_mesh({{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {2, 0.2, 0}, {1, 2, 0}},
-                          {{0, 1, 2}, {0, 3, 4}});
+  auto wedges =
+      make_mesh({{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {2, 0.2, 0}, {1, 2, 0}}, {{0, 1, 2}, {0, 3, 4}});
   EXPECT_EQ(find_self_intersections(wedges), (std::vector<Pair>{{0, 1}}));
   // Coplanar wedges that do not overlap.
-  auto apart = make_mesh({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 2, 0}, {0, 2, 0}},
-                         {{0, 1, 2}, {0, 3, 4}});
+  auto apart =
+      make_mesh({{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 2, 0}, {0, 2, 0}}, {{0, 1, 2}, {0, 3, 4}});
   EXPECT_TRUE(find_self_intersections(apart).empty());
 }
 
 TEST(SelfIntersections, NonManifoldFanOnOneEdgeIsFine) {
   // Four triangles around the edge 0-1 (the z axis), in four different half-planes.
-  auto mesh = make_mesh({{0, 0, 0}, {0, 0, 1}, {1, 0, 0.5}, {0, 1, 0.5}, {-1, 0, 0.5}, {0.3, -1, 0.5}},
-                        {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {1, 0, 5}});
+  auto mesh =
+      make_mesh({{0, 0, 0}, {0, 0, 1}, {1, 0, 0.5}, {0, 1, 0.5}, {-1, 0, 0.5}, {0.3, -1, 0.5}},
+                {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {1, 0, 5}});
   EXPECT_TRUE(find_self_intersections(mesh).empty());
   // A fifth one folded onto the first (same half-plane) does intersect it.
   mesh.points.push_back({0.5, 0, 0.5});
@@ -93,8 +94,9 @@ TEST(SelfIntersections, CoincidentPositionsCountAsShared) {
                           {{0, 1, 2}, {3, 4, 5}});
   EXPECT_TRUE(find_self_intersections(corner).empty());
   // A vertex of one triangle touching the inside of another is an intersection.
-  auto touch = make_mesh({{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0.5, 0.5, 0}, {0.5, 0.5, 1}, {1, 0.2, 1}},
-                         {{0, 1, 2}, {3, 4, 5}});
+  auto touch =
+      make_mesh({{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0.5, 0.5, 0}, {0.5, 0.5, 1}, {1, 0.2, 1}},
+                {{0, 1, 2}, {3, 4, 5}});
   EXPECT_EQ(find_self_intersections(touch), (std::vector<Pair>{{0, 1}}));
 }
 
@@ -108,7 +110,7 @@ TEST(Validate, DegenerateTrianglesAreReported) {
   mesh.points.push_back({0.5, 0.5, 0.5});
   mesh.points.push_back({0.25, 0.25, 0.25});
   const auto n = static_cast<std::int32_t>(mesh.points.size());
-  mesh.triangles.push_back({0, n - 2, 7});  // collinear: on the diagonal (0,0,0)-(1,1,1)
+  mesh.triangles.push_back({0, n - 2, 7});          // collinear: on the diagonal (0,0,0)-(1,1,1)
   mesh.triangles.push_back({n - 1, n - 1, n - 2});  // repeated id
   mesh.triangles.push_back({0, 1, n + 5});          // id out of range
   mesh.labels.resize(mesh.triangles.size(), LabelPair{1, 0});
@@ -162,8 +164,8 @@ TEST(Validate, MaxReportedPairsTruncatesListButNotCount) {
   EXPECT_EQ(report.intersecting_pairs.size(), 5u);
   const auto all = find_self_intersections(mesh);
   EXPECT_EQ(static_cast<std::int64_t>(all.size()), report.self_intersecting_pairs);
-  EXPECT_TRUE(std::equal(report.intersecting_pairs.begin(), report.intersecting_pairs.end(),
-                         all.begin()));
+  EXPECT_TRUE(
+      std::equal(report.intersecting_pairs.begin(), report.intersecting_pairs.end(), all.begin()));
 }
 
 // Two overlapping fine spheres: enough boxes for several slabs.
@@ -198,7 +200,8 @@ TEST(SelfIntersections, AmongMatchesTheFullSearch) {
   std::mt19937 rng(7);
   std::vector<std::int32_t> subset;
   for (std::size_t k = 0; k < all.size(); k += 7) subset.push_back(all[k][k % 2]);
-  std::uniform_int_distribution<std::int32_t> any(0, static_cast<std::int32_t>(mesh.triangles.size()) - 1);
+  std::uniform_int_distribution<std::int32_t> any(
+      0, static_cast<std::int32_t>(mesh.triangles.size()) - 1);
   for (int k = 0; k < 200; ++k) subset.push_back(any(rng));
   const std::set<std::int32_t> in(subset.begin(), subset.end());
   std::vector<Pair> expected;
@@ -227,7 +230,8 @@ TEST(SelfIntersections, RandomSoupAgreesWithPerTriangleQueries) {
   SurfaceMesh mesh;
   for (int t = 0; t < 400; ++t) {
     const Vec3 c{pos(rng), pos(rng), pos(rng)};
-    for (int k = 0; k < 3; ++k) mesh.points.push_back({c[0] + off(rng), c[1] + off(rng), c[2] + off(rng)});
+    for (int k = 0; k < 3; ++k)
+      mesh.points.push_back({c[0] + off(rng), c[1] + off(rng), c[2] + off(rng)});
     mesh.triangles.push_back({3 * t, 3 * t + 1, 3 * t + 2});
     mesh.labels.push_back({1, 0});
   }
@@ -255,8 +259,8 @@ LabelVolume synthetic_volume() {
       for (std::int64_t i = 0; i < v.dims[0]; ++i) {
         const double dx = i - 5.0, dy = j - 5.5, dz = k - 4.5;
         Label l = 0;
-        if (dx * dx + dy * dy + dz * dz < 16.0) l = 1;    // a ball
-        if (l == 1 && i > 6) l = 2;                        // cut by a second label
+        if (dx * dx + dy * dy + dz * dz < 16.0) l = 1;               // a ball
+        if (l == 1 && i > 6) l = 2;                                  // cut by a second label
         if (i >= 11 && j >= 2 && j <= 4 && k >= 2 && k <= 6) l = 3;  // a separate bar
         v.labels[v.index(i, j, k)] = l;
       }
@@ -303,13 +307,15 @@ TEST(ValidateExtracted, RawPhantomSurfaceIsCleanAndFoldIsCaught) {
     const Vec3& b = folded.points[t[1]];
     const Vec3& c = folded.points[t[2]];
     const Vec3 e1{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    Vec3 n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+           e1[0] * e2[1] - e1[1] * e2[0]};
     const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     for (double& x : n) x /= len;
     const Vec3 centre{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
     const Vec3& u = folded.points[first[1]];
-    const double du = (u[0] - centre[0]) * n[0] + (u[1] - centre[1]) * n[1] + (u[2] - centre[2]) * n[2];
-    if (std::abs(du) < 1.0) continue;  // u (nearly) in T's plane: try another T
+    const double du =
+        (u[0] - centre[0]) * n[0] + (u[1] - centre[1]) * n[1] + (u[2] - centre[2]) * n[2];
+    if (std::abs(du) < 1.0) continue;            // u (nearly) in T's plane: try another T
     const double delta = du > 0 ? -0.01 : 0.01;  // mm, opposite side from u
     for (int d = 0; d < 3; ++d) folded.points[v][d] = centre[d] + delta * n[d];
     moved = true;

@@ -26,7 +26,7 @@ struct ValidationReport {
   std::vector<std::array<std::int32_t, 2>> intersecting_pairs;  // first max_reported_pairs, sorted
   std::vector<std::int32_t> intersecting_triangles;  // every triangle in any pair, sorted unique
   std::int64_t degenerate_triangles = 0;
-  std::vector<std::int32_t> degenerate;               // ids of all degenerate triangles, ascending
+  std::vector<std::int32_t> degenerate;                // ids of all degenerate triangles, ascending
   std::map<Label, std::int64_t> open_edges_per_label;  // as core::open_edges_per_label
 
   // No self-intersection, no degenerate triangle and no open edge for any label.
