@@ -522,3 +522,21 @@ TEST(ReadLabelImage, EveryRealFileMatchesTheDataReadme) {
 
 }  // namespace
 }  // namespace labelmesh::io
+
+namespace labelmesh::io {
+namespace {
+
+TEST(ReadLabelImage, FileWithoutReadPermission) {
+  TempDir dir;
+  const std::string path = dir.file("locked.nii.gz");
+  write_itk_image<std::uint8_t>(path, kDims, std::vector<std::uint8_t>(60, 1));
+  std::filesystem::permissions(path, std::filesystem::perms::none);
+  if (std::ifstream(path).good()) GTEST_SKIP() << "running as root: permissions are not enforced";
+  auto img = read_label_image(path);
+  ASSERT_FALSE(img.ok());
+  EXPECT_EQ(img.status().code(), StatusCode::kIoError);
+  EXPECT_EQ(img.status().message(), path + ": cannot open for reading");
+}
+
+}  // namespace
+}  // namespace labelmesh::io

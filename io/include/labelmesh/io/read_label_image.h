@@ -12,7 +12,9 @@ namespace labelmesh::io {
 struct LabelImage {
   LabelVolume volume;  // labels as int32; dims, spacing, origin, direction as ITK reports (LPS)
   LabelTable table;    // names/colours found in the file itself (.seg.nrrd segments), else empty
-  std::string pixel_type;  // component type as stored, e.g. "uint16", "int32", "float32"
+  // Component type as ITK reads it, e.g. "uint16", "int32", "float32". A NIfTI file with a
+  // scl_slope/scl_inter scaling reads as "float32" (values scaled, then checked for integrality).
+  std::string pixel_type;
 };
 
 struct ReadOptions {
