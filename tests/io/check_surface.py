@@ -284,8 +284,10 @@ def main():
     try:
         out = fn(path)
         out["ok"] = True
-    except Exception as e:  # report, the C++ test fails on ok == false
+    except BaseException as e:  # meshio may sys.exit; report, the test fails on ok == false
         out = {"ok": False, "error": "%s: %s" % (type(e).__name__, e)}
+    # On a line of its own: readers may print warnings to stdout before it.
+    print()
     print(json.dumps(out))
 
 

@@ -133,7 +133,10 @@ def check_gmsh(path):
         out["save_returncode"] = save.returncode
         out["save_errors"] = [l for l in (save.stdout + save.stderr).splitlines() if "Error" in l]
         if save.returncode == 0 and os.path.exists(resaved):
-            out["resaved"] = summarize_gmsh_mesh(meshio.read(resaved, file_format="gmsh"))
+            try:
+                out["resaved"] = summarize_gmsh_mesh(meshio.read(resaved, file_format="gmsh"))
+            except BaseException as e:  # meshio sys.exit()s, e.g. on gmsh's empty output
+                out["resaved_error"] = "%s: %s" % (type(e).__name__, e)
     return out
 
 
@@ -154,11 +157,6 @@ def check_medit(path):
 def check_inp(path):
     import meshio
     m = meshio.read(path, file_format="abaqus")
-    tet_blocks = []
-    for name, per_block in m.cell_sets.items():
-        for c, ids in zip(m.cells, per_block):
-            if c.type == "tetra" and len(ids):
-                tet_blocks.append((0, c.data[ids]))
     out = summarize(m.points, [], [])
     out["block_types"] = [c.type for c in m.cells]
     out["tets"] = int(sum(len(c.data) for c in m.cells if c.type == "tetra"))
@@ -235,8 +233,10 @@ def main():
     try:
         out = fn(path)
         out["ok"] = True
-    except Exception as e:  # report, the C++ test fails on ok == false
+    except BaseException as e:  # meshio may sys.exit; report, the test fails on ok == false
         out = {"ok": False, "error": "%s: %s" % (type(e).__name__, e)}
+    # On a line of its own: readers may print warnings to stdout before it.
+    print()
     print(json.dumps(out))
 
 

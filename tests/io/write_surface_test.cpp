@@ -248,6 +248,26 @@ TEST(WriteSurface, LargeSurfaceCrossesBufferBoundaries) {
   }
 }
 
+TEST(WriteSurface, EmptySurfaceGivesValidEmptyFiles) {
+  ScratchDir dir;
+  const SurfaceMesh empty;
+  for (const std::string kind : {"vtp", "vtk", "ply"}) {
+    const std::string path = dir.file("empty." + kind);
+    Status s = kind == "vtp" ? write_surface_vtp(path, empty, {})
+               : kind == "vtk" ? write_surface_vtk(path, empty, {})
+                               : write_surface_ply(path, empty, {});
+    ASSERT_TRUE(s.ok()) << s.message();
+    const auto j = run_checker("check_surface.py", kind, path);
+    ASSERT_TRUE(j["ok"].get<bool>()) << kind << ": " << j.dump();
+    EXPECT_TRUE(j["triangles"].empty()) << kind;
+  }
+  OutputSet out(dir.file("run"));
+  ASSERT_TRUE(out.prepare().ok());
+  auto names = write_label_stls(out, empty, {});
+  ASSERT_TRUE(names.ok());
+  EXPECT_TRUE(names->empty());
+}
+
 TEST(WriteSurface, ErrorsNameThePath) {
   ScratchDir dir;
   const SurfaceMesh m = two_boxes();

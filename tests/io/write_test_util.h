@@ -54,7 +54,11 @@ inline nlohmann::json run_checker(const std::string& script, const std::string& 
     while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) output.append(buf, n);
     ::pclose(p);
   }
-  nlohmann::json j = nlohmann::json::parse(output, nullptr, /*allow_exceptions=*/false);
+  // The JSON is the last line; readers may have printed warnings before it.
+  std::string last = output;
+  while (!last.empty() && last.back() == '\n') last.pop_back();
+  if (auto nl = last.rfind('\n'); nl != std::string::npos) last = last.substr(nl + 1);
+  nlohmann::json j = nlohmann::json::parse(last, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) return {{"ok", false}, {"error", "checker output is not JSON: " + output}};
   return j;
 }

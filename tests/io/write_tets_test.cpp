@@ -231,5 +231,19 @@ TEST(WriteTets, InvalidMeshesAndPathsAreReported) {
   EXPECT_NE(s.message().find("shared by 3 tets"), std::string::npos) << s.message();
 }
 
+TEST(WriteTets, EmptyMeshGivesValidEmptyFiles) {
+  ScratchDir dir;
+  const TetMesh empty;
+  ASSERT_TRUE(write_tets_vtu(dir.file("e.vtu"), empty, {}).ok());
+  ASSERT_TRUE(write_tets_msh(dir.file("e.msh"), empty, {}).ok());
+  const auto v = run_checker("check_tets.py", "vtu", dir.file("e.vtu"));
+  ASSERT_TRUE(v["ok"].get<bool>()) << v.dump();
+  EXPECT_EQ(v["tets"].get<int>(), 0);
+  const auto g = run_checker("check_tets.py", "gmsh", dir.file("e.msh"));
+  ASSERT_TRUE(g["ok"].get<bool>()) << g.dump();
+  EXPECT_EQ(g["check_returncode"].get<int>(), 0) << g.dump();
+  EXPECT_TRUE(g["check_errors"].empty()) << g.dump();
+}
+
 }  // namespace
 }  // namespace labelmesh::io
