@@ -1,0 +1,71 @@
+// Quadric-error-metric edge-collapse simplification (Garland and Heckbert 1997) of a labelled,
+// non-manifold surface, as in section 5 of Reitinger, Bornik and Beichel (WSCG 2005), with the
+// topological and geometric guards a tetrahedral mesher needs downstream.
+#pragma once
+
+#include <cstdint>
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::meshing {
+
+struct SimplifyOptions {
+  // Stop when at most this many triangles remain; 0 = unused.
+  std::int64_t target_triangles = 0;
+  // Stop when at most ratio * (input triangles) remain; 0 = unused. When both targets are set the
+  // stricter one (the smaller triangle count) wins. With neither set, simplification runs until no
+  // admissible collapse is left (or max_error stops it).
+  double target_ratio = 0.1;
+  // mm. A collapse whose quadric error, expressed as an RMS distance (sqrt of the area-weighted
+  // mean squared distance to the accumulated planes), exceeds this is never made. 0 = unbounded.
+  double max_error = 0;
+  // Degrees. A collapse that creates a triangle with a smaller angle is rejected, unless its
+  // worst new angle is no worse than the worst angle among the triangles it replaces.
+  double min_angle_deg = 10;
+  // Degrees. A collapse that turns any surviving triangle's normal by more than this is rejected
+  // (90 would only catch flips; smaller keeps the surface smoother and self-intersections rarer).
+  double max_normal_change_deg = 60;
+  // Dimensionless. Weight of the Garland-Heckbert constraint planes along junction curves
+  // (planes through a junction edge, perpendicular to each of its triangles, weighted by
+  // feature_weight * edge length^2), relative to the area-weighted face planes.
+  double feature_weight = 10;
+  // Place the vertex of a collapse between two free vertices (inside one interface patch) so that
+  // the volume enclosed by its star is unchanged (after Lindstrom and Turk): both labels of the
+  // patch keep their volume. Collapses along junction curves and onto curve or fixed vertices
+  // cannot move freely and are not volume-corrected.
+  bool preserve_volume = true;
+  // Reject collapses whose new triangles intersect nearby triangles (uniform-grid search, exact
+  // predicates). Turning it off is faster but may produce self-intersections.
+  bool check_self_intersections = true;
+};
+
+struct SimplifyReport {
+  std::int64_t triangles_before = 0, triangles_after = 0;
+  std::int64_t points_before = 0, points_after = 0;
+  std::int64_t collapses = 0;
+  std::int64_t rejected_topology = 0;  // link condition, label-pair or patch-topology guard
+  std::int64_t rejected_geometry = 0;  // normal change, minimum angle, self-intersection
+  double min_angle_deg_after = 0;      // smallest triangle angle of the output (degrees)
+  double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
+};
+
+// Simplifies `mesh` in place. Guarantees, for a valid input (every region closed and consistently
+// oriented, label pairs in the convention of core/types.h):
+// - every triangle keeps its label pair; no label pair or interface patch disappears; no new
+//   contact between labels appears;
+// - junction curves (edges whose triangles carry different label pairs, or non-manifold edges) are
+//   only simplified along themselves; their meeting points, vertices on edges where regions touch
+//   only diagonally, vertices whose star is not a single fan per sector, and vertices classified
+//   kFrozen never move and are never removed;
+// - every region stays closed and consistently oriented; each collapse passes a link condition
+//   generalised to non-manifold edges;
+// - no triangle normal turns by more than max_normal_change_deg, no new triangle with an angle
+//   below min_angle_deg (unless it improves on the angles it replaces), and (when
+//   check_self_intersections) no new intersection between triangles.
+// node_classes (if present) stay valid; the output is compacted (no unused points).
+// Errors: inconsistent array sizes, out-of-range vertex ids, or out-of-range options.
+StatusOr<SimplifyReport> simplify_surface(SurfaceMesh& mesh, const SimplifyOptions& options,
+                                          const ProgressCallback& progress = {});
+
+}  // namespace labelmesh::meshing

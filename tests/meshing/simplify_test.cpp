@@ -1,0 +1,463 @@
+#include "labelmesh/meshing/simplify.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <numeric>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/phantom.h"
+#include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/distance.h"
+#include "labelmesh/meshing/validate.h"
+
+namespace labelmesh {
+namespace {
+
+using meshing::SimplifyOptions;
+using meshing::simplify_surface;
+
+// ---------------------------------------------------------------------------------------------
+// Synthetic volumes.
+
+LabelVolume make_volume(int nx, int ny, int nz, double spacing = 1.0) {
+  LabelVolume v;
+  v.dims = {nx, ny, nz};
+  v.spacing = {spacing, spacing, spacing};
+  v.origin = {3.0, -2.0, 1.5};
+  v.labels.assign(v.voxel_count(), 0);
+  return v;
+}
+
+// A ball of label 2 with a ball of label 1 inside (nested shells).
+LabelVolume nested_balls(int n = 24) {
+  LabelVolume v = make_volume(n, n, n);
+  const double c = (n - 1) / 2.0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+        v.labels[v.index(i, j, k)] = r < 0.3 * n ? 1 : (r < 0.45 * n ? 2 : 0);
+      }
+  return v;
+}
+
+// A cube split into octants with labels 1..8: eight labels meet at its centre.
+LabelVolume eight_octants(int n = 20, int margin = 2) {
+  LabelVolume v = make_volume(n, n, n);
+  const int lo = margin, hi = n - margin, mid = n / 2;
+  for (int k = lo; k < hi; ++k)
+    for (int j = lo; j < hi; ++j)
+      for (int i = lo; i < hi; ++i)
+        v.labels[v.index(i, j, k)] = 1 + (i >= mid) + 2 * (j >= mid) + 4 * (k >= mid);
+  return v;
+}
+
+// A box of label 1 (x < mid) and 2 (x >= mid), crossed by a one-voxel thin sheet of label 3
+// (constant y) through both halves.
+LabelVolume thin_sheet(int n = 20) {
+  LabelVolume v = make_volume(n, n, n);
+  for (int k = 2; k < n - 2; ++k)
+    for (int j = 2; j < n - 2; ++j)
+      for (int i = 2; i < n - 2; ++i)
+        v.labels[v.index(i, j, k)] = (j == n / 2) ? 3 : (i < n / 2 ? 1 : 2);
+  return v;
+}
+
+SurfaceMesh extract(const LabelVolume& v, bool smooth) {
+  auto r = core::extract_surface(v);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  SurfaceMesh m = std::move(r).value();
+  if (smooth) {
+    core::SmoothOptions so;
+    EXPECT_TRUE(core::smooth_surface(m, so).ok());
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Independent checks (written without the simplifier's data structures).
+
+using EdgeKey = std::pair<std::int32_t, std::int32_t>;
+
+std::map<EdgeKey, std::vector<std::int32_t>> edge_triangles(const SurfaceMesh& m) {
+  std::map<EdgeKey, std::vector<std::int32_t>> e;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    for (int c = 0; c < 3; ++c) {
+      std::int32_t a = m.triangles[t][c], b = m.triangles[t][(c + 1) % 3];
+      if (a > b) std::swap(a, b);
+      e[{a, b}].push_back(static_cast<std::int32_t>(t));
+    }
+  }
+  return e;
+}
+
+// Positions of the vertices that must never move: kFrozen ones and the meeting points of junction
+// curves (vertices with a number of junction edges other than 0 and 2). A junction edge is one
+// whose triangles carry more than one distinct label pair.
+std::vector<Vec3> fixed_positions(const SurfaceMesh& m) {
+  std::vector<int> junction_degree(m.points.size(), 0);
+  for (const auto& [e, tris] : edge_triangles(m)) {
+    std::set<LabelPair> pairs;
+    for (auto t : tris) pairs.insert(m.labels[t]);
+    if (pairs.size() > 1) {
+      ++junction_degree[e.first];
+      ++junction_degree[e.second];
+    }
+  }
+  std::vector<Vec3> out;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const bool frozen = !m.node_classes.empty() && m.node_classes[v] == NodeClass::kFrozen;
+    if (frozen || (junction_degree[v] != 0 && junction_degree[v] != 2)) out.push_back(m.points[v]);
+  }
+  return out;
+}
+
+// Interface patches: connected components of triangles of one label pair (through edges), with
+// their Euler characteristic V - E + F, as a sorted list of (pair, euler).
+std::vector<std::tuple<LabelPair, std::int64_t>> patches(const SurfaceMesh& m) {
+  const std::size_t n = m.triangles.size();
+  std::vector<std::int32_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::int32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  const auto edges = edge_triangles(m);
+  for (const auto& [e, tris] : edges) {
+    for (std::size_t i = 0; i < tris.size(); ++i)
+      for (std::size_t j = i + 1; j < tris.size(); ++j)
+        if (m.labels[tris[i]] == m.labels[tris[j]]) parent[find(tris[i])] = find(tris[j]);
+  }
+  std::map<std::int32_t, std::set<std::int32_t>> verts;
+  std::map<std::int32_t, std::set<EdgeKey>> es;
+  std::map<std::int32_t, std::int64_t> faces;
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::int32_t root = find(static_cast<std::int32_t>(t));
+    ++faces[root];
+    for (int c = 0; c < 3; ++c) {
+      std::int32_t a = m.triangles[t][c], b = m.triangles[t][(c + 1) % 3];
+      verts[root].insert(a);
+      es[root].insert({std::min(a, b), std::max(a, b)});
+    }
+  }
+  std::vector<std::tuple<LabelPair, std::int64_t>> out;
+  for (const auto& [root, f] : faces) {
+    out.emplace_back(m.labels[root], static_cast<std::int64_t>(verts[root].size()) -
+                                          static_cast<std::int64_t>(es[root].size()) + f);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+double min_angle_deg(const SurfaceMesh& m) {
+  double worst = 180;
+  for (const auto& t : m.triangles) {
+    for (int c = 0; c < 3; ++c) {
+      const Vec3& p = m.points[t[c]];
+      const Vec3& q = m.points[t[(c + 1) % 3]];
+      const Vec3& r = m.points[t[(c + 2) % 3]];
+      const Vec3 a{q[0] - p[0], q[1] - p[1], q[2] - p[2]}, b{r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+      const double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+      const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+      const double lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+      worst = std::min(worst, std::acos(std::clamp(d / (la * lb), -1.0, 1.0)) * 180 / M_PI);
+    }
+  }
+  return worst;
+}
+
+// The node class a vertex should have given the labels of its triangles (kFrozen kept as is).
+std::vector<NodeClass> derived_classes(const SurfaceMesh& m) {
+  std::vector<std::set<Label>> labels(m.points.size());
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (auto v : m.triangles[t]) labels[v].insert({m.labels[t][0], m.labels[t][1]});
+  std::vector<NodeClass> out(m.points.size());
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const bool bg = labels[v].count(0) > 0;
+    if (m.node_classes[v] == NodeClass::kFrozen)
+      out[v] = NodeClass::kFrozen;
+    else if (labels[v].size() <= 2)
+      out[v] = bg ? NodeClass::kDomain : NodeClass::kInterface;
+    else
+      out[v] = bg ? NodeClass::kDomainJunction : NodeClass::kJunction;
+  }
+  return out;
+}
+
+struct Tolerances {
+  double volume_rel = 0.03;  // per-label enclosed volume, relative
+  double hausdorff = 0;      // mm; 0 = not checked
+};
+
+// Simplifies a copy of `before` and checks every invariant; returns the result.
+SurfaceMesh simplify_and_check(const SurfaceMesh& before, const SimplifyOptions& options,
+                               const Tolerances& tol) {
+  SurfaceMesh after = before;
+  auto rep = simplify_surface(after, options);
+  EXPECT_TRUE(rep.ok()) << rep.status().message();
+  if (!rep.ok()) return after;
+  EXPECT_EQ(rep->triangles_before, static_cast<std::int64_t>(before.triangles.size()));
+  if (std::getenv("LABELMESH_SIMPLIFY_VERBOSE")) {
+    std::printf("triangles %lld -> %lld, collapses %lld, rejected topology %lld geometry %lld, "
+                "min angle %.2f, max error %.4g\n",
+                (long long)rep->triangles_before, (long long)rep->triangles_after,
+                (long long)rep->collapses, (long long)rep->rejected_topology,
+                (long long)rep->rejected_geometry, rep->min_angle_deg_after,
+                rep->max_collapse_error);
+  }
+  EXPECT_EQ(rep->triangles_after, static_cast<std::int64_t>(after.triangles.size()));
+  EXPECT_LT(after.triangles.size(), before.triangles.size());
+  EXPECT_EQ(after.labels.size(), after.triangles.size());
+  EXPECT_EQ(after.node_classes.size(), after.points.size());
+
+  // Compacted: every point used.
+  std::vector<char> used(after.points.size(), 0);
+  for (const auto& t : after.triangles)
+    for (auto v : t) used[v] = 1;
+  EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0) << "unused points";
+
+  // Every region closed and consistently oriented.
+  for (const auto& [label, open] : core::open_edges_per_label(after))
+    EXPECT_EQ(open, 0) << "label " << label << " is open";
+  // Every label pair still present, none new.
+  std::set<LabelPair> pairs_before, pairs_after;
+  for (const auto& [p, n] : core::triangles_per_label_pair(before)) pairs_before.insert(p);
+  for (const auto& [p, n] : core::triangles_per_label_pair(after)) pairs_after.insert(p);
+  EXPECT_EQ(pairs_before, pairs_after);
+  // Every interface patch kept with its topology.
+  EXPECT_EQ(patches(before), patches(after));
+  // Volumes.
+  const auto vb = core::enclosed_volume_per_label(before);
+  const auto va = core::enclosed_volume_per_label(after);
+  for (const auto& [label, vol] : vb) {
+    EXPECT_TRUE(va.count(label)) << "label " << label << " vanished";
+    if (!va.count(label)) continue;
+    EXPECT_NEAR(va.at(label), vol, tol.volume_rel * std::abs(vol)) << "label " << label;
+  }
+  // No self-intersection, no degenerate triangle.
+  EXPECT_TRUE(meshing::find_self_intersections(after, 1).empty()) << "self-intersections";
+  EXPECT_TRUE(meshing::find_degenerate_triangles(after).empty());
+  // Minimum angle guard (the input's own worst angle is allowed if it was already below).
+  const double guard = std::min(options.min_angle_deg, min_angle_deg(before));
+  EXPECT_GE(min_angle_deg(after), guard - 1e-9);
+  EXPECT_NEAR(rep->min_angle_deg_after, min_angle_deg(after), 1e-6);
+  // Fixed vertices kept at their positions.
+  std::set<Vec3> positions(after.points.begin(), after.points.end());
+  for (const auto& p : fixed_positions(before)) {
+    EXPECT_TRUE(positions.count(p)) << "fixed vertex at " << p[0] << " " << p[1] << " " << p[2]
+                                    << " moved or removed";
+  }
+  // Node classes still match the labels around each vertex.
+  const auto derived = derived_classes(after);
+  std::int64_t wrong = 0;
+  for (std::size_t v = 0; v < after.points.size(); ++v) wrong += derived[v] != after.node_classes[v];
+  EXPECT_EQ(wrong, 0) << "vertices whose node class no longer fits their triangles";
+  if (tol.hausdorff > 0) {
+    const auto h = meshing::hausdorff_distance(before, after);
+    EXPECT_LT(h.symmetric, tol.hausdorff);
+  }
+  return after;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Hand-made surfaces.
+
+// Octahedron subdivided `levels` times and projected on the sphere of radius `r`, label {1, 0}.
+SurfaceMesh octa_sphere(int levels, double r) {
+  SurfaceMesh m;
+  m.points = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                 {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  for (int l = 0; l < levels; ++l) {
+    std::map<EdgeKey, std::int32_t> mid;
+    auto midpoint = [&](std::int32_t a, std::int32_t b) {
+      const EdgeKey k{std::min(a, b), std::max(a, b)};
+      auto it = mid.find(k);
+      if (it != mid.end()) return it->second;
+      const Vec3& p = m.points[a];
+      const Vec3& q = m.points[b];
+      m.points.push_back({(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2});
+      return mid[k] = static_cast<std::int32_t>(m.points.size() - 1);
+    };
+    std::vector<Triangle> next;
+    for (const auto& t : m.triangles) {
+      const auto a = midpoint(t[0], t[1]), b = midpoint(t[1], t[2]), c = midpoint(t[2], t[0]);
+      next.push_back({t[0], a, c});
+      next.push_back({a, t[1], b});
+      next.push_back({c, b, t[2]});
+      next.push_back({a, b, c});
+    }
+    m.triangles = std::move(next);
+  }
+  for (auto& p : m.points) {
+    const double l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    for (auto& x : p) x *= r / l;
+  }
+  m.labels.assign(m.triangles.size(), LabelPair{1, 0});
+  m.node_classes.assign(m.points.size(), NodeClass::kDomain);
+  return m;
+}
+
+TEST(Simplify, OctaSphereReachesTargetAndStaysClose) {
+  const SurfaceMesh before = octa_sphere(5, 10.0);  // 8192 triangles
+  SimplifyOptions o;
+  o.target_ratio = 0.1;
+  Tolerances tol;
+  tol.volume_rel = 0.03;
+  tol.hausdorff = 0.5;
+  const SurfaceMesh after = simplify_and_check(before, o, tol);
+  EXPECT_LE(after.triangles.size(), before.triangles.size() / 10);
+  EXPECT_GT(after.triangles.size(), before.triangles.size() / 20);
+}
+
+TEST(Simplify, TargetTrianglesAndRatioStricterWins) {
+  const SurfaceMesh before = octa_sphere(4, 5.0);  // 2048 triangles
+  SurfaceMesh a = before;
+  SimplifyOptions o;
+  o.target_ratio = 0.5;
+  o.target_triangles = 300;
+  auto r = simplify_surface(a, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LE(r->triangles_after, 300);
+  EXPECT_GE(r->triangles_after, 290);
+  EXPECT_EQ(r->triangles_after, static_cast<std::int64_t>(a.triangles.size()));
+  EXPECT_GT(r->collapses, 0);
+}
+
+TEST(Simplify, MaxErrorBoundsTheDeviation) {
+  const SurfaceMesh before = octa_sphere(5, 10.0);
+  SurfaceMesh a = before;
+  SimplifyOptions o;
+  o.target_ratio = 0.01;
+  o.max_error = 0.02;
+  auto r = simplify_surface(a, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_LE(r->max_collapse_error, 0.02);
+  // The error bound stops it well before the target, and the surface stays within a few bounds.
+  EXPECT_GT(r->triangles_after, static_cast<std::int64_t>(before.triangles.size() / 100));
+  EXPECT_LT(r->triangles_after, static_cast<std::int64_t>(before.triangles.size()));
+  EXPECT_LT(meshing::hausdorff_distance(before, a).symmetric, 0.2);
+}
+
+TEST(Simplify, RejectsBadInputAndOptions) {
+  SurfaceMesh m = octa_sphere(1, 1.0);
+  SimplifyOptions o;
+  o.target_ratio = 1.5;
+  EXPECT_EQ(simplify_surface(m, o).status().code(), StatusCode::kInvalidArgument);
+  o = SimplifyOptions{};
+  o.min_angle_deg = 70;
+  EXPECT_EQ(simplify_surface(m, o).status().code(), StatusCode::kInvalidArgument);
+  SurfaceMesh bad = m;
+  bad.labels.pop_back();
+  EXPECT_EQ(simplify_surface(bad, SimplifyOptions{}).status().code(), StatusCode::kInvalidInput);
+  bad = m;
+  bad.triangles[0][1] = 1000;
+  EXPECT_EQ(simplify_surface(bad, SimplifyOptions{}).status().code(), StatusCode::kInvalidInput);
+}
+
+TEST(Simplify, FrozenVerticesNeverMove) {
+  SurfaceMesh before = octa_sphere(4, 5.0);
+  // Freeze every 7th vertex.
+  for (std::size_t v = 0; v < before.points.size(); v += 7) before.node_classes[v] = NodeClass::kFrozen;
+  SimplifyOptions o;
+  o.target_ratio = 0.2;
+  simplify_and_check(before, o, Tolerances{});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Extracted surfaces.
+
+TEST(Simplify, NestedShellsHard) {
+  const SurfaceMesh before = extract(nested_balls(24), true);
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  Tolerances tol;
+  tol.volume_rel = 0.04;
+  simplify_and_check(before, o, tol);
+}
+
+TEST(Simplify, NestedShellsRatio10PercentWithinOneVoxel) {
+  const SurfaceMesh before = extract(nested_balls(24), true);
+  SimplifyOptions o;
+  o.target_ratio = 0.1;
+  Tolerances tol;
+  tol.volume_rel = 0.02;
+  tol.hausdorff = 1.0;  // voxel size
+  const SurfaceMesh after = simplify_and_check(before, o, tol);
+  EXPECT_LE(after.triangles.size(), before.triangles.size() / 10 + 1);
+}
+
+TEST(Simplify, EightLabelsMeetingInOnePointHard) {
+  const SurfaceMesh before = extract(eight_octants(20), true);
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  const SurfaceMesh after = simplify_and_check(before, o, Tolerances{});
+  // All 8 labels keep closed, positive volumes.
+  EXPECT_EQ(core::surface_labels(after).size(), 8u);
+}
+
+// The raw (unsmoothed) surface of boxes: plane faces, so collapses inside the faces and along
+// the straight junction lines cost nothing and keep volume and shape exactly.
+TEST(Simplify, EightLabelsRawSurface) {
+  const SurfaceMesh before = extract(eight_octants(16), false);
+  SimplifyOptions o;
+  o.target_ratio = 0.05;
+  Tolerances tol;
+  tol.volume_rel = 1e-9;
+  tol.hausdorff = 1e-9;
+  simplify_and_check(before, o, tol);
+}
+
+// Beyond that it has to cut box corners (vertices where three faces of one region meet are not
+// junctions); the guards still hold.
+TEST(Simplify, EightLabelsRawSurfaceHard) {
+  const SurfaceMesh before = extract(eight_octants(16), false);
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  Tolerances tol;
+  tol.volume_rel = 0.25;
+  simplify_and_check(before, o, tol);
+}
+
+TEST(Simplify, ThinSheetAcrossTwoLabelsHard) {
+  const SurfaceMesh before = extract(thin_sheet(20), true);
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  Tolerances tol;
+  tol.volume_rel = 0.05;
+  simplify_and_check(before, o, tol);
+}
+
+TEST(Simplify, LiverPhantomHard) {
+  // 81000 triangles, 9 labels; at 2 % the thin vessel keeps too few triangles to hold its
+  // volume, so the ratio is 4 % here.
+  const SurfaceMesh before = extract(core::make_liver_phantom(64), true);
+  SimplifyOptions o;
+  o.target_ratio = 0.04;
+  Tolerances tol;
+  tol.volume_rel = 0.04;
+  simplify_and_check(before, o, tol);
+}
+
+TEST(Simplify, LiverPhantomRatio10PercentWithinOneVoxel) {
+  const LabelVolume vol = core::make_liver_phantom(40);
+  const SurfaceMesh before = extract(vol, true);
+  SimplifyOptions o;
+  o.target_ratio = 0.1;
+  Tolerances tol;
+  tol.volume_rel = 0.03;
+  tol.hausdorff = vol.spacing[0];
+  simplify_and_check(before, o, tol);
+}
+
+}  // namespace
+}  // namespace labelmesh
