@@ -300,10 +300,6 @@ StatusOr<TetInterfaces> find_tet_interfaces(const TetMesh& tets) {
   return out;
 }
 
-}  // namespace labelmesh::io::detail
-
-namespace labelmesh::io::detail {
-
 void put_xml_escaped(FileWriter& w, std::string_view s) {
   for (char c : s) {
     switch (c) {

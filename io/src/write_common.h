@@ -132,10 +132,6 @@ struct TetsByLabel {
 };
 TetsByLabel group_tets_by_label(const TetMesh& tets);
 
-}  // namespace labelmesh::io::detail
-
-namespace labelmesh::io::detail {
-
 // Layout of VTK XML raw appended data: each block is a UInt64 byte count followed by the bytes.
 // add() returns the block's offset attribute (from the '_' marker).
 class AppendedLayout {
