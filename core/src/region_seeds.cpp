@@ -18,10 +18,12 @@
 //    delta of the point (then the open segment from the centroid to the point crosses nothing,
 //    so the point is strictly inside the component). Smaller deltas and further triangles are
 //    tried when that fails (sharp wedges, one-voxel-thin parts).
-// 4. Nesting: from the seed of each negative cell-component a ray is cast (uniform grid, DDA);
-//    the side facing the ray at the first unambiguous hit belongs to the same volumetric
-//    component; a ray hitting nothing means the unbounded outside. Several generic directions are
-//    tried when a hit is ambiguous or returns to the same shell.
+// 4. Nesting: from the seed of each negative cell-component not yet resolved, a ray is walked
+//    through the surface (uniform grid, DDA, crossings in order). Between two consecutive
+//    crossings the ray stays in one volumetric component, so the side it leaves and the side it
+//    reaches next are united; after the last crossing it is in the unbounded outside. The walk
+//    stops once the start's set holds a positive cell-component or the outside; an ambiguous
+//    crossing (near an edge, or two at once) ends it and the next generic direction is tried.
 // Output: one seed per set with a positive cell-component (its seed, label and summed volume),
 // plus one seed for the outside, placed beyond the bounding box.
 #include "labelmesh/core/region_seeds.h"
@@ -31,6 +33,7 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <queue>
 #include <string>
 
 namespace labelmesh::core {
@@ -113,6 +116,8 @@ class TriangleGrid {
       hi_[a] += 0.1 * diag;
     }
     const Vec3 e = sub(hi_, lo_);
+    diag_ = norm(e);
+    stamp_.assign(mesh.triangles.size(), 0u);
     const double t = static_cast<double>(std::max<std::size_t>(mesh.triangles.size(), 1));
     // About 2 cells per triangle over the bounding box, never more than 4 per triangle + 64.
     double cell = std::cbrt(e[0] * e[1] * e[2] / (2.0 * t));
@@ -173,20 +178,26 @@ class TriangleGrid {
         }
   }
 
-  struct Hit {
-    bool found = false;
-    bool ambiguous = false;  // the nearest hit is near an edge, or ties with another
-    std::int32_t triangle = -1;
-    double t = 0;
-    bool front = false;  // the ray arrives on the triangle's front side
-  };
+  enum class Walk { kEscaped, kStopped, kAmbiguous };
 
-  // First triangle hit by the ray origin + t * dir, t > 0 (grid traversal after Amanatides & Woo).
-  Hit cast(const Vec3& origin, const Vec3& dir) const {
-    Hit best;
-    double best_t = std::numeric_limits<double>::infinity();
-    double second_t = std::numeric_limits<double>::infinity();
-    // Traversal starts at the origin's cell (origin is inside the grid box).
+  // Visits the triangles crossed by the ray origin + t * dir, t > 0, in order of t (grid
+  // traversal after Amanatides & Woo), calling on_hit(triangle, front) where front tells that
+  // the ray arrives on the triangle's front side; on_hit returns false to stop the walk.
+  // Returns kAmbiguous (and stops) at a crossing near a triangle's edge or two crossings at
+  // nearly the same t, where the order of sides is not reliable; kEscaped after the last crossing.
+  template <class F>
+  Walk walk(const Vec3& origin, const Vec3& dir, F&& on_hit) const {
+    struct Crossing {
+      double t;
+      std::int32_t triangle;
+      bool front, near_edge;
+      bool operator>(const Crossing& o) const { return t > o.t; }
+    };
+    std::priority_queue<Crossing, std::vector<Crossing>, std::greater<Crossing>> pending;
+    if (++stamp_counter_ == 0) {
+      std::fill(stamp_.begin(), stamp_.end(), 0u);
+      stamp_counter_ = 1;
+    }
     std::array<Index, 3> cell, step;
     std::array<double, 3> t_max, t_delta;
     for (int a = 0; a < 3; ++a) {
@@ -205,51 +216,53 @@ class TriangleGrid {
       }
     }
     const double edge_tol = 1e-9;
-    for (;;) {
-      const Index c = cell[0] + n_[0] * (cell[1] + n_[1] * cell[2]);
-      for (Index q = offsets_[c]; q < offsets_[c + 1]; ++q) {
-        const std::int32_t tri = ids_[q];
-        const auto& v = mesh_.triangles[tri];
-        const Vec3& p0 = mesh_.points[v[0]];
-        const Vec3 e1 = sub(mesh_.points[v[1]], p0), e2 = sub(mesh_.points[v[2]], p0);
-        const Vec3 pv = cross(dir, e2);
-        const double det = dot(e1, pv);
-        const double scale = norm(e1) * norm(e2);
-        if (std::abs(det) <= 1e-14 * scale) continue;  // ray parallel to the plane
-        const double inv = 1.0 / det;
-        const Vec3 tv = sub(origin, p0);
-        const double u = dot(tv, pv) * inv;
-        if (u < -edge_tol || u > 1 + edge_tol) continue;
-        const Vec3 qv = cross(tv, e1);
-        const double w = dot(dir, qv) * inv;
-        if (w < -edge_tol || u + w > 1 + edge_tol) continue;
-        const double t = dot(e2, qv) * inv;
-        if (t <= 0) continue;
-        const bool near_edge = u < edge_tol || w < edge_tol || u + w > 1 - edge_tol;
-        if (tri == best.triangle) continue;  // the same triangle seen from another cell
-        if (t < best_t) {
-          second_t = best_t;
-          best_t = t;
-          best.found = true;
-          best.triangle = tri;
-          best.t = t;
-          best.ambiguous = near_edge;
-          best.front = det > 0;  // det = dir . (e2 x e1) = -dir . normal
-        } else if (t < second_t) {
-          second_t = t;
+    const double t_tol = 1e-10 * diag_;
+    double last_t = -std::numeric_limits<double>::infinity();
+    for (bool inside = true;;) {
+      if (inside) {
+        const Index c = cell[0] + n_[0] * (cell[1] + n_[1] * cell[2]);
+        for (Index q = offsets_[c]; q < offsets_[c + 1]; ++q) {
+          const std::int32_t tri = ids_[q];
+          if (stamp_[tri] == stamp_counter_) continue;
+          stamp_[tri] = stamp_counter_;
+          const auto& v = mesh_.triangles[tri];
+          const Vec3& p0 = mesh_.points[v[0]];
+          const Vec3 e1 = sub(mesh_.points[v[1]], p0), e2 = sub(mesh_.points[v[2]], p0);
+          const Vec3 pv = cross(dir, e2);
+          const double det = dot(e1, pv);
+          if (std::abs(det) <= 1e-14 * norm(e1) * norm(e2)) continue;  // parallel to the plane
+          const double inv = 1.0 / det;
+          const Vec3 tv = sub(origin, p0);
+          const double u = dot(tv, pv) * inv;
+          if (u < -edge_tol || u > 1 + edge_tol) continue;
+          const Vec3 qv = cross(tv, e1);
+          const double w = dot(dir, qv) * inv;
+          if (w < -edge_tol || u + w > 1 + edge_tol) continue;
+          const double t = dot(e2, qv) * inv;
+          if (t <= 0) continue;
+          // det = dir . (e2 x e1) = -dir . normal: positive when arriving on the front side.
+          pending.push({t, tri, det > 0, u < edge_tol || w < edge_tol || u + w > 1 - edge_tol});
         }
       }
-      const double t_exit = std::min({t_max[0], t_max[1], t_max[2]});
-      if (best.found && best_t <= t_exit) break;
+      const double t_exit =
+          inside ? std::min({t_max[0], t_max[1], t_max[2]}) : std::numeric_limits<double>::infinity();
+      while (!pending.empty() && pending.top().t <= t_exit) {
+        const Crossing x = pending.top();
+        pending.pop();
+        if (x.near_edge || x.t - last_t <= t_tol ||
+            (!pending.empty() && pending.top().t - x.t <= t_tol))
+          return Walk::kAmbiguous;
+        last_t = x.t;
+        if (!on_hit(x.triangle, x.front)) return Walk::kStopped;
+      }
+      if (!inside) return Walk::kEscaped;
       int axis = 0;
       if (t_max[1] < t_max[axis]) axis = 1;
       if (t_max[2] < t_max[axis]) axis = 2;
       cell[axis] += step[axis];
-      if (cell[axis] < 0 || cell[axis] >= n_[axis]) break;
       t_max[axis] += t_delta[axis];
+      if (cell[axis] < 0 || cell[axis] >= n_[axis]) inside = false;
     }
-    if (best.found && second_t - best_t <= 1e-9 * std::max(best_t, 1e-300)) best.ambiguous = true;
-    return best;
   }
 
  private:
@@ -274,6 +287,9 @@ class TriangleGrid {
   Vec3 size_{1, 1, 1};
   std::vector<Index> offsets_;
   std::vector<std::int32_t> ids_;
+  double diag_ = 1;
+  mutable std::vector<std::uint32_t> stamp_;  // per triangle: last walk that tested it
+  mutable std::uint32_t stamp_counter_ = 0;
 };
 
 struct EdgeUse {
@@ -453,25 +469,32 @@ StatusOr<std::vector<RegionSeed>> find_region_seeds(const SurfaceMesh& mesh) {
       {-0.4637, -0.6983, -0.5453}, {0.9127, -0.2711, -0.3057}, {-0.3251, 0.1879, 0.9268},
       {0.1533, 0.9602, -0.2334},  {-0.8813, -0.1447, 0.4499}, {0.5521, 0.2617, -0.7917},
       {-0.2069, -0.9431, 0.2603}, {0.3761, -0.8133, -0.4441}, {-0.7377, 0.5627, 0.3731}};
+  // resolved[root]: the set holds a positive cell-component or the outside.
+  std::vector<char> resolved(nc + 1, 0);
+  for (Index comp = 0; comp < nc; ++comp) resolved[comp] = comp_volume[comp] >= 0;
+  resolved[nc] = 1;
+  auto unite = [&](Index a, Index b) {
+    const char flag = resolved[volumes.find(a)] | resolved[volumes.find(b)];
+    volumes.unite(a, b);
+    resolved[volumes.find(a)] = flag;
+  };
   for (Index comp = 0; comp < nc; ++comp) {
-    if (comp_volume[comp] >= 0) continue;
-    bool resolved = false;
+    if (resolved[volumes.find(comp)]) continue;
     for (const Vec3& d : kDirections) {
       const Vec3 dir = mul(d, 1.0 / norm(d));
-      const TriangleGrid::Hit hit = grid.cast(comp_seed[comp], dir);
-      if (!hit.found) {
-        volumes.unite(comp, nc);
-        resolved = true;
-        break;
-      }
-      if (hit.ambiguous) continue;
-      const Index other = comp_of[2 * Index{hit.triangle} + (hit.front ? 1 : 0)];
-      if (other == comp) continue;
-      volumes.unite(comp, other);
-      resolved = true;
-      break;
+      // Between two consecutive crossings the ray stays in one volumetric component: the side
+      // it leaves and the side it reaches next belong together.
+      Index current = comp;
+      const TriangleGrid::Walk result =
+          grid.walk(comp_seed[comp], dir, [&](std::int32_t tri, bool front) {
+            unite(current, comp_of[2 * Index{tri} + (front ? 1 : 0)]);
+            current = comp_of[2 * Index{tri} + (front ? 0 : 1)];
+            return !resolved[volumes.find(comp)];
+          });
+      if (result == TriangleGrid::Walk::kEscaped) unite(current, nc);
+      if (resolved[volumes.find(comp)]) break;
     }
-    if (!resolved)
+    if (!resolved[volumes.find(comp)])
       return InvalidInput("find_region_seeds: could not find the component enclosing a shell of "
                           "label " + std::to_string(comp_label[comp]));
   }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 
@@ -283,6 +284,40 @@ TEST(RegionSeeds, ThinSheetAndHollowShellsAnisotropic) {
     const auto d = std::max({std::abs(i - 4), std::abs(j - 4), std::abs(k - 4)});
     return Label(d == 4 ? 1 : d == 2 ? 2 : d == 0 ? 3 : 0);
   }));
+}
+
+TEST(RegionSeeds, SeedDeepInAPocketIsStillNested) {
+  // A label-1 block with a one-voxel-wide, six-voxel-deep well open at the top. All triangles
+  // have the same area; putting the well's floor first makes the outside's seed sit at the
+  // bottom of the well, from where no ray direction escapes without crossing the block.
+  const LabelVolume v = make_volume(3, 3, 7, [](auto i, auto j, auto k) {
+    return Label(i == 1 && j == 1 && k >= 1 ? 0 : 1);
+  });
+  auto surface = extract_surface(v);
+  ASSERT_TRUE(surface.ok());
+  SurfaceMesh& m = *surface;
+  std::vector<std::size_t> order(m.triangles.size());
+  for (std::size_t t = 0; t < order.size(); ++t) order[t] = t;
+  auto on_floor = [&](std::size_t t) {
+    for (auto v : m.triangles[t]) {
+      const Vec3& p = m.points[v];
+      if (std::abs(p[2] - 0.5) > 1e-12 || p[0] < 0.5 || p[0] > 1.5 || p[1] < 0.5 || p[1] > 1.5)
+        return false;
+    }
+    return true;
+  };
+  std::stable_partition(order.begin(), order.end(), on_floor);
+  ASSERT_TRUE(on_floor(order[0]));
+  SurfaceMesh reordered = m;
+  for (std::size_t t = 0; t < order.size(); ++t) {
+    reordered.triangles[t] = m.triangles[order[t]];
+    reordered.labels[t] = m.labels[order[t]];
+  }
+  const auto seeds = seeds_of(reordered);
+  expect_consistent(reordered, seeds);
+  ASSERT_EQ(seeds.size(), 2u);  // the block and the outside (the well is part of the outside)
+  EXPECT_EQ(seeds[0].label, 1);
+  EXPECT_NEAR(seeds[0].volume, 63.0 - 6.0, 1e-9);
 }
 
 TEST(RegionSeeds, RandomLabelsAgreeWithVoxelComponents) {
