@@ -218,6 +218,17 @@ TEST(Tetrahedralize, SwitchesFollowOptions) {
   EXPECT_EQ(report.switches, "pzQA");
 }
 
+TEST(Tetrahedralize, ProgressRunsFromZeroToOne) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  std::vector<double> seen;
+  ASSERT_TRUE(tetrahedralize(s.mesh(), {}, nullptr, [&](double f) { seen.push_back(f); }).ok());
+  ASSERT_GE(seen.size(), 2u);
+  EXPECT_EQ(seen.front(), 0.0);
+  EXPECT_EQ(seen.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+}
+
 TEST(Tetrahedralize, BadInputAndOptionsAreErrors) {
   TetrahedralizeOptions options;
   EXPECT_EQ(tetrahedralize(SurfaceMesh{}, options).status().code(), StatusCode::kInvalidInput);
