@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <set>
 #include <string>
@@ -233,6 +234,9 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
 
     std::vector<char> buffer(switches.begin(), switches.end());
     buffer.push_back('\0');
+    // TetGen keeps global state (exactinit's predicate constants): one call at a time.
+    static std::mutex tetgen_mutex;
+    std::lock_guard<std::mutex> lock(tetgen_mutex);
     tetgenbehavior behavior;
     if (!behavior.parse_commandline(buffer.data()))
       return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");

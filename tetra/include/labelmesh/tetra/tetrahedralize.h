@@ -49,7 +49,9 @@ struct TetrahedralizeReport {
 // (see core::find_region_seeds); kInvalidArgument for out-of-range options; kTetgenFailed when
 // TetGen fails (the message explains its error code: self-intersection, close facets, ...), or
 // when a label is missing from the result or its tet volume differs from the enclosed volume.
-// TetGen prints nothing (-Q) and never ends the process.
+// TetGen prints nothing (-Q) and never ends the process. Thread-safe: calls into TetGen, which
+// keeps global state, are serialized. After a TetGen failure a small amount of memory is leaked
+// (TetGen 1.5.0 cannot clean up after itself there; see tetrahedralize.cpp).
 StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
                                  TetrahedralizeReport* report = nullptr,
                                  const ProgressCallback& progress = {});
