@@ -419,8 +419,14 @@ bool improper_intersection(const Triangle& ia, const std::array<Vec3, 3>& pa, co
   if (shared >= 3) return true;  // duplicate triangle
   // Cheap conservative separations in doubles with a margin far above round-off; the exact
   // predicates below only run when none applies.
-  if (shared == 0 && (strictly_one_side(pa, pb.data(), 3) || strictly_one_side(pb, pa.data(), 3))) {
-    return false;
+  if (shared == 0) {
+    if (strictly_one_side(pa, pb.data(), 3) || strictly_one_side(pb, pa.data(), 3)) return false;
+    for (int i = 0; i < 3; ++i) {  // in-plane separation of (nearly) coplanar triangles
+      if (edge_plane_separates(pa[i], pa[(i + 1) % 3], pa[(i + 2) % 3], pb.data(), 3) ||
+          edge_plane_separates(pb[i], pb[(i + 1) % 3], pb[(i + 2) % 3], pa.data(), 3)) {
+        return false;
+      }
+    }
   }
   if (shared == 1) {
     // A plane through the shared vertex with one triangle on one side and the other triangle's
@@ -535,7 +541,7 @@ struct Placement {
   double error = 0;  // mm, sqrt(cost / area weight)
 };
 
-enum class Verdict { kOk, kTopology, kGeometry, kError };
+enum class Verdict { kOk, kTopology, kGeometry, kIntersection, kError };
 
 class Simplifier {
  public:
@@ -563,6 +569,7 @@ class Simplifier {
   void preserve_volume(Placement& pl) const;
   void apply(const Placement& pl);
   bool intersects_nearby();
+  bool planar_collapse(const Placement& pl) const;
   void compact(SimplifyReport& report);
 
   SurfaceMesh& m_;
@@ -847,7 +854,7 @@ void Simplifier::rebuild_grid() {
     count += 3;
   }
   const double mean = count ? len_sum / count : 1.0;
-  grid_.reset(mean > 0 ? 2 * mean : 1.0, lo, static_cast<std::size_t>(alive_count_) * 2);
+  grid_.reset(mean > 0 ? 4 * mean : 1.0, lo, static_cast<std::size_t>(alive_count_) * 2);
   candidates_.clear();
   for (std::size_t t = 0; t < T_.size(); ++t) {
     if (alive_[t]) candidates_.push_back(static_cast<std::int32_t>(t));
@@ -857,7 +864,7 @@ void Simplifier::rebuild_grid() {
     return tri_box(P_[tr[0]], P_[tr[1]], P_[tr[2]]);
   });
   candidates_.clear();
-  grid_rebuild_at_ = 2 * grid_.entries() + 4096;
+  grid_rebuild_at_ = grid_.entries() + grid_.entries() / 2 + 4096;
   grid_.reserve(grid_rebuild_at_ + 1024);
 }
 
@@ -981,7 +988,9 @@ Verdict Simplifier::check(Placement& pl) {
   if (worst_new > cos_min_angle_ && worst_new > worst_old) return Verdict::kGeometry;
   removed_id_ = r;
   keep_id_ = k;
-  if (o_.check_self_intersections && intersects_nearby()) return Verdict::kGeometry;
+  if (o_.check_self_intersections && !planar_collapse(pl) && intersects_nearby()) {
+    return Verdict::kIntersection;
+  }
   return Verdict::kOk;
 }
 
@@ -1021,6 +1030,36 @@ void Simplifier::preserve_volume(Placement& pl) const {
   pl.cost = std::max(0.0, q.eval(pl.p));
   const double w = weight_[r] + weight_[k];
   pl.error = w > 0 ? std::sqrt(pl.cost / w) : 0.0;
+}
+
+// True when every triangle the collapse removes or changes, and the new position, lie in one plane
+// (to 1e-12 of the star's size; the raw extracted surface is exactly planar over large areas).
+// The orientation and normal checks have passed, so the new triangles then re-triangulate the same
+// planar region and cannot meet anything the old ones did not: no intersection search is needed.
+bool Simplifier::planar_collapse(const Placement& pl) const {
+  const std::int32_t r = pl.remove;
+  const Triangle& t0 = T_[star_r_[0]];
+  const Vec3 o = P_[t0[0]];
+  const Vec3 n = cross(sub(P_[t0[1]], o), sub(P_[t0[2]], o));
+  const double nl = norm(n);
+  if (!(nl > 0)) return false;
+  const Vec3 u{n[0] / nl, n[1] / nl, n[2] / nl};
+  double size2 = 0;
+  auto far = [&](const Vec3& x) {
+    const Vec3 d = sub(x, o);
+    size2 = std::max(size2, dot(d, d));
+    return std::abs(dot(u, d));
+  };
+  double worst = far(pl.p);
+  for (std::size_t i = 0; i < new_tris_.size(); ++i) {
+    if (!new_changed_[i]) continue;
+    for (std::int32_t v : T_[new_tris_[i]]) worst = std::max(worst, far(P_[v]));
+  }
+  for (std::int32_t t : on_edge_) {
+    for (std::int32_t v : T_[t]) worst = std::max(worst, far(P_[v]));
+  }
+  (void)r;
+  return worst <= 1e-12 * std::sqrt(size2);
 }
 
 // Do the new triangles (new_tris_ with new_pos_) intersect each other or nearby triangles?
@@ -1226,6 +1265,11 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
     }
     if (verdict == Verdict::kGeometry) {
       ++rep.rejected_geometry;
+      continue;
+    }
+    if (verdict == Verdict::kIntersection) {
+      ++rep.rejected_geometry;
+      ++rep.rejected_intersection;
       continue;
     }
     if (verdict == Verdict::kError) continue;

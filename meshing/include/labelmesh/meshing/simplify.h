@@ -46,6 +46,7 @@ struct SimplifyReport {
   std::int64_t collapses = 0;
   std::int64_t rejected_topology = 0;  // link condition, label-pair or patch-topology guard
   std::int64_t rejected_geometry = 0;  // normal change, minimum angle, self-intersection
+  std::int64_t rejected_intersection = 0;  // of which by the self-intersection check
   double min_angle_deg_after = 0;      // smallest triangle angle of the output (degrees)
   double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
 };
