@@ -330,5 +330,17 @@ TEST(RegionSeeds, RandomLabelsAgreeWithVoxelComponents) {
   }
 }
 
+TEST(RegionSeeds, ThousandsOfComponents) {
+  // Random labels 0..6 on 24^3 voxels: thousands of pieces touching through faces, edges and
+  // corners, and many enclosed background pockets.
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> dist(0, 6);
+  const LabelVolume v = make_volume(24, 24, 24, [&](auto, auto, auto) { return Label(dist(rng)); });
+  check_volume(v);
+  std::size_t pieces = 0;
+  for (const auto& [label, n] : component_counts(v)) pieces += n;
+  EXPECT_GT(pieces, 2000u);
+}
+
 }  // namespace
 }  // namespace labelmesh::core
