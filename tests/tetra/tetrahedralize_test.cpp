@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <map>
+#include <random>
 #include <set>
 
 #include "labelmesh/core/extract_surface.h"
@@ -342,6 +343,16 @@ TEST(TetrahedralizeVoxels, NestedShells) {
 TEST(TetrahedralizeVoxels, LabelsOnTheImageBorder) {
   // Labels fill the whole image, up to every border face.
   check_volume_case(make_volume(4, 3, 3, [](auto i, auto j, auto k) { return Label(1 + (i >= 2) + 2 * (k == 0)); }));
+}
+
+TEST(TetrahedralizeVoxels, RandomLabels) {
+  // Random labels 0..3: faces, edges and corners in every combination, enclosed pockets.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> dist(0, 3);
+  for (int trial = 0; trial < 3; ++trial) {
+    SCOPED_TRACE(trial);
+    check_volume_case(make_volume(5, 4, 4, [&](auto, auto, auto) { return Label(dist(rng)); }));
+  }
 }
 
 TEST(TetrahedralizeVoxels, RegionalMaxVolumeRefinesOnlyThatLabel) {
