@@ -13,6 +13,7 @@
 
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/phantom.h"
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/tetra/tet_quality.h"
 
@@ -376,6 +377,21 @@ TEST(TetrahedralizeVoxels, RegionalMaxVolumeRefinesOnlyThatLabel) {
   }
   EXPECT_LE(max_volume_2, 0.02 * (1 + 1e-9));
   EXPECT_GT(max_volume_1, 0.02);  // label 1 is not constrained
+}
+
+TEST(TetrahedralizeVoxels, LiverPhantomRawAndSmoothed) {
+  const LabelVolume v = core::make_liver_phantom(24);
+  auto surface = core::extract_surface(v);
+  ASSERT_TRUE(surface.ok());
+  std::map<Label, double> voxels;
+  for (Label l : v.labels)
+    if (l != 0) voxels[l] += v.voxel_volume();
+  ASSERT_EQ(voxels.size(), 9u);
+  TetrahedralizeOptions options;
+  check_tetrahedralize(*surface, options, voxels);
+  ASSERT_TRUE(core::smooth_surface(*surface, core::SmoothOptions{}).ok());
+  options.preserve_surface = true;
+  check_tetrahedralize(*surface, options);
 }
 
 TEST(TetrahedralizeVoxels, SmoothedSurface) {
