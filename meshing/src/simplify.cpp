@@ -886,6 +886,52 @@ Verdict Simplifier::check(Placement& pl) {
   if (on_edge_.empty()) return Verdict::kTopology;  // edge no longer exists
   std::sort(opposite_.begin(), opposite_.end());
   opposite_.erase(std::unique(opposite_.begin(), opposite_.end()), opposite_.end());
+  if (o_.preserve_volume && kind_[r] == kFree && kind_[k] == kFree) {
+    preserve_volume(pl);
+    if (o_.max_error > 0 && pl.error > o_.max_error) return Verdict::kError;
+  }
+
+  // Geometry of the new star of k.
+  const bool moved = pl.p != P_[k];
+  new_tris_.clear();
+  new_changed_.clear();
+  new_pos_.clear();
+  new_box_.clear();
+  double worst_old = -1, worst_new = -1;  // cosines of the smallest angles
+  for (std::int32_t t : on_edge_) {
+    const Triangle& tr = T_[t];
+    worst_old = std::max(worst_old, min_angle_cos(P_[tr[0]], P_[tr[1]], P_[tr[2]]));
+  }
+  auto add_new = [&](std::int32_t t, bool changed) -> bool {
+    const Triangle& tr = T_[t];
+    std::array<Vec3, 3> np;
+    for (int c = 0; c < 3; ++c) np[c] = (tr[c] == r || tr[c] == k) ? pl.p : P_[tr[c]];
+    new_tris_.push_back(t);
+    new_changed_.push_back(changed);
+    new_pos_.push_back(np);
+    new_box_.push_back(tri_box(np[0], np[1], np[2]));
+    if (!changed) return true;
+    const Vec3 o0 = P_[tr[0]], o1 = P_[tr[1]], o2 = P_[tr[2]];
+    const Vec3 n0 = cross(sub(o1, o0), sub(o2, o0));
+    const Vec3 e1 = sub(np[1], np[0]), e2 = sub(np[2], np[0]);
+    const Vec3 n1 = cross(e1, e2);
+    const double l1 = norm(n1), l0 = norm(n0);
+    const double scale = dot(e1, e1) + dot(e2, e2);
+    if (!(l1 > 1e-10 * scale)) return false;
+    if (dot(n0, n1) < cos_max_normal_ * l0 * l1) return false;
+    worst_old = std::max(worst_old, min_angle_cos(o0, o1, o2));
+    worst_new = std::max(worst_new, min_angle_cos(np[0], np[1], np[2]));
+    return true;
+  };
+  for (std::int32_t t : star_r_) {
+    if (!has(T_[t], k) && !add_new(t, true)) return Verdict::kGeometry;
+  }
+  for (std::int32_t t : star_k_) {
+    if (!has(T_[t], r) && !add_new(t, moved)) return Verdict::kGeometry;
+  }
+  if (worst_new > cos_min_angle_ && worst_new > worst_old) return Verdict::kGeometry;
+
+  // Topology (after the cheaper geometric checks, which reject more often).
   // Link condition: common neighbours == opposite vertices.
   auto neighbours = [&](const std::vector<std::int32_t>& star, std::int32_t self,
                         std::vector<std::int32_t>& out) {
@@ -942,50 +988,6 @@ Verdict Simplifier::check(Placement& pl) {
     }
   }
 
-  if (o_.preserve_volume && kind_[r] == kFree && kind_[k] == kFree) {
-    preserve_volume(pl);
-    if (o_.max_error > 0 && pl.error > o_.max_error) return Verdict::kError;
-  }
-
-  // Geometry of the new star of k.
-  const bool moved = pl.p != P_[k];
-  new_tris_.clear();
-  new_changed_.clear();
-  new_pos_.clear();
-  new_box_.clear();
-  double worst_old = -1, worst_new = -1;  // cosines of the smallest angles
-  for (std::int32_t t : on_edge_) {
-    const Triangle& tr = T_[t];
-    worst_old = std::max(worst_old, min_angle_cos(P_[tr[0]], P_[tr[1]], P_[tr[2]]));
-  }
-  auto add_new = [&](std::int32_t t, bool changed) -> bool {
-    const Triangle& tr = T_[t];
-    std::array<Vec3, 3> np;
-    for (int c = 0; c < 3; ++c) np[c] = (tr[c] == r || tr[c] == k) ? pl.p : P_[tr[c]];
-    new_tris_.push_back(t);
-    new_changed_.push_back(changed);
-    new_pos_.push_back(np);
-    new_box_.push_back(tri_box(np[0], np[1], np[2]));
-    if (!changed) return true;
-    const Vec3 o0 = P_[tr[0]], o1 = P_[tr[1]], o2 = P_[tr[2]];
-    const Vec3 n0 = cross(sub(o1, o0), sub(o2, o0));
-    const Vec3 e1 = sub(np[1], np[0]), e2 = sub(np[2], np[0]);
-    const Vec3 n1 = cross(e1, e2);
-    const double l1 = norm(n1), l0 = norm(n0);
-    const double scale = dot(e1, e1) + dot(e2, e2);
-    if (!(l1 > 1e-10 * scale)) return false;
-    if (dot(n0, n1) < cos_max_normal_ * l0 * l1) return false;
-    worst_old = std::max(worst_old, min_angle_cos(o0, o1, o2));
-    worst_new = std::max(worst_new, min_angle_cos(np[0], np[1], np[2]));
-    return true;
-  };
-  for (std::int32_t t : star_r_) {
-    if (!has(T_[t], k) && !add_new(t, true)) return Verdict::kGeometry;
-  }
-  for (std::int32_t t : star_k_) {
-    if (!has(T_[t], r) && !add_new(t, moved)) return Verdict::kGeometry;
-  }
-  if (worst_new > cos_min_angle_ && worst_new > worst_old) return Verdict::kGeometry;
   removed_id_ = r;
   keep_id_ = k;
   if (o_.check_self_intersections && !planar_collapse(pl) && intersects_nearby()) {

@@ -364,6 +364,21 @@ TEST(Simplify, RejectsBadInputAndOptions) {
   EXPECT_EQ(simplify_surface(bad, SimplifyOptions{}).status().code(), StatusCode::kInvalidInput);
 }
 
+TEST(Simplify, DeterministicAndReportsProgress) {
+  const SurfaceMesh before = extract(nested_balls(16), true);
+  SurfaceMesh a = before, b = before;
+  std::vector<double> fractions;
+  auto ra = simplify_surface(a, SimplifyOptions{}, [&](double f) { fractions.push_back(f); });
+  auto rb = simplify_surface(b, SimplifyOptions{});
+  ASSERT_TRUE(ra.ok() && rb.ok());
+  EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.labels, b.labels);
+  ASSERT_FALSE(fractions.empty());
+  EXPECT_EQ(fractions.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+}
+
 TEST(Simplify, FrozenVerticesNeverMove) {
   SurfaceMesh before = octa_sphere(4, 5.0);
   // Freeze every 7th vertex.
