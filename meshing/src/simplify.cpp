@@ -30,9 +30,19 @@
 //      creates no new contact between labels;
 //    - geometry: no normal turning more than max_normal_change_deg, no degenerate triangle, the
 //      minimum-angle guard, and no intersection of the new triangles with nearby ones (uniform
-//      hash grid of triangle boxes, exact CGAL EPICK predicates; sharing vertices or an edge is
-//      allowed).
+//      hash grid of triangle boxes, exact CGAL EPICK predicates behind cheap double-precision
+//      separating-plane filters; sharing vertices or an edge is allowed). A collapse inside one
+//      plane (common on the raw surface) re-triangulates the same region and skips the search.
+//    The geometric checks run first because they reject most often. Placement: the quadric
+//    optimum (3x3 solve, else the best point on the edge) for free-free collapses, shifted along
+//    the volume gradient so the star's enclosed volume is kept (Lindstrom-Turk style); the best
+//    point on the edge for curve-curve collapses; the fixed/curve end point otherwise.
 // 5. Compaction: dead triangles and unused points are dropped, node_classes remapped.
+//
+// Performance notes: flat arrays, a 4-ary heap of 16-byte entries, stars appended to one array
+// and rebuilt when it doubles, work buffers reused across collapses, the grid bulk-loaded with
+// each cell's entries contiguous (rebuilt with a cell size of 4 mean edge lengths when stale
+// entries reach half of it).
 #include "labelmesh/meshing/simplify.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -605,6 +615,7 @@ class Simplifier {
   std::vector<Box> new_box_;
   std::vector<std::int32_t> candidates_;
   std::vector<Box> candidate_box_;
+  std::vector<std::array<Vec3, 3>> candidate_pos_;
   std::int32_t removed_id_ = -1, keep_id_ = -1;
 
   double cos_max_normal_ = 0, cos_min_angle_ = 1;
@@ -1093,11 +1104,23 @@ bool Simplifier::intersects_nearby() {
     seen_[t] = stamp_;
     candidates_.push_back(t);  // its current box is checked per new triangle below
   });
+  // Current geometry of the candidates, once; degenerate ones (reported by validation) are
+  // dropped, with the exact test only for near-flat ones.
   candidate_box_.clear();
+  candidate_pos_.clear();
+  std::size_t kept = 0;
   for (std::int32_t t : candidates_) {
     const Triangle& tr = T_[t];
-    candidate_box_.push_back(tri_box(P_[tr[0]], P_[tr[1]], P_[tr[2]]));
+    const std::array<Vec3, 3> cp{P_[tr[0]], P_[tr[1]], P_[tr[2]]};
+    const Vec3 e1 = sub(cp[1], cp[0]), e2 = sub(cp[2], cp[0]);
+    const double a2 = dot(cross(e1, e2), cross(e1, e2));
+    const double sc = std::max(dot(e1, e1), dot(e2, e2));
+    if (!(a2 > 1e-20 * sc * sc) && CGAL::collinear(pt(cp[0]), pt(cp[1]), pt(cp[2]))) continue;
+    candidates_[kept++] = t;
+    candidate_pos_.push_back(cp);
+    candidate_box_.push_back(tri_box(cp[0], cp[1], cp[2]));
   }
+  candidates_.resize(kept);
   // Triangle ids after the collapse: removed_id_ renamed to keep_id_.
   for (std::size_t i = 0; i < new_tris_.size(); ++i) {
     if (!new_changed_[i]) continue;
@@ -1105,16 +1128,9 @@ bool Simplifier::intersects_nearby() {
     for (auto& x : ni) x = (x == removed_id_) ? keep_id_ : x;
     for (std::size_t ci = 0; ci < candidates_.size(); ++ci) {
       if (!overlap(new_box_[i], candidate_box_[ci])) continue;
-      const std::int32_t c = candidates_[ci];
-      const Triangle& ct = T_[c];
-      const std::array<Vec3, 3> cp{P_[ct[0]], P_[ct[1]], P_[ct[2]]};
-      {  // skip degenerate triangles (reported by validation); exact test only when near-flat
-        const Vec3 e1 = sub(cp[1], cp[0]), e2 = sub(cp[2], cp[0]);
-        const double a2 = dot(cross(e1, e2), cross(e1, e2));
-        const double sc = std::max(dot(e1, e1), dot(e2, e2));
-        if (!(a2 > 1e-20 * sc * sc) && CGAL::collinear(pt(cp[0]), pt(cp[1]), pt(cp[2]))) continue;
+      if (improper_intersection(ni, new_pos_[i], T_[candidates_[ci]], candidate_pos_[ci])) {
+        return true;
       }
-      if (improper_intersection(ni, new_pos_[i], ct, cp)) return true;
     }
     for (std::size_t j = 0; j < new_tris_.size(); ++j) {
       if (j == i || (new_changed_[j] && j < i)) continue;  // each pair once
