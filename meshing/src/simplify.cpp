@@ -573,8 +573,13 @@ class Simplifier {
     }
   }
   static bool has(const Triangle& t, std::int32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
-  bool placement(std::int32_t a, std::int32_t b, bool regular, Placement& out) const;
-  void push_edge(std::int32_t a, std::int32_t b, bool regular, bool ordered);
+  bool placement(std::int32_t a, std::int32_t b, Placement& out) const;
+  void push_edge(std::int32_t a, std::int32_t b, bool ordered);
+  // Is (a, b) an edge of a junction curve or crease (so curve vertices may collapse along it)?
+  bool feature_edge(std::int32_t a, std::int32_t b) const {
+    return (kind_[a] == kCurve && (curve_nb_[a][0] == b || curve_nb_[a][1] == b)) ||
+           (kind_[b] == kCurve && (curve_nb_[b][0] == a || curve_nb_[b][1] == a));
+  }
   Verdict check(Placement& pl);
   void preserve_volume(Placement& pl) const;
   void apply(const Placement& pl);
@@ -595,6 +600,7 @@ class Simplifier {
   std::size_t refs_rebuild_at_ = 0;
 
   std::vector<std::uint8_t> kind_, removed_;
+  std::vector<std::array<std::int32_t, 2>> curve_nb_;  // curve vertices: their two curve neighbours
   std::vector<std::uint32_t> version_;
   std::vector<Quadric> quadric_;
   std::vector<double> weight_;  // area (mm^2) behind each vertex's face quadrics
@@ -654,6 +660,8 @@ void Simplifier::rebuild_stars() {
 void Simplifier::classify() {
   const std::size_t n = P_.size();
   kind_.assign(n, kFixed);
+  curve_nb_.assign(n, {-1, -1});
+  const double cos_crease = std::cos(o_.crease_angle_deg * kPi / 180.0);
   quadric_.assign(n, Quadric{});
   weight_.assign(n, 0.0);
   for (std::size_t t = 0; t < T_.size(); ++t) {
@@ -678,7 +686,6 @@ void Simplifier::classify() {
   std::vector<std::int32_t> feature_tris[2], roots0, roots1;
   struct EdgeRec {
     std::int32_t a, b;
-    bool regular;
   };
   std::vector<EdgeRec> edges;
   edges.reserve(T_.size() * 3 / 2 + 16);
@@ -708,7 +715,8 @@ void Simplifier::classify() {
               [](const Ent& x, const Ent& y) { return x.w < y.w || (x.w == y.w && x.local < y.local); });
     parent.resize(star.size());
     std::iota(parent.begin(), parent.end(), 0);
-    int features = 0;
+    int features = 0, creases = 0;
+    std::int32_t feature_nb[2] = {-1, -1};
     bool singular = false;
     for (std::size_t g0 = 0; g0 < ent.size();) {
       std::size_t g1 = g0;
@@ -725,17 +733,30 @@ void Simplifier::classify() {
       } else if (cnt >= 3) {
         junction = std::adjacent_find(keys.begin(), keys.end()) == keys.end();
       }
+      bool crease = false;
+      if (regular && o_.crease_angle_deg > 0) {
+        const Triangle& t1 = T_[star[ent[g0].local]];
+        const Triangle& t2 = T_[star[ent[g0 + 1].local]];
+        const Vec3 n1 = cross(sub(P_[t1[1]], P_[t1[0]]), sub(P_[t1[2]], P_[t1[0]]));
+        const Vec3 n2 = cross(sub(P_[t2[1]], P_[t2[0]]), sub(P_[t2[2]], P_[t2[0]]));
+        crease = dot(n1, n2) < cos_crease * norm(n1) * norm(n2);
+      }
       if (regular) {
         const std::int32_t x = find(ent[g0].local), y = find(ent[g0 + 1].local);
         if (x != y) parent[x] = y;
-      } else if (junction) {
+      }
+      if (junction || crease) {
         if (features < 2) {
-          sig[features] = keys;
-          feature_tris[features].clear();
-          for (std::size_t g = g0; g < g1; ++g) feature_tris[features].push_back(ent[g].local);
+          feature_nb[features] = w;
+          if (junction) {
+            sig[features] = keys;
+            feature_tris[features].clear();
+            for (std::size_t g = g0; g < g1; ++g) feature_tris[features].push_back(ent[g].local);
+          }
         }
         ++features;
-        // Constraint planes through the junction edge, perpendicular to each of its triangles.
+        creases += crease;
+        // Constraint planes through the feature edge, perpendicular to each of its triangles.
         const Vec3 e = sub(P_[w], P_[v]);
         const double el2 = dot(e, e);
         for (std::size_t g = g0; g < g1; ++g) {
@@ -747,10 +768,10 @@ void Simplifier::classify() {
           mplane = {mplane[0] / ml, mplane[1] / ml, mplane[2] / ml};
           quadric_[v].add_plane(mplane, -dot(mplane, P_[v]), o_.feature_weight * el2);
         }
-      } else {
+      } else if (!regular) {
         singular = true;
       }
-      if (w > v) edges.push_back({v, w, regular});
+      if (w > v) edges.push_back({v, w});
       g0 = g1;
     }
     const bool frozen = !m_.node_classes.empty() && m_.node_classes[v] == NodeClass::kFrozen;
@@ -760,7 +781,12 @@ void Simplifier::classify() {
     for (std::size_t l = 0; l < star.size(); ++l) components += find(static_cast<std::int32_t>(l)) == static_cast<std::int32_t>(l);
     if (features == 0) {
       if (components == 1) kind_[v] = kFree;
-    } else if (features == 2 && sig[0] == sig[1] &&
+    } else if (features == 2 && creases == 2) {
+      if (components == 1) {
+        kind_[v] = kCurve;
+        curve_nb_[v] = {feature_nb[0], feature_nb[1]};
+      }
+    } else if (features == 2 && creases == 0 && sig[0] == sig[1] &&
                components == static_cast<int>(feature_tris[0].size()) &&
                feature_tris[0].size() == feature_tris[1].size()) {
       // Each sector must hold exactly one triangle of each junction edge.
@@ -772,16 +798,17 @@ void Simplifier::classify() {
       std::sort(roots1.begin(), roots1.end());
       if (std::adjacent_find(roots0.begin(), roots0.end()) == roots0.end() && roots0 == roots1) {
         kind_[v] = kCurve;
+        curve_nb_[v] = {feature_nb[0], feature_nb[1]};
       }
     }
   }
   heap_.clear();
   heap_.reserve(edges.size() + edges.size() / 2 + 64);
-  for (const auto& e : edges) push_edge(e.a, e.b, e.regular, false);
+  for (const auto& e : edges) push_edge(e.a, e.b, false);
   heap_.heapify();
 }
 
-bool Simplifier::placement(std::int32_t a, std::int32_t b, bool regular, Placement& out) const {
+bool Simplifier::placement(std::int32_t a, std::int32_t b, Placement& out) const {
   const std::uint8_t ka = kind_[a], kb = kind_[b];
   Quadric q = quadric_[a];
   q += quadric_[b];
@@ -813,7 +840,7 @@ bool Simplifier::placement(std::int32_t a, std::int32_t b, bool regular, Placeme
       out.keep = a;
       out.remove = b;
       out.p = P_[a];
-    } else if (regular) {
+    } else if (!feature_edge(a, b)) {
       return false;  // an edge across a patch between two curve/fixed vertices
     } else if (ka == kCurve && kb == kCurve) {
       out.keep = b;
@@ -838,9 +865,9 @@ bool Simplifier::placement(std::int32_t a, std::int32_t b, bool regular, Placeme
   return true;
 }
 
-void Simplifier::push_edge(std::int32_t a, std::int32_t b, bool regular, bool ordered) {
+void Simplifier::push_edge(std::int32_t a, std::int32_t b, bool ordered) {
   Placement pl;
-  if (!placement(a, b, regular, pl)) return;
+  if (!placement(a, b, pl)) return;
   if (o_.max_error > 0 && pl.error > o_.max_error) return;
   const HeapEntry e{static_cast<float>(pl.cost), a, b, pack_versions(version_[a], version_[b])};
   if (ordered) {
@@ -1145,6 +1172,15 @@ bool Simplifier::intersects_nearby() {
 
 void Simplifier::apply(const Placement& pl) {
   const std::int32_t r = pl.remove, k = pl.keep;
+  if (kind_[r] == kCurve) {  // collapsing along the curve: splice r out of it
+    const std::int32_t w = curve_nb_[r][0] == k ? curve_nb_[r][1] : curve_nb_[r][0];
+    if (kind_[k] == kCurve) {
+      for (auto& x : curve_nb_[k]) x = (x == r) ? w : x;
+    }
+    if (w >= 0 && kind_[w] == kCurve) {
+      for (auto& x : curve_nb_[w]) x = (x == r) ? k : x;
+    }
+  }
   quadric_[k] += quadric_[r];
   weight_[k] += weight_[r];
   P_[k] = pl.p;
@@ -1184,17 +1220,7 @@ void Simplifier::apply(const Placement& pl) {
   }
   std::sort(nb_k_.begin(), nb_k_.end());
   nb_k_.erase(std::unique(nb_k_.begin(), nb_k_.end()), nb_k_.end());
-  for (std::int32_t x : nb_k_) {
-    bool regular = true;
-    if (kind_[k] != kFree && kind_[x] != kFree) {
-      keys_old_.clear();
-      for (std::int32_t t : new_tris_) {
-        if (has(T_[t], x)) keys_old_.push_back(pair_key(m_.labels[t]));
-      }
-      regular = keys_old_.size() == 2 && keys_old_[0] == keys_old_[1];
-    }
-    push_edge(k, x, regular, true);
-  }
+  for (std::int32_t x : nb_k_) push_edge(k, x, true);
 }
 
 void Simplifier::compact(SimplifyReport& report) {
@@ -1264,18 +1290,8 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
     if (removed_[e.a] || removed_[e.b] || pack_versions(version_[e.a], version_[e.b]) != e.versions) {
       continue;
     }
-    // Regularity only matters between two non-free vertices; recompute it from the star.
-    bool regular = true;
-    if (kind_[e.a] != kFree && kind_[e.b] != kFree) {
-      gather_star(e.a, star_r_);
-      keys_old_.clear();
-      for (std::int32_t t : star_r_) {
-        if (has(T_[t], e.b)) keys_old_.push_back(pair_key(m_.labels[t]));
-      }
-      regular = keys_old_.size() == 2 && keys_old_[0] == keys_old_[1];
-    }
     Placement pl;
-    if (!placement(e.a, e.b, regular, pl)) continue;
+    if (!placement(e.a, e.b, pl)) continue;
     const Verdict verdict = check(pl);
     if (verdict == Verdict::kTopology) {
       ++rep.rejected_topology;
@@ -1337,6 +1353,9 @@ StatusOr<SimplifyReport> simplify_surface(SurfaceMesh& mesh, const SimplifyOptio
     return InvalidArgument("max_normal_change_deg must be in (0, 180]");
   }
   if (!(options.feature_weight >= 0)) return InvalidArgument("feature_weight must be >= 0");
+  if (!(options.crease_angle_deg >= 0 && options.crease_angle_deg < 180)) {
+    return InvalidArgument("crease_angle_deg must be in [0, 180)");
+  }
   try {
     Simplifier s(mesh, options);
     return s.run(progress);

@@ -432,6 +432,27 @@ TEST(Simplify, EightLabelsRawSurface) {
   simplify_and_check(before, o, tol);
 }
 
+// With crease detection the box corners and edges are kept, so even 2 % keeps volumes and shape
+// exactly.
+TEST(Simplify, EightLabelsRawSurfaceWithCreasesHard) {
+  const SurfaceMesh before = extract(eight_octants(16), false);
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  o.crease_angle_deg = 45;
+  Tolerances tol;
+  tol.volume_rel = 1e-9;
+  tol.hausdorff = 1e-9;
+  const SurfaceMesh after = simplify_and_check(before, o, tol);
+  // The 8 corners of the big cube are kept.
+  std::set<Vec3> positions(after.points.begin(), after.points.end());
+  const double lo = 2 - 0.5, hi = 14 - 0.5;  // voxel faces of the labelled block, in index units
+  for (int c = 0; c < 8; ++c) {
+    const Vec3 corner{3.0 + ((c & 1) ? hi : lo), -2.0 + ((c & 2) ? hi : lo),
+                      1.5 + ((c & 4) ? hi : lo)};
+    EXPECT_TRUE(positions.count(corner)) << "corner " << c;
+  }
+}
+
 // Beyond that it has to cut box corners (vertices where three faces of one region meet are not
 // junctions); the guards still hold.
 TEST(Simplify, EightLabelsRawSurfaceHard) {

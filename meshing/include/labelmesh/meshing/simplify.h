@@ -30,6 +30,11 @@ struct SimplifyOptions {
   // (planes through a junction edge, perpendicular to each of its triangles, weighted by
   // feature_weight * edge length^2), relative to the area-weighted face planes.
   double feature_weight = 10;
+  // Degrees; 0 = off. Edges inside a patch whose two triangles' normals differ by more than this
+  // are treated like junction curves (kept straight, simplified only along themselves, their
+  // meeting points fixed): keeps box corners and edges of the raw, unsmoothed surface. Leave it
+  // off for curved raw surfaces, whose voxel staircase is all creases.
+  double crease_angle_deg = 0;
   // Place the vertex of a collapse between two free vertices (inside one interface patch) so that
   // the volume enclosed by its star is unchanged (after Lindstrom and Turk): both labels of the
   // patch keep their volume. Collapses along junction curves and onto curve or fixed vertices
