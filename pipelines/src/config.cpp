@@ -3,6 +3,7 @@
 // (the command line is parsed last and wins).
 #include "labelmesh/pipelines/config.h"
 
+#include <charconv>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -20,11 +21,11 @@ Status bad(const std::string& path, const std::string& what) {
   return InvalidArgument(path + ": " + what);
 }
 
+// Shortest text that reads back as the same double ("0.2", not "0.20000000000000001").
 std::string number_text(double d) {
-  std::ostringstream s;
-  s.precision(17);
-  s << d;
-  return s.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, d);
+  return std::string(buf, r.ptr);
 }
 
 StatusOr<std::vector<Setting>> from_json(const std::string& path, const std::string& text) {

@@ -187,11 +187,10 @@ json effective_config(const CLI::App* app) {
     const std::string key = opt->get_lnames()[0];
     if (key == "help" || key == "config" || key == "preset") continue;
     if (opt->count() > 0) {
-      const auto& r = opt->results();
-      if (opt->get_expected_max() > 1 || r.size() > 1) {
-        j[key] = r;
+      if (opt->get_multi_option_policy() == CLI::MultiOptionPolicy::TakeAll) {
+        j[key] = opt->results();
       } else {
-        j[key] = r.empty() ? std::string() : r.back();
+        j[key] = opt->as<std::string>();  // the value that won (the last one)
       }
     } else {
       j[key] = opt->get_default_str();

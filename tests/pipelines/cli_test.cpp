@@ -1,0 +1,343 @@
+// End-to-end tests of the labelmesh CLI: real runs on the phantom and on real segmentations,
+// bad inputs (clear error, exit code, no output), configs and presets, and an independent
+// reader (VTK and meshio through the system python) checking what we wrote.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <zlib.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string output;  // stdout + stderr
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = std::string(LABELMESH_CLI) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("labelmesh_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+std::string data(const std::string& name) { return std::string(LABELMESH_TEST_DATA_DIR) + "/" + name; }
+
+// A minimal NIfTI-1 writer (single file .nii), independent of ITK, to make bad inputs.
+template <class T>
+void write_nifti(const fs::path& path, std::vector<short> dims, short datatype, short bitpix,
+                 const std::vector<T>& values) {
+  char h[352] = {};
+  auto put = [&](int off, auto v) { std::memcpy(h + off, &v, sizeof v); };
+  put(0, int(348));
+  short dim[8] = {};
+  dim[0] = static_cast<short>(dims.size());
+  for (size_t i = 0; i < dims.size(); ++i) dim[i + 1] = dims[i];
+  std::memcpy(h + 40, dim, sizeof dim);
+  put(70, datatype);
+  put(72, bitpix);
+  float pixdim[8] = {1, 1, 1, 1, 1, 1, 1, 1};
+  std::memcpy(h + 76, pixdim, sizeof pixdim);
+  put(108, float(352));  // vox_offset
+  put(252, short(0));    // qform_code
+  put(254, short(0));    // sform_code
+  std::memcpy(h + 344, "n+1\0", 4);
+  std::ofstream out(path, std::ios::binary);
+  out.write(h, sizeof h);
+  out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(T)));
+}
+
+std::vector<fs::path> files_in(const fs::path& d) {
+  std::vector<fs::path> f;
+  if (!fs::exists(d)) return f;
+  for (const auto& e : fs::recursive_directory_iterator(d)) f.push_back(e.path());
+  return f;
+}
+
+TEST(Cli, HelpListsOptionsDefaultsAndExitCodes) {
+  auto r = run("mesh --help");
+  EXPECT_EQ(r.code, 0);
+  for (const char* s : {"--target-ratio", "--smooth-lambda", "--no-tets", "--threads", "--preset", "--config",
+                        "--max-volume-label", "--preserve-surface", "Exit codes", "TetGen failed"}) {
+    EXPECT_NE(r.output.find(s), std::string::npos) << s;
+  }
+  EXPECT_EQ(run("--version").code, 0);
+  EXPECT_NE(run("").code, 0);
+  EXPECT_EQ(run("mesh --bogus x -o y").code, 2);
+}
+
+TEST(Cli, DemoWritesTheContractOutputs) {
+  const fs::path out = temp_dir("demo");
+  auto r = run("demo --size 40 -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"surface.vtp", "tets.vtu", "tets.msh", "report.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  // No temporaries left behind.
+  for (const auto& f : files_in(out)) EXPECT_EQ(f.filename().string().find(".labelmesh-tmp"), std::string::npos) << f;
+  const json rep = read_json(out / "report.json");
+  EXPECT_EQ(rep["program"]["name"], "labelmesh");
+  EXPECT_FALSE(rep["program"]["version"].get<std::string>().empty());
+  EXPECT_TRUE(rep["config"].contains("target-ratio"));
+  EXPECT_EQ(rep["input"]["labels"].size(), 10u);  // background + 8 segments + vessel
+  EXPECT_EQ(rep["surface"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(rep["surface"]["open_edges"]["total"], 0);
+  EXPECT_EQ(rep["tets"]["per_label"].size(), 9u);
+  for (const auto& stage : {"read", "extract", "smooth", "validate", "simplify", "tets", "write"}) {
+    EXPECT_TRUE(rep["timing_seconds"].contains(stage)) << stage;
+  }
+  // Per-label tet volume equals the surface's, and stays near the voxel volume.
+  for (const auto& l : rep["tets"]["per_label"]) {
+    EXPECT_NEAR(l["volume_mm3"].get<double>(), l["surface_volume_mm3"].get<double>(),
+                1e-6 * l["surface_volume_mm3"].get<double>());
+    EXPECT_NEAR(l["volume_mm3"].get<double>() / l["voxel_mm3"].get<double>(), 1.0, 0.05) << l.dump();
+  }
+}
+
+// The independent check: VTK and meshio read our files, count and measure.
+TEST(Cli, OutputsReadBackWithVtkAndMeshio) {
+  const fs::path out = temp_dir("readback");
+  auto r = run("mesh " + data("totalseg_example_seg_mr.nii.gz") + " -o " + out.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path script = out / "check.py";
+  std::ofstream(script) << R"PY(
+import json, sys
+import vtk, meshio, numpy as np
+from vtk.util.numpy_support import vtk_to_numpy
+d = sys.argv[1]
+res = {}
+rd = vtk.vtkXMLPolyDataReader(); rd.SetFileName(d + "/surface.vtp"); rd.Update()
+pd = rd.GetOutput()
+labels = vtk_to_numpy(pd.GetCellData().GetArray("labels"))
+res["surface_triangles"] = pd.GetNumberOfCells()
+res["surface_points"] = pd.GetNumberOfPoints()
+res["surface_labels"] = sorted(set(int(x) for x in labels.flatten()) - {0})
+res["node_class_max"] = int(vtk_to_numpy(pd.GetPointData().GetArray("node_class")).max())
+res["bounds"] = list(pd.GetBounds())
+m = meshio.read(d + "/tets.vtu")
+tets = m.cells_dict["tetra"]; mat = m.cell_data_dict["material"]["tetra"]
+p = m.points[tets]
+vol = np.abs(np.einsum("ij,ij->i", p[:,1]-p[:,0], np.cross(p[:,2]-p[:,0], p[:,3]-p[:,0]))) / 6
+res["tets"] = int(len(tets))
+res["volume_per_label"] = {str(int(l)): float(vol[mat == l].sum()) for l in np.unique(mat)}
+g = meshio.read(d + "/tets.msh")
+res["msh_tets"] = int(sum(len(c.data) for c in g.cells if c.type == "tetra"))
+print(json.dumps(res))
+)PY";
+  auto py = std::string(LABELMESH_SYSTEM_PYTHON) + " " + script.string() + " " + out.string() + " 2>&1";
+  FILE* p = popen(py.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string text;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) text.append(buf, n);
+  ASSERT_EQ(pclose(p), 0) << text;
+  const json got = json::parse(text.substr(text.find('{')));
+  const json rep = read_json(out / "report.json");
+  EXPECT_EQ(got["surface_triangles"], rep["surface"]["triangles"]);
+  EXPECT_EQ(got["surface_points"], rep["surface"]["vertices"]);
+  EXPECT_EQ(got["tets"], rep["tets"]["count"]);
+  EXPECT_EQ(got["msh_tets"], rep["tets"]["count"]);
+  EXPECT_LE(got["node_class_max"].get<int>(), 4);
+  // Every input label is in the surface and in the tets, with the voxel volume (within 5%).
+  std::vector<int> input_labels;
+  for (const auto& l : rep["input"]["labels"]) {
+    if (l["label"] == 0) continue;
+    input_labels.push_back(l["label"]);
+    const std::string key = std::to_string(l["label"].get<int>());
+    ASSERT_TRUE(got["volume_per_label"].contains(key)) << key;
+    const double voxel = l["volume_mm3"];
+    if (l["voxels"].get<int>() >= 1000) {
+      EXPECT_NEAR(got["volume_per_label"][key].get<double>() / voxel, 1.0, 0.05) << key;
+    }
+  }
+  EXPECT_EQ(got["surface_labels"].get<std::vector<int>>(), input_labels);
+  // Physical placement: the surface lies within the image's physical bounding box (voxel
+  // boundaries), with half a voxel of slack for Taubin smoothing's slight outward overshoot.
+  const auto& in = rep["input"];
+  for (int a = 0; a < 3; ++a) {
+    double lo = 1e300, hi = -1e300;
+    for (int corner = 0; corner < 8; ++corner) {
+      double x = in["origin"][a].get<double>();
+      for (int b = 0; b < 3; ++b) {
+        const double idx = ((corner >> b) & 1) ? in["dimensions"][b].get<double>() - 0.5 : -0.5;
+        x += in["direction"][3 * a + b].get<double>() * idx * in["spacing"][b].get<double>();
+      }
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    const double slack = 0.5 * in["spacing"][a].get<double>();
+    EXPECT_GE(got["bounds"][2 * a].get<double>(), lo - slack);
+    EXPECT_LE(got["bounds"][2 * a + 1].get<double>(), hi + slack);
+    EXPECT_LE(got["bounds"][2 * a].get<double>(), lo + 0.5 * (hi - lo));  // not shifted away
+  }
+}
+
+TEST(Cli, RealLiverSegmentationMeshes) {
+  const fs::path out = temp_dir("liver");
+  auto r = run("mesh " + data("cgal_liver.nii.gz") + " -o " + out.string() + " --preset liver-fe -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json rep = read_json(out / "report.json");
+  EXPECT_EQ(rep["config"]["preset"], "liver-fe");
+  EXPECT_TRUE(fs::exists(out / "tets.inp"));  // the preset's formats
+  EXPECT_EQ(rep["surface"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(rep["surface"]["open_edges"]["total"], 0);
+  std::set<int> tet_labels;
+  for (const auto& l : rep["tets"]["per_label"]) tet_labels.insert(l["label"].get<int>());
+  EXPECT_EQ(tet_labels, (std::set<int>{84, 85, 127, 255}));
+}
+
+TEST(Cli, ConfigFileAndCommandLineOverride) {
+  const fs::path out = temp_dir("config");
+  const fs::path cfg = out / "cfg.json";
+  std::ofstream(cfg) << R"({"target-ratio": 0.2, "smooth-iterations": 5, "no-tets": true})";
+  auto r = run("demo --size 24 -q -o " + (out / "a").string() + " --config " + cfg.string() + " --smooth-iterations 7");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json rep = read_json(out / "a" / "report.json");
+  EXPECT_EQ(rep["config"]["smooth-iterations"], "7");  // command line wins
+  EXPECT_EQ(rep["config"]["target-ratio"], "0.2");     // from the file
+  EXPECT_FALSE(rep.contains("tets"));
+  EXPECT_FALSE(fs::exists(out / "a" / "tets.vtu"));
+  // TOML works too; an unknown key is a usage error naming it.
+  const fs::path toml = out / "cfg.toml";
+  std::ofstream(toml) << "no-tets = true\nbogus-option = 3\n";
+  r = run("demo --size 16 -q -o " + (out / "b").string() + " --config " + toml.string());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("bogus-option"), std::string::npos) << r.output;
+  r = run("demo --size 16 -q -o " + (out / "c").string() + " --preset no-such-preset");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.output.find("liver-fe"), std::string::npos) << r.output;  // lists the available ones
+}
+
+class BadInput : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = temp_dir("bad"); }
+  // Runs on `input`, expects a one-line error naming the file, the exit code, and no outputs.
+  void expect_rejected(const fs::path& input, int code, const std::string& words) {
+    const fs::path out = dir_ / ("out_" + input.filename().string());
+    auto r = run("mesh " + input.string() + " -o " + out.string() + " -q");
+    EXPECT_EQ(r.code, code) << r.output;
+    EXPECT_NE(r.output.find(input.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(words), std::string::npos) << r.output;
+    EXPECT_TRUE(files_in(out).empty()) << out;
+  }
+  fs::path dir_;
+};
+
+TEST_F(BadInput, MissingFile) { expect_rejected(dir_ / "missing.nii.gz", 3, "missing.nii.gz"); }
+
+TEST_F(BadInput, TruncatedGzip) {
+  std::ifstream in(data("totalseg_example_seg_mr.nii.gz"), std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  std::ofstream(dir_ / "truncated.nii.gz", std::ios::binary).write(bytes.data(), bytes.size() / 2);
+  expect_rejected(dir_ / "truncated.nii.gz", 3, "truncated.nii.gz");
+}
+
+TEST_F(BadInput, TwoDImage) {
+  write_nifti<short>(dir_ / "flat.nii", {8, 8}, 4, 16, std::vector<short>(64, 1));
+  expect_rejected(dir_ / "flat.nii", 3, "2D");
+}
+
+TEST_F(BadInput, FourDWithSeveralVolumes) {
+  write_nifti<short>(dir_ / "fourd.nii", {4, 4, 4, 2}, 4, 16, std::vector<short>(128, 1));
+  expect_rejected(dir_ / "fourd.nii", 3, "4D");
+}
+
+TEST_F(BadInput, NonIntegralFloats) {
+  std::vector<float> v(64, 1.0f);
+  v[5] = 2.5f;
+  write_nifti<float>(dir_ / "float.nii", {4, 4, 4}, 16, 32, v);
+  expect_rejected(dir_ / "float.nii", 3, "integ");
+}
+
+TEST_F(BadInput, NegativeLabels) {
+  std::vector<short> v(64, 1);
+  v[3] = -2;
+  write_nifti<short>(dir_ / "negative.nii", {4, 4, 4}, 4, 16, v);
+  expect_rejected(dir_ / "negative.nii", 3, "negative");
+}
+
+TEST_F(BadInput, NoLabelledVoxel) {
+  write_nifti<short>(dir_ / "empty.nii", {4, 4, 4}, 4, 16, std::vector<short>(64, 0));
+  expect_rejected(dir_ / "empty.nii", 3, "labelled");
+}
+
+TEST_F(BadInput, UnwritableOutputFolder) {
+  std::ofstream(dir_ / "afile") << "x";
+  auto r = run("mesh " + data("cgal_420.nii.gz") + " -o " + (dir_ / "afile" / "sub").string() + " -q");
+  EXPECT_EQ(r.code, 6) << r.output;
+  EXPECT_NE(r.output.find("afile"), std::string::npos) << r.output;
+}
+
+TEST_F(BadInput, FailedRunKeepsTheGoodEarlierOutput) {
+  const fs::path out = dir_ / "keep";
+  ASSERT_EQ(run("mesh " + data("cgal_12323.nii.gz") + " -o " + out.string() + " -q").code, 0);
+  std::ifstream before_in(out / "report.json");
+  const std::string before((std::istreambuf_iterator<char>(before_in)), {});
+  const auto files_before = files_in(out);
+  write_nifti<short>(dir_ / "empty2.nii", {4, 4, 4}, 4, 16, std::vector<short>(64, 0));
+  EXPECT_EQ(run("mesh " + (dir_ / "empty2.nii").string() + " -o " + out.string() + " -q").code, 3);
+  std::ifstream after_in(out / "report.json");
+  const std::string after((std::istreambuf_iterator<char>(after_in)), {});
+  EXPECT_EQ(before, after);
+  EXPECT_EQ(files_in(out), files_before);
+}
+
+TEST(Cli, ValidOddInputs) {
+  const fs::path d = temp_dir("odd");
+  // Sparse labels 3 and 1605, no background at all, one label only, the largest label value.
+  std::vector<int> sparse(6 * 5 * 4);
+  for (size_t i = 0; i < sparse.size(); ++i) sparse[i] = (i % 6) < 3 ? 3 : 1605;
+  write_nifti<int>(d / "sparse.nii", {6, 5, 4}, 8, 32, sparse);
+  std::vector<int> big(27, 1);
+  big[13] = 2147483647;
+  write_nifti<int>(d / "big.nii", {3, 3, 3}, 8, 32, big);
+  write_nifti<unsigned char>(d / "single.nii", {5, 5, 5}, 2, 8, std::vector<unsigned char>(125, 7));
+  for (const char* f : {"sparse.nii", "big.nii", "single.nii"}) {
+    const fs::path out = d / (std::string("out_") + f);
+    auto r = run("mesh " + (d / f).string() + " -o " + out.string() + " -q");
+    ASSERT_EQ(r.code, 0) << f << ": " << r.output;
+    const json rep = read_json(out / "report.json");
+    // Every input label is meshed; labels of a few voxels shrink under smoothing (a lone voxel is
+    // all staircase), so volumes are checked for labels of 27 voxels or more.
+    std::set<int> in_labels, tet_labels;
+    for (const auto& l : rep["input"]["labels"])
+      if (l["label"] != 0) in_labels.insert(l["label"].get<int>());
+    for (const auto& l : rep["tets"]["per_label"]) {
+      tet_labels.insert(l["label"].get<int>());
+      if (l["voxel_mm3"].get<double>() >= 27) {
+        EXPECT_NEAR(l["volume_mm3"].get<double>(), l["voxel_mm3"].get<double>(), 0.2 * l["voxel_mm3"].get<double>()) << f;
+      }
+    }
+    EXPECT_EQ(in_labels, tet_labels) << f;
+  }
+}
+
+}  // namespace
