@@ -41,7 +41,7 @@
 //
 // Performance notes: flat arrays, a 4-ary heap of 16-byte entries, stars appended to one array
 // and rebuilt when it doubles, work buffers reused across collapses, the grid bulk-loaded with
-// each cell's entries contiguous (rebuilt with a cell size of 4 mean edge lengths when stale
+// each cell's entries contiguous (finest cell 4 mean edge lengths; rebuilt when stale
 // entries reach half of it).
 #include "labelmesh/meshing/simplify.h"
 
@@ -165,12 +165,13 @@ inline void merge(Box& a, const Box& b) {
   }
 }
 
-// Uniform grid of triangle boxes in a hash table (open addressing). A triangle is listed in every
-// cell its box overlaps when inserted, together with that box (in floats, rounded outwards), so a
-// query filters entries without touching the triangles, and reports an entry only from the one
-// cell where its box and the query box first overlap (no duplicates from multi-cell entries).
-// Entries are never removed: a moved triangle is inserted again, and the caller skips dead or
-// repeated triangles; it rebuilds the grid when stale entries pile up.
+// Hierarchical grid of triangle boxes in one hash table (open addressing). Level L has cells of
+// size cell * 2^L; a triangle is stored once, at the finest level whose cell is at least its box's
+// largest extent, in the cell holding its box's low corner. So a query at level L only has to look
+// one cell below its box's low corner, and big triangles (flat regions of the raw surface) do not
+// flood the fine cells. Each entry keeps its box (floats rounded outwards), so queries filter
+// without touching the triangles. Entries are never removed: a moved triangle is inserted again
+// and the caller skips dead or repeated triangles, rebuilding the grid when stale entries pile up.
 class TriangleGrid {
  public:
   struct Entry {
@@ -180,8 +181,13 @@ class TriangleGrid {
 
   void reset(double cell, const Vec3& origin, std::size_t expected_cells) {
     cell_ = cell;
-    inv_ = 1.0 / cell;
     origin_ = origin;
+    for (int l = 0; l < kLevels; ++l) {
+      size_[l] = cell * double(1 << l);
+      inv_[l] = 1.0 / size_[l];
+      count_[l] = 0;
+    }
+    top_extent_ = size_[kLevels - 1];
     std::size_t cap = 1024;
     bits_ = 10;
     while (cap < 2 * expected_cells) {
@@ -206,20 +212,12 @@ class TriangleGrid {
     for (int pass = 0; pass < 2; ++pass) {
       for (std::size_t i = 0; i < tris.size(); ++i) {
         Entry e;
-        int lo[3], hi[3];
-        make_entry(tris[i], boxes(i), e, lo, hi);
-        for (int z = lo[2]; z <= hi[2]; ++z) {
-          for (int y = lo[1]; y <= hi[1]; ++y) {
-            for (int x = lo[0]; x <= hi[0]; ++x) {
-              const std::size_t slot = find_or_add(key(x, y, z));
-              if (pass == 0) {
-                ++scount_[slot];
-              } else {
-                e.next = -1;
-                entries_[sbegin_[slot] + sfill_[slot]++] = e;
-              }
-            }
-          }
+        const std::size_t slot = find_or_add(make_entry(tris[i], boxes(i), e));
+        if (pass == 0) {
+          ++scount_[slot];
+        } else {
+          e.next = -1;
+          entries_[sbegin_[slot] + sfill_[slot]++] = e;
         }
       }
       if (pass == 0) {
@@ -236,64 +234,49 @@ class TriangleGrid {
     sfill_.shrink_to_fit();
   }
 
-  void make_entry(std::int32_t tri, const Box& b, Entry& e, int* lo, int* hi) {
-    e.tri = tri;
-    for (int i = 0; i < 3; ++i) {
-      e.lo[i] = round_down(b.lo[i] - origin_[i]);
-      e.hi[i] = round_up(b.hi[i] - origin_[i]);
-      lo[i] = cell_index(e.lo[i]);
-      hi[i] = cell_index(e.hi[i]);
-    }
-  }
-
   void insert(std::int32_t tri, const Box& b) {
     Entry e;
-    int lo[3], hi[3];
-    make_entry(tri, b, e, lo, hi);
-    for (int z = lo[2]; z <= hi[2]; ++z) {
-      for (int y = lo[1]; y <= hi[1]; ++y) {
-        for (int x = lo[0]; x <= hi[0]; ++x) {
-          const std::size_t slot = find_or_add(key(x, y, z));
-          e.next = heads_[slot];
-          entries_.push_back(e);
-          heads_[slot] = static_cast<std::int32_t>(entries_.size() - 1);
-        }
-      }
-    }
+    const std::size_t slot = find_or_add(make_entry(tri, b, e));
+    e.next = heads_[slot];
+    entries_.push_back(e);
+    heads_[slot] = static_cast<std::int32_t>(entries_.size() - 1);
   }
 
-  // Calls f(tri) once per entry whose box overlaps b.
+  // Calls f(tri) for every entry whose box overlaps b (a triangle may come more than once if it
+  // was inserted again after moving).
   template <class F>
   void query(const Box& b, F&& f) const {
     float qlo[3], qhi[3];
-    int lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
       qlo[i] = round_down(b.lo[i] - origin_[i]);
       qhi[i] = round_up(b.hi[i] - origin_[i]);
-      lo[i] = cell_index(qlo[i]);
-      hi[i] = cell_index(qhi[i]);
     }
-    for (int z = lo[2]; z <= hi[2]; ++z) {
-      for (int y = lo[1]; y <= hi[1]; ++y) {
-        for (int x = lo[0]; x <= hi[0]; ++x) {
-          const std::uint64_t k = key(x, y, z);
-          std::size_t slot = hash(k);
-          while (keys_[slot] != kEmpty && keys_[slot] != k) slot = (slot + 1) & mask_;
-          if (keys_[slot] == kEmpty) continue;
-          const int cell[3] = {x, y, z};
-          auto visit = [&](const Entry& e) {
-            if (e.lo[0] > qhi[0] || e.hi[0] < qlo[0] || e.lo[1] > qhi[1] || e.hi[1] < qlo[1] ||
-                e.lo[2] > qhi[2] || e.hi[2] < qlo[2]) {
-              return;
-            }
-            for (int a = 0; a < 3; ++a) {  // report from the first cell of the overlap only
-              if (cell_index(std::max(e.lo[a], qlo[a])) != cell[a]) return;
-            }
-            f(e.tri);
-          };
-          const Entry* first = entries_.data() + sbegin_[slot];
-          for (std::int32_t i = 0; i < scount_[slot]; ++i) visit(first[i]);
-          for (std::int32_t i = heads_[slot]; i >= 0; i = entries_[i].next) visit(entries_[i]);
+    for (int l = 0; l < kLevels; ++l) {
+      if (count_[l] == 0) continue;
+      const double reach = l == kLevels - 1 ? top_extent_ : size_[l];
+      int lo[3], hi[3];
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = cell_index(static_cast<double>(qlo[i]) - reach, l);
+        hi[i] = cell_index(static_cast<double>(qhi[i]), l);
+      }
+      for (int z = lo[2]; z <= hi[2]; ++z) {
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          for (int x = lo[0]; x <= hi[0]; ++x) {
+            const std::uint64_t k = key(l, x, y, z);
+            std::size_t slot = hash(k);
+            while (keys_[slot] != kEmpty && keys_[slot] != k) slot = (slot + 1) & mask_;
+            if (keys_[slot] == kEmpty) continue;
+            auto visit = [&](const Entry& e) {
+              if (e.lo[0] > qhi[0] || e.hi[0] < qlo[0] || e.lo[1] > qhi[1] || e.hi[1] < qlo[1] ||
+                  e.lo[2] > qhi[2] || e.hi[2] < qlo[2]) {
+                return;
+              }
+              f(e.tri);
+            };
+            const Entry* first = entries_.data() + sbegin_[slot];
+            for (std::int32_t i = 0; i < scount_[slot]; ++i) visit(first[i]);
+            for (std::int32_t i = heads_[slot]; i >= 0; i = entries_[i].next) visit(entries_[i]);
+          }
         }
       }
     }
@@ -301,8 +284,24 @@ class TriangleGrid {
 
  private:
   static constexpr std::uint64_t kEmpty = ~std::uint64_t{0};
-  static constexpr int kOffset = 1 << 20;
+  static constexpr int kLevels = 16;
+  static constexpr int kOffset = 1 << 18;  // cell coordinates in [-kOffset, kOffset)
 
+  // Fills e (box relative to origin_) and returns the key of its cell.
+  std::uint64_t make_entry(std::int32_t tri, const Box& b, Entry& e) {
+    e.tri = tri;
+    double extent = 0;
+    for (int i = 0; i < 3; ++i) {
+      e.lo[i] = round_down(b.lo[i] - origin_[i]);
+      e.hi[i] = round_up(b.hi[i] - origin_[i]);
+      extent = std::max(extent, static_cast<double>(e.hi[i]) - static_cast<double>(e.lo[i]));
+    }
+    int l = 0;
+    while (l < kLevels - 1 && extent > size_[l]) ++l;
+    if (l == kLevels - 1) top_extent_ = std::max(top_extent_, extent);
+    ++count_[l];
+    return key(l, cell_index(e.lo[0], l), cell_index(e.lo[1], l), cell_index(e.lo[2], l));
+  }
   static float round_down(double x) {
     float f = static_cast<float>(x);
     return static_cast<double>(f) > x ? std::nextafter(f, -std::numeric_limits<float>::infinity()) : f;
@@ -311,13 +310,14 @@ class TriangleGrid {
     float f = static_cast<float>(x);
     return static_cast<double>(f) < x ? std::nextafter(f, std::numeric_limits<float>::infinity()) : f;
   }
-  int cell_index(float x) const {
-    const double c = std::floor(static_cast<double>(x) * inv_);
+  int cell_index(double x, int level) const {
+    const double c = std::floor(x * inv_[level]);
     return static_cast<int>(std::clamp(c, -double(kOffset), double(kOffset - 1)));
   }
-  static std::uint64_t key(int x, int y, int z) {
-    return (static_cast<std::uint64_t>(x + kOffset) << 42) |
-           (static_cast<std::uint64_t>(y + kOffset) << 21) | static_cast<std::uint64_t>(z + kOffset);
+  static std::uint64_t key(int level, int x, int y, int z) {
+    return (static_cast<std::uint64_t>(level) << 57) |
+           (static_cast<std::uint64_t>(x + kOffset) << 38) |
+           (static_cast<std::uint64_t>(y + kOffset) << 19) | static_cast<std::uint64_t>(z + kOffset);
   }
   std::size_t hash(std::uint64_t k) const {
     // Fibonacci hashing: the high bits of the product depend on every bit of the key.
@@ -359,7 +359,10 @@ class TriangleGrid {
     }
   }
 
-  double cell_ = 1, inv_ = 1;
+  double cell_ = 1;
+  double size_[kLevels] = {}, inv_[kLevels] = {};
+  std::int64_t count_[kLevels] = {};
+  double top_extent_ = 0;
   Vec3 origin_{0, 0, 0};
   std::vector<std::uint64_t> keys_;
   std::vector<std::int32_t> heads_;           // per slot: chain of entries inserted later
