@@ -121,6 +121,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--max-volume-label", s.max_volume_label, "Largest tet volume for one label, LABEL:MM3 (repeatable)");
   app->add_flag("--preserve-surface,!--no-preserve-surface", o.tetra_options.preserve_surface,
                 "Keep the surface unchanged: no Steiner points on it (TetGen -Y)")->capture_default_str();
+  app->add_option("--optimize-level", o.tetra_options.optimize_level, "TetGen mesh optimisation level -O, 0..9")
+      ->capture_default_str()->check(CLI::Range(0, 9));
+  app->add_option("--tetgen-switches", o.tetra_options.extra_switches, "Expert: extra TetGen switches appended (e.g. o/150)");
   // Labels and formats.
   app->add_option("--labels", s.labels_file, "Label names/colours: ITK-SNAP, 3D Slicer or FreeSurfer table");
   app->add_option("--labels-only", s.labels_only, "Mesh only these labels, e.g. 3,5,7 (the rest becomes background)");

@@ -136,6 +136,10 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   }
   if (!(options.max_volume >= 0) || !std::isfinite(options.max_volume))
     return InvalidArgument("tetrahedralize: max_volume must be >= 0");
+  if (options.optimize_level < 0 || options.optimize_level > 9)  // TetGen reads one digit
+    return InvalidArgument("tetrahedralize: optimize_level must be in 0..9");
+  if (options.extra_switches.find_first_of("QzAp") != std::string::npos)
+    return InvalidArgument("tetrahedralize: extra_switches may not change p, z, A or Q");
   if (!(options.volume_tolerance >= 0))
     return InvalidArgument("tetrahedralize: volume_tolerance must be >= 0");
   for (const auto& [label, v] : options.max_volume_per_label)
@@ -181,6 +185,8 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   if (options.max_volume > 0) switches += "a" + number(options.max_volume);
   if (regional_volume) switches += "a";
   if (options.preserve_surface) switches += "Y";
+  switches += "O" + std::to_string(options.optimize_level) + "/7";
+  switches += options.extra_switches;
 
   if (report) {
     report->switches = switches;

@@ -30,6 +30,12 @@ struct TetrahedralizeOptions {
   // surface encloses (core::enclosed_volume_per_label); beyond it the result is an error,
   // which catches a misplaced region seed or a region TetGen did not fill. Unitless, >= 0.
   double volume_tolerance = 1e-6;
+  // Mesh optimisation (TetGen -O<level>/7: flips, smoothing, vertex insertion/deletion), 0..9;
+  // higher removes more slivers at more cost. TetGen's own default is 2.
+  int optimize_level = 2;
+  // Expert use: further TetGen switches appended as given (e.g. "o/150" for the optimiser's
+  // dihedral target). Empty by default.
+  std::string extra_switches;
 };
 
 // What was asked of TetGen, for reports and logs.
