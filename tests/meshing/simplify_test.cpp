@@ -411,6 +411,36 @@ TEST(Simplify, NestedShellsRatio10PercentWithinOneVoxel) {
   EXPECT_LE(after.triangles.size(), before.triangles.size() / 10 + 1);
 }
 
+// A one-voxel-thin spherical shell: its inner and outer surfaces are a voxel apart, so hard
+// simplification keeps running into the intersection guard.
+TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
+  const int n = 26;
+  LabelVolume v = make_volume(n, n, n);
+  const double c = (n - 1) / 2.0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+        v.labels[v.index(i, j, k)] = (r > 10 && r < 11.2) ? 1 : 0;
+      }
+  const SurfaceMesh before = extract(v, true);
+  SimplifyOptions o;
+  o.target_ratio = 0.01;
+  o.max_normal_change_deg = 170;
+  o.min_angle_deg = 0;
+  SurfaceMesh checked = before;
+  auto r = simplify_surface(checked, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r->rejected_intersection, 0);
+  EXPECT_TRUE(meshing::find_self_intersections(checked, 1).empty());
+  for (const auto& [label, open] : core::open_edges_per_label(checked)) EXPECT_EQ(open, 0);
+  // The same run without the guard does produce intersections (so the check above can fail).
+  SurfaceMesh unchecked = before;
+  o.check_self_intersections = false;
+  ASSERT_TRUE(simplify_surface(unchecked, o).ok());
+  EXPECT_FALSE(meshing::find_self_intersections(unchecked, 1).empty());
+}
+
 TEST(Simplify, EightLabelsMeetingInOnePointHard) {
   const SurfaceMesh before = extract(eight_octants(20), true);
   SimplifyOptions o;
