@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "labelmesh/core/extract_surface.h"
@@ -119,6 +120,34 @@ TEST(Smooth, JunctionNodesOnlyFollowJunctionCurves) {
     ++checked;
   }
   EXPECT_GT(checked, 5);
+}
+
+TEST(Smooth, VolumeCorrectionRestoresThinLabels) {
+  // A one-voxel sheet and a thin tube shrink or swell under Taubin alone; the correction brings
+  // every label back to its voxel volume, and without it the sheet is off by more.
+  auto v = testing::thin_sheet(16);
+  const auto raw = extract(v);
+  const auto before = core::enclosed_volume_per_label(raw);
+  auto corrected = raw, plain = raw;
+  ASSERT_TRUE(core::smooth_surface(corrected, core::SmoothOptions{}).ok());
+  core::SmoothOptions off;
+  off.preserve_volume = false;
+  ASSERT_TRUE(core::smooth_surface(plain, off).ok());
+  const auto vc = core::enclosed_volume_per_label(corrected);
+  const auto vp = core::enclosed_volume_per_label(plain);
+  double worst_plain = 0;
+  for (const auto& [label, vol] : before) {
+    EXPECT_NEAR(vc.at(label) / vol, 1.0, 1e-3) << "label " << label;
+    worst_plain = std::max(worst_plain, std::abs(vp.at(label) / vol - 1.0));
+  }
+  EXPECT_GT(worst_plain, 1e-3);
+  // Junction, domain-junction and frozen nodes are not moved by the correction.
+  for (std::size_t i = 0; i < raw.points.size(); ++i) {
+    const auto c = raw.node_classes[i];
+    if (c == NodeClass::kJunction || c == NodeClass::kDomainJunction || c == NodeClass::kFrozen) {
+      EXPECT_EQ(corrected.points[i], plain.points[i]);
+    }
+  }
 }
 
 TEST(Smooth, IdenticalForAnyThreadCount) {
