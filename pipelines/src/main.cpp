@@ -109,6 +109,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app->add_option("--max-error", o.simplify_options.max_error, "Largest simplification error, mm (0 = unbounded)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--max-error-voxels", o.max_error_voxels,
+                  "Also bound the simplification error by this many voxels (smallest spacing); 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--min-angle", o.simplify_options.min_angle_deg, "Smallest triangle angle a collapse may create, degrees")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
   // Tetrahedralisation (TetGen).

@@ -162,8 +162,13 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
   // 4. Simplification.
   if (options.simplify) {
     const SurfaceMesh before = surface;
+    meshing::SimplifyOptions so_simplify = options.simplify_options;
+    if (options.max_error_voxels > 0) {
+      const double bound = options.max_error_voxels * min_spacing;
+      so_simplify.max_error = so_simplify.max_error > 0 ? std::min(so_simplify.max_error, bound) : bound;
+    }
     auto simplified = stages.run("simplify", [&](auto progress) {
-      return meshing::simplify_surface(surface, options.simplify_options, progress);
+      return meshing::simplify_surface(surface, so_simplify, progress);
     });
     if (!simplified.ok()) return fail(simplified.status());
     const auto after_volume = core::enclosed_volume_per_label(surface);
@@ -182,6 +187,7 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
         {"vertices_before", simplified->points_before},
         {"vertices_after", simplified->points_after},
         {"collapses", simplified->collapses},
+        {"max_error_mm", so_simplify.max_error},
         {"min_angle_deg", simplified->min_angle_deg_after},
         {"hausdorff_mm", h.symmetric},
         {"hausdorff_voxels", h.symmetric / min_spacing},

@@ -23,6 +23,10 @@ struct PipelineOptions {
   meshing::RepairOptions repair_options;
   bool simplify = true;              // QEM simplification before tetrahedralisation
   meshing::SimplifyOptions simplify_options;
+  // Also bound the simplification error by this many voxels (times the smallest spacing); the
+  // stricter of this and simplify_options.max_error wins. Keeps small or detailed inputs from
+  // being simplified beyond their shape when the ratio target alone would. 0 = off.
+  double max_error_voxels = 0.5;
   bool tets = true;                  // tetrahedralise (false: surface only)
   // TetGen options. The pipeline keeps the surface (-Y) by default: the tets then conform
   // exactly to surface.vtp, and on smoothed surfaces TetGen otherwise splits the boundary into
