@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "quad_surface.h"
+
 #include <algorithm>
 #include <map>
 #include <random>
@@ -19,54 +21,7 @@
 
 namespace labelmesh::tetra {
 namespace {
-
-// Builds a surface from quads, merging equal points.
-class QuadSurface {
- public:
-  // Quad p0..p3 counter-clockwise seen from the front; `behind` and `front` are its labels.
-  void add_quad(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, Label behind,
-                Label front) {
-    const std::int32_t a = id(p0), b = id(p1), c = id(p2), d = id(p3);
-    mesh_.triangles.push_back({a, b, c});
-    mesh_.triangles.push_back({a, c, d});
-    mesh_.labels.push_back({behind, front});
-    mesh_.labels.push_back({behind, front});
-  }
-  // The faces of box [lo, hi], normals outward (inward when `inward`); skip_face = axis * 2 +
-  // (0 low, 1 high) is left out, -1 for none.
-  void add_box(const Vec3& lo, const Vec3& hi, Label behind, Label front, bool inward = false,
-               int skip_face = -1) {
-    for (int axis = 0; axis < 3; ++axis) {
-      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      for (int side = 0; side < 2; ++side) {
-        if (axis * 2 + side == skip_face) continue;
-        auto corner = [&](int su, int sv) {
-          Vec3 p;
-          p[axis] = side ? hi[axis] : lo[axis];
-          p[u] = su ? hi[u] : lo[u];
-          p[v] = sv ? hi[v] : lo[v];
-          return p;
-        };
-        Vec3 q[4] = {corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)};
-        if ((side == 1) == inward) std::swap(q[1], q[3]);
-        add_quad(q[0], q[1], q[2], q[3], behind, front);
-      }
-    }
-  }
-  const SurfaceMesh& mesh() const { return mesh_; }
-
- private:
-  std::int32_t id(const Vec3& p) {
-    auto it = ids_.find(p);
-    if (it != ids_.end()) return it->second;
-    const auto i = static_cast<std::int32_t>(mesh_.points.size());
-    mesh_.points.push_back(p);
-    ids_.emplace(p, i);
-    return i;
-  }
-  SurfaceMesh mesh_;
-  std::map<Vec3, std::int32_t> ids_;
-};
+using testing::QuadSurface;
 
 template <class F>
 LabelVolume make_volume(std::int64_t nx, std::int64_t ny, std::int64_t nz, F f,
@@ -117,9 +72,9 @@ std::multiset<Face> surface_faces(const SurfaceMesh& s) {
 TetMesh check_tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
                              const std::map<Label, double>& expected_volume = {}) {
   TetrahedralizeReport report;
-  testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStdout();
   auto result = tetrahedralize(surface, options, &report);
-  const std::string printed = testing::internal::GetCapturedStdout();
+  const std::string printed = ::testing::internal::GetCapturedStdout();
   EXPECT_EQ(printed, "") << "TetGen printed something";
   EXPECT_TRUE(result.ok()) << result.status().message();
   if (!result.ok()) return {};
@@ -211,13 +166,13 @@ TEST(Tetrahedralize, SwitchesFollowOptions) {
   options.preserve_surface = true;
   TetrahedralizeReport report;
   ASSERT_TRUE(tetrahedralize(s.mesh(), options, &report).ok());
-  EXPECT_EQ(report.switches, "pzQAq1.6/10a0.01aY");
+  EXPECT_EQ(report.switches, "pzQAq1.6/10a0.01aYO2/7");
   options.quality = false;
   options.max_volume = 0;
   options.max_volume_per_label.clear();
   options.preserve_surface = false;
   ASSERT_TRUE(tetrahedralize(s.mesh(), options, &report).ok());
-  EXPECT_EQ(report.switches, "pzQA");
+  EXPECT_EQ(report.switches, "pzQAO2/7");
 }
 
 TEST(Tetrahedralize, ProgressRunsFromZeroToOne) {
@@ -248,9 +203,9 @@ TEST(Tetrahedralize, SelfIntersectionIsAStatusNotACrash) {
   QuadSurface s;
   s.add_box({0, 0, 0}, {2, 2, 2}, 1, 0);
   s.add_box({1.5, 0.5, 0.5}, {3, 1.5, 1.5}, 2, 0);
-  testing::internal::CaptureStdout();
+  ::testing::internal::CaptureStdout();
   auto result = tetrahedralize(s.mesh(), {});
-  const std::string printed = testing::internal::GetCapturedStdout();
+  const std::string printed = ::testing::internal::GetCapturedStdout();
   ASSERT_FALSE(result.ok());
   EXPECT_EQ(result.status().code(), StatusCode::kTetgenFailed) << result.status().message();
   EXPECT_NE(result.status().message().find("self-intersection"), std::string::npos)
