@@ -214,6 +214,30 @@ TEST(Cli, RealLiverSegmentationMeshes) {
   EXPECT_EQ(tet_labels, (std::set<int>{84, 85, 127, 255}));
 }
 
+TEST(Cli, ValidationFailureSaysWhereAndWritesNoMesh) {
+  // Heavy Laplacian smoothing folds thin parts of the phantom; with repair off this must stop
+  // with exit 4, a message, and report.failed.json naming intersecting triangles.
+  const fs::path out = temp_dir("validation");
+  auto r = run("demo --size 32 -q --no-repair --smooth laplacian --smooth-iterations 100 --smooth-lambda 0.9 -o " +
+               out.string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("self-intersecting"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "surface.vtp"));
+  EXPECT_FALSE(fs::exists(out / "report.json"));
+  ASSERT_TRUE(fs::exists(out / "report.failed.json"));
+  const json rep = read_json(out / "report.failed.json");
+  EXPECT_GT(rep["surface"]["validation"]["after_smoothing"]["self_intersecting_pairs"].get<int>(), 0);
+  EXPECT_FALSE(rep["surface"]["validation"]["after_smoothing"]["first_pairs"].empty());
+  // With repair on (the default), moderate over-smoothing is repaired and the run succeeds.
+  const fs::path ok = temp_dir("repaired");
+  r = run("demo --size 32 -q --smooth laplacian --smooth-iterations 30 --smooth-lambda 0.9 -o " + ok.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json good = read_json(ok / "report.json");
+  EXPECT_EQ(good["surface"]["self_intersecting_pairs"], 0);
+  EXPECT_GT(good["surface"]["validation"]["repair"]["initial_pairs"].get<int>(), 0);  // repair did work
+  EXPECT_EQ(good["surface"]["validation"]["repair"]["remaining_pairs"], 0);
+}
+
 TEST(Cli, ConfigFileAndCommandLineOverride) {
   const fs::path out = temp_dir("config");
   const fs::path cfg = out / "cfg.json";
