@@ -41,8 +41,9 @@
 //
 // Performance notes: flat arrays, a 4-ary heap of 16-byte entries, stars appended to one array
 // and rebuilt when it doubles, work buffers reused across collapses, the grid bulk-loaded with
-// each cell's entries contiguous (finest cell 4 mean edge lengths; rebuilt when stale
-// entries reach half of it).
+// each cell's entries contiguous and updated in place as triangles move (finest cell 4 mean edge
+// lengths; rebuilt when half of the triangles are gone), the separation filters working on
+// per-triangle planes computed once per query.
 #include "labelmesh/meshing/simplify.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -73,6 +74,7 @@ inline Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+inline double norm1(const Vec3& a) { return std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]); }
 
 // Cosine of the smallest angle of triangle (a, b, c) (1 for a degenerate one).
 inline double min_angle_cos(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -170,17 +172,20 @@ inline void merge(Box& a, const Box& b) {
 // largest extent, in the cell holding its box's low corner. So a query at level L only has to look
 // one cell below its box's low corner, and big triangles (flat regions of the raw surface) do not
 // flood the fine cells. Each entry keeps its box (floats rounded outwards), so queries filter
-// without touching the triangles. Entries are never removed: a moved triangle is inserted again
-// and the caller skips dead or repeated triangles, rebuilding the grid when stale entries pile up.
+// without touching the triangles. Every cell keeps its entries contiguous in one block with spare
+// room (a full block moves to the end of the entry array with twice the room); a triangle that
+// moves is updated in place when it stays in its cell (the common case) and otherwise moved, and
+// a dead one removed, so a query never follows pointers and never sees stale entries. The caller
+// rebuilds the grid when abandoned blocks pile up.
 class TriangleGrid {
  public:
   struct Entry {
     float lo[3], hi[3];
-    std::int32_t tri, next;
+    std::int32_t tri;
+    std::uint32_t slot;
   };
 
-  void reset(double cell, const Vec3& origin, std::size_t expected_cells) {
-    cell_ = cell;
+  void reset(double cell, const Vec3& origin, std::size_t expected_cells, std::size_t tris) {
     origin_ = origin;
     for (int l = 0; l < kLevels; ++l) {
       size_[l] = cell * double(1 << l);
@@ -194,56 +199,94 @@ class TriangleGrid {
       cap <<= 1;
       ++bits_;
     }
-    keys_.assign(cap, kEmpty);
-    heads_.assign(cap, -1);
-    sbegin_.assign(cap, 0);
-    scount_.assign(cap, 0);
+    slots_.assign(cap, Slot{});
     mask_ = cap - 1;
     used_ = 0;
     entries_.clear();
+    live_ = 0;
+    where_.assign(tris, -1);
   }
   std::size_t entries() const { return entries_.size(); }
-  void reserve(std::size_t n) { entries_.reserve(n); }
+  std::size_t live() const { return live_; }
 
-  // Bulk load (after reset, before any insert): boxes(i) gives the box of tris[i]. The entries of
-  // a cell are stored contiguously, which keeps queries cache-friendly; later inserts are chained.
+  // Bulk load (after reset): boxes(i) gives the box of tris[i]. Each cell gets a block with room
+  // for a quarter more entries.
   template <class BoxOf>
   void build(const std::vector<std::int32_t>& tris, BoxOf&& boxes) {
-    for (int pass = 0; pass < 2; ++pass) {
-      for (std::size_t i = 0; i < tris.size(); ++i) {
-        Entry e;
-        const std::size_t slot = find_or_add(make_entry(tris[i], boxes(i), e));
-        if (pass == 0) {
-          ++scount_[slot];
-        } else {
-          e.next = -1;
-          entries_[sbegin_[slot] + sfill_[slot]++] = e;
-        }
-      }
-      if (pass == 0) {
-        std::int64_t acc = 0;
-        for (std::size_t slot = 0; slot < keys_.size(); ++slot) {
-          sbegin_[slot] = static_cast<std::int32_t>(acc);
-          acc += scount_[slot];
-        }
-        entries_.resize(static_cast<std::size_t>(acc));
-        sfill_.assign(keys_.size(), 0);
-      }
+    std::vector<std::uint32_t>& slot_of = scratch_;
+    slot_of.resize(tris.size());
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      Entry e;
+      const std::uint32_t slot = find_or_add(make_entry(tris[i], boxes(i), e));
+      slot_of[i] = slot;
+      ++slots_[slot].count;
     }
-    sfill_.clear();
-    sfill_.shrink_to_fit();
+    std::size_t acc = 0;
+    for (Slot& s : slots_) {
+      if (s.key == kEmpty) continue;
+      s.begin = static_cast<std::uint32_t>(acc);
+      s.cap = s.count + s.count / 4 + 2;
+      acc += s.cap;
+      s.count = 0;
+    }
+    entries_.resize(acc);
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      Entry e;
+      make_entry(tris[i], boxes(i), e);
+      Slot& s = slots_[slot_of[i]];
+      --count_[level_of(s.key)];  // counted in the first pass
+      e.slot = slot_of[i];
+      const std::uint32_t at = s.begin + s.count++;
+      entries_[at] = e;
+      where_[tris[i]] = static_cast<std::int32_t>(at);
+    }
+    live_ = tris.size();
   }
 
+  // Adds triangle tri (not in the grid) with box b.
   void insert(std::int32_t tri, const Box& b) {
     Entry e;
-    const std::size_t slot = find_or_add(make_entry(tri, b, e));
-    e.next = heads_[slot];
-    entries_.push_back(e);
-    heads_[slot] = static_cast<std::int32_t>(entries_.size() - 1);
+    const std::uint32_t slot = find_or_add(make_entry(tri, b, e));
+    put(slot, e);
+  }
+  // Removes triangle tri (if present).
+  void remove(std::int32_t tri) {
+    const std::int32_t at = where_[tri];
+    if (at < 0) return;
+    const std::uint32_t slot = entries_[at].slot;
+    Slot& s = slots_[slot];
+    --count_[level_of(s.key)];
+    const std::uint32_t last = s.begin + s.count - 1;
+    if (static_cast<std::uint32_t>(at) != last) {
+      entries_[at] = entries_[last];
+      where_[entries_[at].tri] = at;
+    }
+    --s.count;
+    where_[tri] = -1;
+    --live_;
+  }
+  // Triangle tri now has box b.
+  void update(std::int32_t tri, const Box& b) {
+    const std::int32_t at = where_[tri];
+    if (at < 0) {
+      insert(tri, b);
+      return;
+    }
+    Entry e;
+    const std::uint64_t k = make_entry(tri, b, e);
+    --count_[level_of(k)];  // make_entry counted it again
+    const std::uint32_t slot = entries_[at].slot;
+    if (slots_[slot].key == k) {
+      e.slot = slot;
+      entries_[at] = e;
+      return;
+    }
+    remove(tri);
+    ++count_[level_of(k)];
+    put(find_or_add(k), e);
   }
 
-  // Calls f(tri) for every entry whose box overlaps b (a triangle may come more than once if it
-  // was inserted again after moving).
+  // Calls f(tri) for every triangle whose box overlaps b.
   template <class F>
   void query(const Box& b, F&& f) const {
     float qlo[3], qhi[3];
@@ -264,18 +307,18 @@ class TriangleGrid {
           for (int x = lo[0]; x <= hi[0]; ++x) {
             const std::uint64_t k = key(l, x, y, z);
             std::size_t slot = hash(k);
-            while (keys_[slot] != kEmpty && keys_[slot] != k) slot = (slot + 1) & mask_;
-            if (keys_[slot] == kEmpty) continue;
-            auto visit = [&](const Entry& e) {
-              if (e.lo[0] > qhi[0] || e.hi[0] < qlo[0] || e.lo[1] > qhi[1] || e.hi[1] < qlo[1] ||
-                  e.lo[2] > qhi[2] || e.hi[2] < qlo[2]) {
-                return;
+            while (slots_[slot].key != kEmpty && slots_[slot].key != k) slot = (slot + 1) & mask_;
+            const Slot& s = slots_[slot];
+            if (s.key == kEmpty) continue;
+            const Entry* e = entries_.data() + s.begin;
+            const Entry* end = e + s.count;
+            for (; e != end; ++e) {
+              if (e->lo[0] > qhi[0] || e->hi[0] < qlo[0] || e->lo[1] > qhi[1] ||
+                  e->hi[1] < qlo[1] || e->lo[2] > qhi[2] || e->hi[2] < qlo[2]) {
+                continue;
               }
-              f(e.tri);
-            };
-            const Entry* first = entries_.data() + sbegin_[slot];
-            for (std::int32_t i = 0; i < scount_[slot]; ++i) visit(first[i]);
-            for (std::int32_t i = heads_[slot]; i >= 0; i = entries_[i].next) visit(entries_[i]);
+              f(e->tri);
+            }
           }
         }
       }
@@ -287,9 +330,38 @@ class TriangleGrid {
   static constexpr int kLevels = 16;
   static constexpr int kOffset = 1 << 18;  // cell coordinates in [-kOffset, kOffset)
 
-  // Fills e (box relative to origin_) and returns the key of its cell.
+  struct Slot {
+    std::uint64_t key = kEmpty;
+    std::uint32_t begin = 0, count = 0, cap = 0, pad = 0;
+  };
+
+  static int level_of(std::uint64_t k) { return static_cast<int>(k >> 57); }
+
+  // Appends e to the cell in slot, moving the cell's block to the end when it is full.
+  void put(std::uint32_t slot, Entry e) {
+    Slot& s = slots_[slot];
+    if (s.count == s.cap) {
+      const std::uint32_t cap = std::max<std::uint32_t>(4, 2 * s.cap);
+      const std::uint32_t begin = static_cast<std::uint32_t>(entries_.size());
+      entries_.resize(entries_.size() + cap);
+      for (std::uint32_t i = 0; i < s.count; ++i) {
+        entries_[begin + i] = entries_[s.begin + i];
+        where_[entries_[begin + i].tri] = static_cast<std::int32_t>(begin + i);
+      }
+      s.begin = begin;
+      s.cap = cap;
+    }
+    e.slot = slot;
+    const std::uint32_t at = s.begin + s.count++;
+    entries_[at] = e;
+    where_[e.tri] = static_cast<std::int32_t>(at);
+    ++live_;
+  }
+
+  // Fills e (box relative to origin_), counts it in its level and returns the key of its cell.
   std::uint64_t make_entry(std::int32_t tri, const Box& b, Entry& e) {
     e.tri = tri;
+    e.slot = 0;
     double extent = 0;
     for (int i = 0; i < 3; ++i) {
       e.lo[i] = round_down(b.lo[i] - origin_[i]);
@@ -323,102 +395,114 @@ class TriangleGrid {
     // Fibonacci hashing: the high bits of the product depend on every bit of the key.
     return static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> (64 - bits_));
   }
-  std::size_t find_or_add(std::uint64_t k) {
+  std::uint32_t find_or_add(std::uint64_t k) {
     std::size_t slot = hash(k);
-    while (keys_[slot] != kEmpty && keys_[slot] != k) slot = (slot + 1) & mask_;
-    if (keys_[slot] == k) return slot;
-    if (2 * (used_ + 1) > keys_.size()) {
+    while (slots_[slot].key != kEmpty && slots_[slot].key != k) slot = (slot + 1) & mask_;
+    if (slots_[slot].key == k) return static_cast<std::uint32_t>(slot);
+    if (2 * (used_ + 1) > slots_.size()) {
       grow();
       return find_or_add(k);
     }
-    keys_[slot] = k;
-    heads_[slot] = -1;
-    sbegin_[slot] = 0;
-    scount_[slot] = 0;
+    slots_[slot] = Slot{};
+    slots_[slot].key = k;
     ++used_;
-    return slot;
+    return static_cast<std::uint32_t>(slot);
   }
+  // Doubles the table; the entries' slot numbers follow.
   void grow() {
-    std::vector<std::uint64_t> old_keys = std::move(keys_);
-    std::vector<std::int32_t> old_heads = std::move(heads_);
-    std::vector<std::int32_t> old_begin = std::move(sbegin_), old_count = std::move(scount_);
+    std::vector<Slot> old = std::move(slots_);
     ++bits_;
-    keys_.assign(old_keys.size() * 2, kEmpty);
-    heads_.assign(old_keys.size() * 2, -1);
-    sbegin_.assign(old_keys.size() * 2, 0);
-    scount_.assign(old_keys.size() * 2, 0);
-    mask_ = keys_.size() - 1;
-    for (std::size_t i = 0; i < old_keys.size(); ++i) {
-      if (old_keys[i] == kEmpty) continue;
-      std::size_t slot = hash(old_keys[i]);
-      while (keys_[slot] != kEmpty) slot = (slot + 1) & mask_;
-      keys_[slot] = old_keys[i];
-      heads_[slot] = old_heads[i];
-      sbegin_[slot] = old_begin[i];
-      scount_[slot] = old_count[i];
+    slots_.assign(old.size() * 2, Slot{});
+    mask_ = slots_.size() - 1;
+    for (const Slot& s : old) {
+      if (s.key == kEmpty) continue;
+      std::size_t slot = hash(s.key);
+      while (slots_[slot].key != kEmpty) slot = (slot + 1) & mask_;
+      slots_[slot] = s;
+      for (std::uint32_t i = 0; i < s.count; ++i) {
+        entries_[s.begin + i].slot = static_cast<std::uint32_t>(slot);
+      }
     }
   }
 
-  double cell_ = 1;
   double size_[kLevels] = {}, inv_[kLevels] = {};
   std::int64_t count_[kLevels] = {};
   double top_extent_ = 0;
   Vec3 origin_{0, 0, 0};
-  std::vector<std::uint64_t> keys_;
-  std::vector<std::int32_t> heads_;           // per slot: chain of entries inserted later
-  std::vector<std::int32_t> sbegin_, scount_;  // per slot: bulk-loaded entries, contiguous
-  std::vector<std::int32_t> sfill_;
-  std::size_t mask_ = 0, used_ = 0;
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0, used_ = 0, live_ = 0;
   int bits_ = 10;
   std::vector<Entry> entries_;
+  std::vector<std::int32_t> where_;  // per triangle: its entry, or -1
+  std::vector<std::uint32_t> scratch_;
 };
 
 inline Point3 pt(const Vec3& p) { return Point3(p[0], p[1], p[2]); }
 
-// True when triangles a and b (vertex ids and positions) intersect other than in the vertices or
-// the edge they share. Both must be non-degenerate.
-// True when the points q (n of them) lie strictly on one side of the plane of triangle p, with a
-// margin far above round-off: then nothing of them can touch that triangle.
-bool strictly_one_side(const std::array<Vec3, 3>& p, const Vec3* q, int n) {
-  const Vec3 e1 = sub(p[1], p[0]), e2 = sub(p[2], p[0]);
-  const Vec3 nr = cross(e1, e2);
-  const double len = norm(nr);
-  if (!(len > 0)) return false;
-  double scale = std::max(dot(e1, e1), dot(e2, e2));
-  for (int i = 0; i < n; ++i) scale = std::max(scale, dot(sub(q[i], p[0]), sub(q[i], p[0])));
-  const double margin = 1e-9 * len * std::sqrt(scale);
+// A triangle's positions with what the separation filters need, computed once per query: the
+// (unnormalised) normal, and per edge e = (p[e], p[e+1]) the normal m[e] of the plane through the
+// edge perpendicular to the triangle, oriented away from the opposite vertex (ow[e] = m[e].(p[e+2]
+// - p[e]) <= 0; near 0 for a degenerate triangle). Lengths are L1 norms, which bound the
+// Euclidean ones from above: the filters' margins only grow (no square roots needed).
+struct TriGeo {
+  std::array<Vec3, 3> p;
+  Box box;
+  Vec3 n;
+  double nlen;
+  Vec3 m[3];
+  double mlen[3], ow[3];
+};
+
+void make_geo(const std::array<Vec3, 3>& p, TriGeo& g) {
+  g.p = p;
+  g.box = tri_box(p[0], p[1], p[2]);
+  g.n = cross(sub(p[1], p[0]), sub(p[2], p[0]));
+  g.nlen = norm1(g.n);
+  for (int e = 0; e < 3; ++e) {
+    const Vec3 d = sub(p[(e + 1) % 3], p[e]), w = sub(p[(e + 2) % 3], p[e]);
+    Vec3 m = cross(d, g.n);
+    double ow = dot(m, w);
+    if (ow > 0) {
+      m = {-m[0], -m[1], -m[2]};
+      ow = -ow;
+    }
+    g.m[e] = m;
+    g.mlen[e] = norm1(m);
+    g.ow[e] = ow;
+  }
+}
+
+// True when the points q (n of them) lie strictly on one side of the plane of triangle g, with a
+// margin far above round-off (scale bounds every distance between the points involved): then
+// nothing of them can touch that triangle.
+inline bool strictly_one_side(const TriGeo& g, const Vec3* q, int n, double scale) {
+  if (!(g.nlen > 0)) return false;
+  const double margin = 1e-9 * g.nlen * scale;
   int pos = 0, neg = 0;
   for (int i = 0; i < n; ++i) {
-    const double d = dot(nr, sub(q[i], p[0]));
+    const double d = dot(g.n, sub(q[i], g.p[0]));
     pos += d > margin;
     neg += d < -margin;
   }
   return pos == n || neg == n;
 }
 
-// For triangle (s, e, o): the plane through edge (s, e) perpendicular to the triangle. True when
-// every point q lies strictly on the side away from o (with a margin far above round-off).
-bool edge_plane_separates(const Vec3& s, const Vec3& e, const Vec3& o, const Vec3* q, int n) {
-  const Vec3 d = sub(e, s), w = sub(o, s);
-  const Vec3 nt = cross(d, w);
-  Vec3 m = cross(d, nt);
-  double ow = dot(m, w);
-  if (ow > 0) {
-    m = {-m[0], -m[1], -m[2]};
-    ow = -ow;
-  }
-  double scale = std::max(dot(d, d), dot(w, w));
-  for (int i = 0; i < n; ++i) scale = std::max(scale, dot(sub(q[i], s), sub(q[i], s)));
-  const double margin = 1e-9 * norm(m) * std::sqrt(scale);
-  if (!(ow < -margin)) return false;  // degenerate triangle
+// For edge e of triangle g: true when every point q lies strictly on the side of the plane
+// through the edge (perpendicular to g) away from g's opposite vertex. s is a point of the edge.
+inline bool edge_plane_separates(const TriGeo& g, int e, const Vec3& s, const Vec3* q, int n,
+                                 double scale) {
+  const double margin = 1e-9 * g.mlen[e] * scale;
+  if (!(g.ow[e] < -margin)) return false;  // degenerate triangle
   for (int i = 0; i < n; ++i) {
-    if (!(dot(m, sub(q[i], s)) > margin)) return false;
+    if (!(dot(g.m[e], sub(q[i], s)) > margin)) return false;
   }
   return true;
 }
 
-bool improper_intersection(const Triangle& ia, const std::array<Vec3, 3>& pa, const Triangle& ib,
-                           const std::array<Vec3, 3>& pb) {
+// True when triangles a and b (vertex ids and geometry) intersect other than in the vertices or
+// the edge they share. Both must be non-degenerate.
+bool improper_intersection(const Triangle& ia, const TriGeo& ga, const Triangle& ib,
+                           const TriGeo& gb) {
   int sa[3], sb[3], shared = 0;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
@@ -430,13 +514,22 @@ bool improper_intersection(const Triangle& ia, const std::array<Vec3, 3>& pa, co
     }
   }
   if (shared >= 3) return true;  // duplicate triangle
+  const std::array<Vec3, 3>& pa = ga.p;
+  const std::array<Vec3, 3>& pb = gb.p;
   // Cheap conservative separations in doubles with a margin far above round-off; the exact
-  // predicates below only run when none applies.
+  // predicates below only run when none applies. The scale, the L1 diagonal of both boxes,
+  // bounds every distance between their points.
+  double scale = 0;
+  for (int i = 0; i < 3; ++i) {
+    scale += std::max(ga.box.hi[i], gb.box.hi[i]) - std::min(ga.box.lo[i], gb.box.lo[i]);
+  }
   if (shared == 0) {
-    if (strictly_one_side(pa, pb.data(), 3) || strictly_one_side(pb, pa.data(), 3)) return false;
+    if (strictly_one_side(ga, pb.data(), 3, scale) || strictly_one_side(gb, pa.data(), 3, scale)) {
+      return false;
+    }
     for (int i = 0; i < 3; ++i) {  // in-plane separation of (nearly) coplanar triangles
-      if (edge_plane_separates(pa[i], pa[(i + 1) % 3], pa[(i + 2) % 3], pb.data(), 3) ||
-          edge_plane_separates(pb[i], pb[(i + 1) % 3], pb[(i + 2) % 3], pa.data(), 3)) {
+      if (edge_plane_separates(ga, i, pa[i], pb.data(), 3, scale) ||
+          edge_plane_separates(gb, i, pb[i], pa.data(), 3, scale)) {
         return false;
       }
     }
@@ -445,20 +538,22 @@ bool improper_intersection(const Triangle& ia, const std::array<Vec3, 3>& pa, co
     // A plane through the shared vertex with one triangle on one side and the other triangle's
     // other vertices strictly on the other: the plane of either triangle, or a plane through an
     // edge at the shared vertex, perpendicular to its triangle (separates coplanar fans).
-    const Vec3 qa[2] = {pa[(sa[0] + 1) % 3], pa[(sa[0] + 2) % 3]};
-    const Vec3 qb[2] = {pb[(sb[0] + 1) % 3], pb[(sb[0] + 2) % 3]};
-    if (strictly_one_side(pb, qa, 2) || strictly_one_side(pa, qb, 2)) return false;
-    if (edge_plane_separates(pa[sa[0]], qa[0], qa[1], qb, 2) ||
-        edge_plane_separates(pa[sa[0]], qa[1], qa[0], qb, 2) ||
-        edge_plane_separates(pb[sb[0]], qb[0], qb[1], qa, 2) ||
-        edge_plane_separates(pb[sb[0]], qb[1], qb[0], qa, 2)) {
+    const int i = sa[0], j = sb[0];
+    const Vec3 qa[2] = {pa[(i + 1) % 3], pa[(i + 2) % 3]};
+    const Vec3 qb[2] = {pb[(j + 1) % 3], pb[(j + 2) % 3]};
+    if (strictly_one_side(gb, qa, 2, scale) || strictly_one_side(ga, qb, 2, scale)) return false;
+    if (edge_plane_separates(ga, i, pa[i], qb, 2, scale) ||
+        edge_plane_separates(ga, (i + 2) % 3, pa[i], qb, 2, scale) ||
+        edge_plane_separates(gb, j, pb[j], qa, 2, scale) ||
+        edge_plane_separates(gb, (j + 2) % 3, pb[j], qa, 2, scale)) {
       return false;
     }
   }
   if (shared == 2) {
     const Vec3 qb[1] = {pb[3 - sb[0] - sb[1]]};
-    if (strictly_one_side(pa, qb, 1)) return false;
-    if (edge_plane_separates(pa[sa[0]], pa[sa[1]], pa[3 - sa[0] - sa[1]], qb, 1)) return false;
+    if (strictly_one_side(ga, qb, 1, scale)) return false;
+    const int e = (sa[0] + 1) % 3 == sa[1] ? sa[0] : sa[1];
+    if (edge_plane_separates(ga, e, pa[sa[0]], qb, 1, scale)) return false;
   }
   const Point3 A[3] = {pt(pa[0]), pt(pa[1]), pt(pa[2])};
   const Point3 B[3] = {pt(pb[0]), pt(pb[1]), pt(pb[2])};
@@ -612,7 +707,8 @@ class Simplifier {
 
   TriangleGrid grid_;
   std::size_t grid_rebuild_at_ = 0;
-  std::vector<std::uint32_t> seen_, excluded_;
+  std::int64_t grid_rebuild_alive_ = 0;
+  std::vector<std::uint32_t> excluded_;
   std::uint32_t stamp_ = 0;
 
   // Work buffers reused across collapses.
@@ -623,8 +719,9 @@ class Simplifier {
   std::vector<std::array<Vec3, 3>> new_pos_;      // per new_tris_: positions after the collapse
   std::vector<Box> new_box_;
   std::vector<std::int32_t> candidates_;
-  std::vector<Box> candidate_box_;
-  std::vector<std::array<Vec3, 3>> candidate_pos_;
+  std::vector<TriGeo> candidate_geo_, new_geo_;  // grown, never shrunk (no fresh memory)
+  std::vector<Triangle> new_ids_;
+  std::vector<std::uint8_t> candidate_state_;
   std::int32_t removed_id_ = -1, keep_id_ = -1;
 
   double cos_max_normal_ = 0, cos_min_angle_ = 1;
@@ -895,7 +992,8 @@ void Simplifier::rebuild_grid() {
     count += 3;
   }
   const double mean = count ? len_sum / count : 1.0;
-  grid_.reset(mean > 0 ? 4 * mean : 1.0, lo, static_cast<std::size_t>(alive_count_) * 2);
+  grid_.reset(mean > 0 ? 4 * mean : 1.0, lo, static_cast<std::size_t>(alive_count_) / 8 + 64,
+              T_.size());
   candidates_.clear();
   for (std::size_t t = 0; t < T_.size(); ++t) {
     if (alive_[t]) candidates_.push_back(static_cast<std::int32_t>(t));
@@ -905,8 +1003,10 @@ void Simplifier::rebuild_grid() {
     return tri_box(P_[tr[0]], P_[tr[1]], P_[tr[2]]);
   });
   candidates_.clear();
-  grid_rebuild_at_ = grid_.entries() + grid_.entries() / 2 + 4096;
-  grid_.reserve(grid_rebuild_at_ + 1024);
+  // Rebuilt when abandoned blocks make up half of the entry array, or when half of the
+  // triangles are gone (so the cell size follows the growing edges).
+  grid_rebuild_at_ = 2 * grid_.entries() + 4096;
+  grid_rebuild_alive_ = alive_count_ / 2;
 }
 
 Verdict Simplifier::check(Placement& pl) {
@@ -1110,7 +1210,6 @@ bool Simplifier::intersects_nearby() {
   if (new_tris_.empty()) return false;
   ++stamp_;
   if (stamp_ == 0) {  // wrapped: clear the stamps
-    std::fill(seen_.begin(), seen_.end(), 0);
     std::fill(excluded_.begin(), excluded_.end(), 0);
     stamp_ = 1;
   }
@@ -1130,44 +1229,54 @@ bool Simplifier::intersects_nearby() {
   if (first) return false;
   candidates_.clear();
   grid_.query(all, [&](std::int32_t t) {
-    if (seen_[t] == stamp_ || excluded_[t] == stamp_ || !alive_[t]) return;
-    seen_[t] = stamp_;
+    if (excluded_[t] == stamp_) return;
     candidates_.push_back(t);  // its current box is checked per new triangle below
   });
   // Current geometry of the candidates, once; degenerate ones (reported by validation) are
   // dropped, with the exact test only for near-flat ones.
-  candidate_box_.clear();
-  candidate_pos_.clear();
-  std::size_t kept = 0;
-  for (std::int32_t t : candidates_) {
-    const Triangle& tr = T_[t];
-    const std::array<Vec3, 3> cp{P_[tr[0]], P_[tr[1]], P_[tr[2]]};
-    const Vec3 e1 = sub(cp[1], cp[0]), e2 = sub(cp[2], cp[0]);
-    const double a2 = dot(cross(e1, e2), cross(e1, e2));
-    const double sc = std::max(dot(e1, e1), dot(e2, e2));
-    if (!(a2 > 1e-20 * sc * sc) && CGAL::collinear(pt(cp[0]), pt(cp[1]), pt(cp[2]))) continue;
-    candidates_[kept++] = t;
-    candidate_pos_.push_back(cp);
-    candidate_box_.push_back(tri_box(cp[0], cp[1], cp[2]));
+  // Only the box at first; the rest when a new triangle's box overlaps it (state: 0 box only,
+  // 1 geometry ready, 2 degenerate: skipped).
+  if (candidate_geo_.size() < candidates_.size()) candidate_geo_.resize(candidates_.size());
+  candidate_state_.assign(candidates_.size(), 0);
+  for (std::size_t ci = 0; ci < candidates_.size(); ++ci) {
+    const Triangle& tr = T_[candidates_[ci]];
+    candidate_geo_[ci].box = tri_box(P_[tr[0]], P_[tr[1]], P_[tr[2]]);
   }
-  candidates_.resize(kept);
-  // Triangle ids after the collapse: removed_id_ renamed to keep_id_.
+  auto ready = [&](std::size_t ci) {
+    if (candidate_state_[ci] == 0) {
+      const Triangle& tr = T_[candidates_[ci]];
+      TriGeo& g = candidate_geo_[ci];
+      make_geo({P_[tr[0]], P_[tr[1]], P_[tr[2]]}, g);
+      const Vec3 e1 = sub(g.p[1], g.p[0]), e2 = sub(g.p[2], g.p[0]);
+      const double sc = std::max(dot(e1, e1), dot(e2, e2));
+      const bool degenerate = !(dot(g.n, g.n) > 1e-20 * sc * sc) &&
+                              CGAL::collinear(pt(g.p[0]), pt(g.p[1]), pt(g.p[2]));
+      candidate_state_[ci] = degenerate ? 2 : 1;
+    }
+    return candidate_state_[ci] == 1;
+  };
+  // The new triangles, with ids after the collapse: removed_id_ renamed to keep_id_.
+  if (new_geo_.size() < new_tris_.size()) new_geo_.resize(new_tris_.size());
+  new_ids_.resize(new_tris_.size());
+  for (std::size_t i = 0; i < new_tris_.size(); ++i) {
+    make_geo(new_pos_[i], new_geo_[i]);
+    Triangle& ni = new_ids_[i];
+    ni = T_[new_tris_[i]];
+    for (auto& x : ni) x = (x == removed_id_) ? keep_id_ : x;
+  }
   for (std::size_t i = 0; i < new_tris_.size(); ++i) {
     if (!new_changed_[i]) continue;
-    Triangle ni = T_[new_tris_[i]];
-    for (auto& x : ni) x = (x == removed_id_) ? keep_id_ : x;
+    const TriGeo& gi = new_geo_[i];
     for (std::size_t ci = 0; ci < candidates_.size(); ++ci) {
-      if (!overlap(new_box_[i], candidate_box_[ci])) continue;
-      if (improper_intersection(ni, new_pos_[i], T_[candidates_[ci]], candidate_pos_[ci])) {
+      if (!overlap(gi.box, candidate_geo_[ci].box) || !ready(ci)) continue;
+      if (improper_intersection(new_ids_[i], gi, T_[candidates_[ci]], candidate_geo_[ci])) {
         return true;
       }
     }
     for (std::size_t j = 0; j < new_tris_.size(); ++j) {
       if (j == i || (new_changed_[j] && j < i)) continue;  // each pair once
-      if (!overlap(new_box_[i], new_box_[j])) continue;
-      Triangle nj = T_[new_tris_[j]];
-      for (auto& x : nj) x = (x == removed_id_) ? keep_id_ : x;
-      if (improper_intersection(ni, new_pos_[i], nj, new_pos_[j])) return true;
+      if (!overlap(gi.box, new_geo_[j].box)) continue;
+      if (improper_intersection(new_ids_[i], gi, new_ids_[j], new_geo_[j])) return true;
     }
   }
   return false;
@@ -1190,6 +1299,7 @@ void Simplifier::apply(const Placement& pl) {
   for (std::int32_t t : on_edge_) {
     alive_[t] = 0;
     --alive_count_;
+    if (o_.check_self_intersections) grid_.remove(t);
   }
   // New star of k, appended at the end of refs_.
   if (refs_.size() + new_tris_.size() > refs_rebuild_at_) rebuild_stars();
@@ -1206,13 +1316,10 @@ void Simplifier::apply(const Placement& pl) {
   ++version_[k];
   // Re-register moved triangles in the grid.
   if (o_.check_self_intersections) {
-    if (grid_.entries() > grid_rebuild_at_) {
-      rebuild_grid();
-    } else {
-      for (std::size_t i = 0; i < new_tris_.size(); ++i) {
-        if (new_changed_[i]) grid_.insert(new_tris_[i], new_box_[i]);
-      }
+    for (std::size_t i = 0; i < new_tris_.size(); ++i) {
+      if (new_changed_[i]) grid_.update(new_tris_[i], new_box_[i]);
     }
+    if (grid_.entries() > grid_rebuild_at_ || alive_count_ < grid_rebuild_alive_) rebuild_grid();
   }
   // Re-queue the edges of k.
   nb_k_.clear();
@@ -1279,7 +1386,6 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
   rebuild_stars();
   classify();
   if (o_.check_self_intersections) {
-    seen_.assign(T_.size(), 0);
     excluded_.assign(T_.size(), 0);
     rebuild_grid();
   }
