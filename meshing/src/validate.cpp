@@ -2,6 +2,7 @@
 // self-intersections and degenerate triangles (self_intersections.cpp) and open edges per label
 // (core::open_edges_per_label: every label's boundary must be closed).
 #include "labelmesh/meshing/validate.h"
+#include "labelmesh/meshing/wedge_order.h"
 
 #include <algorithm>
 
@@ -10,7 +11,7 @@
 namespace labelmesh::meshing {
 
 bool ValidationReport::ok() const {
-  if (self_intersecting_pairs != 0 || degenerate_triangles != 0) return false;
+  if (self_intersecting_pairs != 0 || degenerate_triangles != 0 || !wedge_violations.empty()) return false;
   for (const auto& [label, count] : open_edges_per_label) {
     if (count != 0) return false;
   }
@@ -39,6 +40,7 @@ ValidationReport validate_surface(const SurfaceMesh& mesh, const ValidateOptions
 
   if (mesh.labels.size() == mesh.triangles.size()) {
     report.open_edges_per_label = core::open_edges_per_label(mesh);
+    report.wedge_violations = find_wedge_violations(mesh);
   } else {
     // Precondition violated (one label pair per triangle): flag it rather than guess.
     report.open_edges_per_label[0] = static_cast<std::int64_t>(mesh.triangles.size());

@@ -79,7 +79,8 @@ json validation_json(const meshing::ValidationReport& r) {
   for (const auto& p : r.intersecting_pairs) pairs.push_back({p[0], p[1]});
   return json{{"self_intersecting_pairs", r.self_intersecting_pairs},
               {"first_pairs", pairs},
-              {"degenerate_triangles", r.degenerate_triangles}};
+              {"degenerate_triangles", r.degenerate_triangles},
+              {"wedge_violations", r.wedge_violations.size()}};
 }
 
 }  // namespace
@@ -211,6 +212,7 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
     s["open_edges"] = open_edges_json(final_open);
     s["self_intersecting_pairs"] = final_check.self_intersecting_pairs;
     s["degenerate_triangles"] = final_check.degenerate_triangles;
+    s["wedge_violations"] = final_check.wedge_violations.size();
     json per_pair = json::array();
     for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
       per_pair.push_back({{"labels", {lp[0], lp[1]}},
@@ -234,6 +236,13 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
                       {"final_change_percent", vv > 0 ? 100.0 * (get(final_volume) - vv) / vv : 0.0}});
     }
     s["volume_per_label"] = vols;
+  }
+  if (!final_check.wedge_violations.empty()) {
+    const Vec3& p = surface.points[final_check.wedge_violations[0][0]];
+    return fail(Status(StatusCode::kValidationFailed,
+                       "the surface folds over itself around " + std::to_string(final_check.wedge_violations.size()) +
+                           " junction edges (first near " + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                           ", " + std::to_string(p[2]) + " mm)"));
   }
   if (final_check.self_intersecting_pairs > 0 || final_check.degenerate_triangles > 0) {
     std::string where;

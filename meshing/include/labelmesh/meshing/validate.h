@@ -28,8 +28,10 @@ struct ValidationReport {
   std::int64_t degenerate_triangles = 0;
   std::vector<std::int32_t> degenerate;                // ids of all degenerate triangles, ascending
   std::map<Label, std::int64_t> open_edges_per_label;  // as core::open_edges_per_label
+  // Non-manifold edges whose triangles are folded out of label order (see wedge_order.h).
+  std::vector<std::array<std::int32_t, 2>> wedge_violations;
 
-  // No self-intersection, no degenerate triangle and no open edge for any label.
+  // No self-intersection, no degenerate triangle, no open edge for any label, no wedge violation.
   bool ok() const;
 };
 

@@ -1,0 +1,36 @@
+// Wedge order around non-manifold edges. Where three or more triangles share an edge, the space
+// around the edge is cut into wedges; the two triangle sides facing one wedge must carry the same
+// label. Geometry that folds one triangle past another around the edge (which no pairwise
+// intersection test sees, since the triangles only share the edge) breaks this: the regions then
+// overlap near the edge and no valid tet mesh exists.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::meshing {
+
+// One triangle on an edge a-b: the position of its third vertex, whether it runs a -> b in its
+// own vertex order, and its label pair.
+struct EdgeFanEntry {
+  Vec3 third;
+  bool forward;
+  LabelPair labels;
+};
+
+// The storage-free form: true when the fan around the edge from pa to pb is in label order.
+bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan);
+
+// True when the triangles `tris` (all containing the edge a-b) are ordered consistently with
+// their labels around the edge. Edges with fewer than three triangles are always consistent.
+bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b,
+                            std::span<const std::int32_t> tris);
+
+// Every edge (a < b) of the mesh with three or more triangles whose wedges are inconsistent.
+std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh& mesh);
+
+}  // namespace labelmesh::meshing

@@ -1,0 +1,120 @@
+// Wedge-order check around non-manifold edges (see wedge_order.h). The triangles on an edge a-b
+// are sorted by the angle of their third vertex about the edge axis. Which side of a triangle
+// faces the next wedge (increasing angle) is combinatorial: its front when it runs a -> b in its
+// own vertex order (its normal is then (b - a) x (c - a), pointing towards increasing angle),
+// else its back. Consecutive triangles must present the same label to the wedge between them.
+#include "labelmesh/meshing/wedge_order.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "labelmesh/core/mesh_measures.h"
+
+namespace labelmesh::meshing {
+
+namespace {
+
+bool runs_forward(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (int k = 0; k < 3; ++k)
+    if (t[k] == a && t[(k + 1) % 3] == b) return true;
+  return false;
+}
+
+std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (std::int32_t v : t)
+    if (v != a && v != b) return v;
+  return t[0];
+}
+
+}  // namespace
+
+bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan) {
+  const std::size_t n = fan.size();
+  if (n < 3) return true;
+  Vec3 u{pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+  const double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  if (!(ul > 0)) return false;
+  for (double& x : u) x /= ul;
+  struct Item {
+    double angle;
+    std::uint32_t i;
+  };
+  Item small[64];
+  std::vector<Item> large;
+  Item* it = small;
+  if (n > 64) {
+    large.resize(n);
+    it = large.data();
+  }
+  Vec3 r{0, 0, 0}, s{0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& pc = fan[i].third;
+    Vec3 w{pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+    const double along = w[0] * u[0] + w[1] * u[1] + w[2] * u[2];
+    for (int k = 0; k < 3; ++k) w[k] -= along * u[k];
+    if (i == 0) {
+      const double wl = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+      if (!(wl > 0)) return false;
+      for (int k = 0; k < 3; ++k) r[k] = w[k] / wl;
+      s = {u[1] * r[2] - u[2] * r[1], u[2] * r[0] - u[0] * r[2], u[0] * r[1] - u[1] * r[0]};
+    }
+    const double x = w[0] * r[0] + w[1] * r[1] + w[2] * r[2];
+    const double y = w[0] * s[0] + w[1] * s[1] + w[2] * s[2];
+    it[i] = {std::atan2(y, x), static_cast<std::uint32_t>(i)};
+  }
+  std::sort(it, it + n, [](const Item& p, const Item& q) { return p.angle < q.angle || (p.angle == q.angle && p.i < q.i); });
+  for (std::size_t i = 0; i < n; ++i) {
+    const EdgeFanEntry& e0 = fan[it[i].i];
+    const EdgeFanEntry& e1 = fan[it[(i + 1) % n].i];
+    // The label e0 shows to the wedge of increasing angle, and the one e1 shows behind it.
+    if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1]) return false;
+  }
+  return true;
+}
+
+bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b,
+                            std::span<const std::int32_t> tris) {
+  if (tris.size() < 3) return true;
+  std::vector<EdgeFanEntry> fan;
+  fan.reserve(tris.size());
+  for (std::int32_t t : tris) {
+    const Triangle& tr = mesh.triangles[t];
+    fan.push_back({mesh.points[third(tr, a, b)], runs_forward(tr, a, b), mesh.labels[t]});
+  }
+  return wedges_consistent(mesh.points[a], mesh.points[b], fan);
+}
+
+std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh& mesh) {
+  const core::Csr vt = core::vertex_triangles(mesh);
+  std::vector<std::array<std::int32_t, 2>> bad;
+  std::vector<std::int32_t> on_edge;
+  std::vector<std::int32_t> others;
+  for (std::size_t a = 0; a < vt.size(); ++a) {
+    // Neighbours b > a through the triangles of a, each edge once.
+    others.clear();
+    for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
+      for (std::int32_t v : mesh.triangles[vt.ids[k]])
+        if (v > static_cast<std::int32_t>(a)) others.push_back(v);
+    }
+    std::sort(others.begin(), others.end());
+    for (std::size_t i = 0; i < others.size();) {
+      std::size_t j = i;
+      while (j < others.size() && others[j] == others[i]) ++j;
+      if (j - i >= 3) {
+        const std::int32_t b = others[i];
+        on_edge.clear();
+        for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
+          const Triangle& t = mesh.triangles[vt.ids[k]];
+          if (t[0] == b || t[1] == b || t[2] == b) on_edge.push_back(vt.ids[k]);
+        }
+        if (!edge_wedges_consistent(mesh, static_cast<std::int32_t>(a), b, on_edge)) {
+          bad.push_back({static_cast<std::int32_t>(a), b});
+        }
+      }
+      i = j;
+    }
+  }
+  return bad;
+}
+
+}  // namespace labelmesh::meshing

@@ -1,0 +1,72 @@
+#include "labelmesh/meshing/wedge_order.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/phantom.h"
+#include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/validate.h"
+#include "synthetic_volumes.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+Vec3 at_angle(double deg) {
+  const double r = deg * 3.14159265358979323846 / 180;
+  return {std::cos(r), std::sin(r), 0.5};
+}
+
+// Three half-planes around the z axis bounding wedges A (0-120 deg), B (120-240), C (240-360).
+std::vector<EdgeFanEntry> three_wedges(double angle_of_second) {
+  return {{at_angle(0), true, {3, 1}}, {at_angle(angle_of_second), true, {1, 2}}, {at_angle(240), true, {2, 3}}};
+}
+
+TEST(WedgeOrder, ConsistentFanPasses) {
+  EXPECT_TRUE(wedges_consistent({0, 0, 0}, {0, 0, 1}, three_wedges(120)));
+  EXPECT_TRUE(wedges_consistent({0, 0, 0}, {0, 0, 1}, three_wedges(200)));  // moved within its range
+}
+
+TEST(WedgeOrder, TriangleFoldedPastItsNeighbourFails) {
+  EXPECT_FALSE(wedges_consistent({0, 0, 0}, {0, 0, 1}, three_wedges(300)));
+  // Reversing the edge direction (and so every triangle's direction) changes nothing.
+  auto fan = three_wedges(300);
+  for (auto& e : fan) e.forward = !e.forward;
+  EXPECT_FALSE(wedges_consistent({0, 0, 1}, {0, 0, 0}, fan));
+  fan = three_wedges(120);
+  for (auto& e : fan) e.forward = !e.forward;
+  EXPECT_TRUE(wedges_consistent({0, 0, 1}, {0, 0, 0}, fan));
+}
+
+TEST(WedgeOrder, ExtractedAndSmoothedSurfacesHaveNone) {
+  for (const auto& v : {testing::eight_labels_in_a_cell(), testing::checkerboard(4), testing::diagonal_contacts(),
+                        core::make_liver_phantom(32)}) {
+    auto m = core::extract_surface(v).value();
+    EXPECT_TRUE(find_wedge_violations(m).empty());
+    ASSERT_TRUE(core::smooth_surface(m, core::SmoothOptions{}).ok());
+    EXPECT_TRUE(find_wedge_violations(m).empty());
+  }
+}
+
+TEST(WedgeOrder, ValidationReportsAFold) {
+  // 8 labels in a cell: push the cell centre far along a diagonal so that the junction fans
+  // around the centre's edges fold over.
+  auto v = testing::eight_labels_in_a_cell();
+  auto m = core::extract_surface(v).value();
+  const Vec3 centre = v.index_to_physical(1.5, 1.5, 1.5);
+  bool moved = false;
+  for (auto& p : m.points) {
+    if (p == centre) {
+      p = {centre[0] + 0.9, centre[1] + 0.2, centre[2] + 0.05};
+      moved = true;
+    }
+  }
+  ASSERT_TRUE(moved);
+  const auto report = validate_surface(m);
+  EXPECT_FALSE(report.wedge_violations.empty());
+  EXPECT_FALSE(report.ok());
+}
+
+}  // namespace
+}  // namespace labelmesh::meshing
