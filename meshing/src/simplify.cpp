@@ -45,6 +45,7 @@
 // lengths; rebuilt when half of the triangles are gone), the separation filters working on
 // per-triangle planes computed once per query.
 #include "labelmesh/meshing/simplify.h"
+#include "labelmesh/meshing/wedge_order.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/intersections.h>
@@ -200,6 +201,7 @@ class TriangleGrid {
       ++bits_;
     }
     slots_.assign(cap, Slot{});
+    bitmap_.assign(std::size_t{1} << (kBitmapBits - 6), 0);
     mask_ = cap - 1;
     used_ = 0;
     entries_.clear();
@@ -207,6 +209,13 @@ class TriangleGrid {
     where_.assign(tris, -1);
   }
   std::size_t entries() const { return entries_.size(); }
+  // b in the entries' frame (relative to the origin, floats rounded outwards).
+  void local_box(const Box& b, float lo[3], float hi[3]) const {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = round_down(b.lo[i] - origin_[i]);
+      hi[i] = round_up(b.hi[i] - origin_[i]);
+    }
+  }
   std::size_t live() const { return live_; }
 
   // Bulk load (after reset): boxes(i) gives the box of tris[i]. Each cell gets a block with room
@@ -286,7 +295,10 @@ class TriangleGrid {
     put(find_or_add(k), e);
   }
 
-  // Calls f(tri) for every triangle whose box overlaps b.
+  // Calls f(tri, entry) for every triangle whose box overlaps b. Cells are visited in batches:
+  // first the occupancy bitmap (small, cached) drops most empty cells, then the table slots and
+  // the cells' entry blocks are prefetched before they are read, so the cache misses of a query
+  // overlap instead of following one another.
   template <class F>
   void query(const Box& b, F&& f) const {
     float qlo[3], qhi[3];
@@ -294,6 +306,34 @@ class TriangleGrid {
       qlo[i] = round_down(b.lo[i] - origin_[i]);
       qhi[i] = round_up(b.hi[i] - origin_[i]);
     }
+    constexpr int kBatch = 64;
+    std::uint64_t keys[kBatch];
+    std::size_t slots[kBatch];
+    int n = 0;
+    auto flush = [&]() {
+      int m = 0;
+      for (int i = 0; i < n; ++i) {
+        std::size_t slot = slots[i];
+        while (slots_[slot].key != kEmpty && slots_[slot].key != keys[i]) slot = (slot + 1) & mask_;
+        const Slot& s = slots_[slot];
+        if (s.key == kEmpty || s.count == 0) continue;
+        __builtin_prefetch(entries_.data() + s.begin);
+        slots[m++] = slot;
+      }
+      for (int i = 0; i < m; ++i) {
+        const Slot& s = slots_[slots[i]];
+        const Entry* e = entries_.data() + s.begin;
+        const Entry* end = e + s.count;
+        for (; e != end; ++e) {
+          if (e->lo[0] > qhi[0] || e->hi[0] < qlo[0] || e->lo[1] > qhi[1] || e->hi[1] < qlo[1] ||
+              e->lo[2] > qhi[2] || e->hi[2] < qlo[2]) {
+            continue;
+          }
+          f(e->tri, *e);
+        }
+      }
+      n = 0;
+    };
     for (int l = 0; l < kLevels; ++l) {
       if (count_[l] == 0) continue;
       const double reach = l == kLevels - 1 ? top_extent_ : size_[l];
@@ -306,23 +346,16 @@ class TriangleGrid {
         for (int y = lo[1]; y <= hi[1]; ++y) {
           for (int x = lo[0]; x <= hi[0]; ++x) {
             const std::uint64_t k = key(l, x, y, z);
-            std::size_t slot = hash(k);
-            while (slots_[slot].key != kEmpty && slots_[slot].key != k) slot = (slot + 1) & mask_;
-            const Slot& s = slots_[slot];
-            if (s.key == kEmpty) continue;
-            const Entry* e = entries_.data() + s.begin;
-            const Entry* end = e + s.count;
-            for (; e != end; ++e) {
-              if (e->lo[0] > qhi[0] || e->hi[0] < qlo[0] || e->lo[1] > qhi[1] ||
-                  e->hi[1] < qlo[1] || e->lo[2] > qhi[2] || e->hi[2] < qlo[2]) {
-                continue;
-              }
-              f(e->tri);
-            }
+            if (!occupied(k)) continue;
+            keys[n] = k;
+            slots[n] = hash(k);
+            __builtin_prefetch(slots_.data() + slots[n]);
+            if (++n == kBatch) flush();
           }
         }
       }
     }
+    flush();
   }
 
  private:
@@ -336,6 +369,17 @@ class TriangleGrid {
   };
 
   static int level_of(std::uint64_t k) { return static_cast<int>(k >> 57); }
+
+  // Occupancy bitmap: bit h(k) is set for every key in the table (keys are never removed before
+  // a reset), so a clear bit proves a cell empty without touching the table.
+  static constexpr int kBitmapBits = 21;
+  static std::size_t bit_of(std::uint64_t k) {
+    return static_cast<std::size_t>((k * 0xC2B2AE3D27D4EB4Full) >> (64 - kBitmapBits));
+  }
+  bool occupied(std::uint64_t k) const {
+    const std::size_t b = bit_of(k);
+    return (bitmap_[b >> 6] >> (b & 63)) & 1;
+  }
 
   // Appends e to the cell in slot, moving the cell's block to the end when it is full.
   void put(std::uint32_t slot, Entry e) {
@@ -406,6 +450,8 @@ class TriangleGrid {
     slots_[slot] = Slot{};
     slots_[slot].key = k;
     ++used_;
+    const std::size_t b = bit_of(k);
+    bitmap_[b >> 6] |= std::uint64_t{1} << (b & 63);
     return static_cast<std::uint32_t>(slot);
   }
   // Doubles the table; the entries' slot numbers follow.
@@ -430,6 +476,7 @@ class TriangleGrid {
   double top_extent_ = 0;
   Vec3 origin_{0, 0, 0};
   std::vector<Slot> slots_;
+  std::vector<std::uint64_t> bitmap_;
   std::size_t mask_ = 0, used_ = 0, live_ = 0;
   int bits_ = 10;
   std::vector<Entry> entries_;
@@ -682,6 +729,7 @@ class Simplifier {
   void preserve_volume(Placement& pl) const;
   void apply(const Placement& pl);
   bool intersects_nearby();
+  bool wedges_ok(std::int32_t r, std::int32_t k, const Vec3& p);
   bool planar_collapse(const Placement& pl) const;
   void compact(SimplifyReport& report);
 
@@ -708,20 +756,22 @@ class Simplifier {
   TriangleGrid grid_;
   std::size_t grid_rebuild_at_ = 0;
   std::int64_t grid_rebuild_alive_ = 0;
-  std::vector<std::uint32_t> excluded_;
-  std::uint32_t stamp_ = 0;
+  std::vector<std::int32_t> excluded_;  // triangles of the stars of the collapsing edge
 
   // Work buffers reused across collapses.
   std::vector<std::int32_t> star_r_, star_k_, on_edge_, opposite_, nb_r_, nb_k_, common_;
   std::vector<std::uint64_t> keys_old_, keys_new_;
   std::vector<std::int32_t> new_tris_;            // triangles of the new star of k
+  std::vector<EdgeFanEntry> fan_;                 // wedges_ok: one edge's fan
+  std::vector<std::int32_t> fan_star_, fan_nb_;   // wedges_ok: a star and the new star's vertices
   std::vector<std::uint8_t> new_changed_;         // per new_tris_: geometry changed
   std::vector<std::array<Vec3, 3>> new_pos_;      // per new_tris_: positions after the collapse
   std::vector<Box> new_box_;
   std::vector<std::int32_t> candidates_;
   std::vector<TriGeo> candidate_geo_, new_geo_;  // grown, never shrunk (no fresh memory)
   std::vector<Triangle> new_ids_;
-  std::vector<std::uint8_t> candidate_state_;
+  std::vector<std::uint8_t> candidate_state_, overlap_;
+  std::vector<float> cand_box_[6];  // candidates' grid boxes: lo x, y, z, hi x, y, z
   std::int32_t removed_id_ = -1, keep_id_ = -1;
 
   double cos_max_normal_ = 0, cos_min_angle_ = 1;
@@ -1129,6 +1179,10 @@ Verdict Simplifier::check(Placement& pl) {
     }
   }
 
+  // Wedge order around the edges of the new star: a fold of one triangle past another around a
+  // junction edge is invisible to the intersection test (they share the edge); near folds too.
+  if (!wedges_ok(r, k, pl.p)) return Verdict::kGeometry;
+
   removed_id_ = r;
   keep_id_ = k;
   if (o_.check_self_intersections && !planar_collapse(pl) && intersects_nearby()) {
@@ -1179,6 +1233,62 @@ void Simplifier::preserve_volume(Placement& pl) const {
 // (to 1e-12 of the star's size; the raw extracted surface is exactly planar over large areas).
 // The orientation and normal checks have passed, so the new triangles then re-triangulate the same
 // planar region and cannot meet anything the old ones did not: no intersection search is needed.
+// After collapsing r into k at p: is every edge of the new star still in label order
+// (wedge_order.h), with no wedge narrower than kMinWedgeRad (a near fold: it flattens small
+// components until no point inside them is clear of their surface, and makes slivers)? Edges
+// (k, a) have their whole fan in the new star; edges (a, b) opposite k take theirs from a's star.
+constexpr double kMinWedgeRad = 2.0 * 3.14159265358979323846 / 180.0;
+bool Simplifier::wedges_ok(std::int32_t r, std::int32_t k, const Vec3& p) {
+  auto pos = [&](std::int32_t v) -> const Vec3& { return (v == r || v == k) ? p : P_[v]; };
+  auto renamed = [&](const Triangle& t) {
+    Triangle u = t;
+    for (auto& v : u)
+      if (v == r) v = k;
+    return u;
+  };
+  auto entry = [&](const Triangle& u, std::int32_t a, std::int32_t b, std::int32_t t) {
+    std::int32_t c = u[0];
+    bool forward = false;
+    for (int i = 0; i < 3; ++i) {
+      if (u[i] != a && u[i] != b) c = u[i];
+      if (u[i] == a && u[(i + 1) % 3] == b) forward = true;
+    }
+    fan_.push_back({pos(c), forward, m_.labels[t]});
+  };
+  fan_nb_.clear();
+  for (std::int32_t t : new_tris_)
+    for (std::int32_t v : T_[t])
+      if (v != r && v != k) fan_nb_.push_back(v);
+  std::sort(fan_nb_.begin(), fan_nb_.end());
+  fan_nb_.erase(std::unique(fan_nb_.begin(), fan_nb_.end()), fan_nb_.end());
+  for (std::int32_t a : fan_nb_) {
+    fan_.clear();
+    for (std::int32_t t : new_tris_) {
+      const Triangle u = renamed(T_[t]);
+      if (has(u, a)) entry(u, k, a, t);
+    }
+    if (fan_.size() >= 2 && !wedges_consistent(p, P_[a], fan_, kMinWedgeRad)) return false;
+  }
+  for (std::int32_t t0 : new_tris_) {
+    const Triangle u0 = renamed(T_[t0]);
+    std::int32_t a = -1, b = -1;
+    for (std::int32_t v : u0) {
+      if (v == k) continue;
+      (a < 0 ? a : b) = v;
+    }
+    if (a < 0 || b < 0) continue;
+    gather_star(a, fan_star_);
+    fan_.clear();
+    for (std::int32_t t : fan_star_) {
+      if (!has(T_[t], b)) continue;
+      if (has(T_[t], r) && has(T_[t], k)) continue;  // removed by the collapse
+      entry(renamed(T_[t]), a, b, t);
+    }
+    if (fan_.size() >= 2 && !wedges_consistent(P_[a], P_[b], fan_, kMinWedgeRad)) return false;
+  }
+  return true;
+}
+
 bool Simplifier::planar_collapse(const Placement& pl) const {
   const std::int32_t r = pl.remove;
   const Triangle& t0 = T_[star_r_[0]];
@@ -1208,13 +1318,8 @@ bool Simplifier::planar_collapse(const Placement& pl) const {
 // Do the new triangles (new_tris_ with new_pos_) intersect each other or nearby triangles?
 bool Simplifier::intersects_nearby() {
   if (new_tris_.empty()) return false;
-  ++stamp_;
-  if (stamp_ == 0) {  // wrapped: clear the stamps
-    std::fill(excluded_.begin(), excluded_.end(), 0);
-    stamp_ = 1;
-  }
-  for (std::int32_t t : star_r_) excluded_[t] = stamp_;
-  for (std::int32_t t : star_k_) excluded_[t] = stamp_;
+  excluded_.assign(star_r_.begin(), star_r_.end());
+  excluded_.insert(excluded_.end(), star_k_.begin(), star_k_.end());
   Box all{};
   bool first = true;
   for (std::size_t i = 0; i < new_tris_.size(); ++i) {
@@ -1227,21 +1332,21 @@ bool Simplifier::intersects_nearby() {
     }
   }
   if (first) return false;
+  // Candidates with the grid's float boxes (no access to the triangles yet); the rest of their
+  // geometry when a new triangle's box overlaps it (state: 0 box only, 1 geometry ready,
+  // 2 degenerate: skipped, as validation reports those; the exact test only for near-flat ones).
   candidates_.clear();
-  grid_.query(all, [&](std::int32_t t) {
-    if (excluded_[t] == stamp_) return;
-    candidates_.push_back(t);  // its current box is checked per new triangle below
+  for (auto& v : cand_box_) v.clear();
+  grid_.query(all, [&](std::int32_t t, const TriangleGrid::Entry& e) {
+    if (std::find(excluded_.begin(), excluded_.end(), t) != excluded_.end()) return;
+    candidates_.push_back(t);
+    for (int i = 0; i < 3; ++i) {
+      cand_box_[i].push_back(e.lo[i]);
+      cand_box_[3 + i].push_back(e.hi[i]);
+    }
   });
-  // Current geometry of the candidates, once; degenerate ones (reported by validation) are
-  // dropped, with the exact test only for near-flat ones.
-  // Only the box at first; the rest when a new triangle's box overlaps it (state: 0 box only,
-  // 1 geometry ready, 2 degenerate: skipped).
   if (candidate_geo_.size() < candidates_.size()) candidate_geo_.resize(candidates_.size());
   candidate_state_.assign(candidates_.size(), 0);
-  for (std::size_t ci = 0; ci < candidates_.size(); ++ci) {
-    const Triangle& tr = T_[candidates_[ci]];
-    candidate_geo_[ci].box = tri_box(P_[tr[0]], P_[tr[1]], P_[tr[2]]);
-  }
   auto ready = [&](std::size_t ci) {
     if (candidate_state_[ci] == 0) {
       const Triangle& tr = T_[candidates_[ci]];
@@ -1267,8 +1372,19 @@ bool Simplifier::intersects_nearby() {
   for (std::size_t i = 0; i < new_tris_.size(); ++i) {
     if (!new_changed_[i]) continue;
     const TriGeo& gi = new_geo_[i];
-    for (std::size_t ci = 0; ci < candidates_.size(); ++ci) {
-      if (!overlap(gi.box, candidate_geo_[ci].box) || !ready(ci)) continue;
+    float lo[3], hi[3];
+    grid_.local_box(gi.box, lo, hi);
+    // Float box test over all candidates first (a loop the compiler vectorises).
+    const std::size_t nc = candidates_.size();
+    overlap_.resize(nc);
+    const float* blo[3] = {cand_box_[0].data(), cand_box_[1].data(), cand_box_[2].data()};
+    const float* bhi[3] = {cand_box_[3].data(), cand_box_[4].data(), cand_box_[5].data()};
+    for (std::size_t ci = 0; ci < nc; ++ci) {
+      overlap_[ci] = (blo[0][ci] <= hi[0]) & (bhi[0][ci] >= lo[0]) & (blo[1][ci] <= hi[1]) &
+                     (bhi[1][ci] >= lo[1]) & (blo[2][ci] <= hi[2]) & (bhi[2][ci] >= lo[2]);
+    }
+    for (std::size_t ci = 0; ci < nc; ++ci) {
+      if (!overlap_[ci] || !ready(ci) || !overlap(gi.box, candidate_geo_[ci].box)) continue;
       if (improper_intersection(new_ids_[i], gi, T_[candidates_[ci]], candidate_geo_[ci])) {
         return true;
       }
@@ -1386,7 +1502,6 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
   rebuild_stars();
   classify();
   if (o_.check_self_intersections) {
-    excluded_.assign(T_.size(), 0);
     rebuild_grid();
   }
   const std::int64_t to_remove = std::max<std::int64_t>(1, alive_count_ - target);
