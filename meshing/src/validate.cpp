@@ -40,7 +40,12 @@ ValidationReport validate_surface(const SurfaceMesh& mesh, const ValidateOptions
 
   if (mesh.labels.size() == mesh.triangles.size()) {
     report.open_edges_per_label = core::open_edges_per_label(mesh);
-    report.wedge_violations = find_wedge_violations(mesh);
+    // The wedge check needs valid vertex ids (degenerate ones are reported above).
+    const auto np = static_cast<std::int32_t>(mesh.points.size());
+    const bool ids_ok = std::all_of(mesh.triangles.begin(), mesh.triangles.end(), [&](const Triangle& t) {
+      return t[0] >= 0 && t[0] < np && t[1] >= 0 && t[1] < np && t[2] >= 0 && t[2] < np;
+    });
+    if (ids_ok) report.wedge_violations = find_wedge_violations(mesh);
   } else {
     // Precondition violated (one label pair per triangle): flag it rather than guess.
     report.open_edges_per_label[0] = static_cast<std::int64_t>(mesh.triangles.size());

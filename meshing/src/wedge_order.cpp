@@ -28,9 +28,10 @@ std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
 
 }  // namespace
 
-bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan) {
+bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan,
+                       double min_wedge_rad) {
   const std::size_t n = fan.size();
-  if (n < 3) return true;
+  if (n < 2 || (n < 3 && !(min_wedge_rad > 0))) return true;
   Vec3 u{pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
   const double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
   if (!(ul > 0)) return false;
@@ -63,9 +64,14 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
     it[i] = {std::atan2(y, x), static_cast<std::uint32_t>(i)};
   }
   std::sort(it, it + n, [](const Item& p, const Item& q) { return p.angle < q.angle || (p.angle == q.angle && p.i < q.i); });
+  constexpr double kTwoPi = 6.283185307179586;
   for (std::size_t i = 0; i < n; ++i) {
     const EdgeFanEntry& e0 = fan[it[i].i];
     const EdgeFanEntry& e1 = fan[it[(i + 1) % n].i];
+    if (min_wedge_rad > 0) {
+      const double wedge = i + 1 < n ? it[i + 1].angle - it[i].angle : it[0].angle + kTwoPi - it[i].angle;
+      if (wedge < min_wedge_rad) return false;
+    }
     // The label e0 shows to the wedge of increasing angle, and the one e1 shows behind it.
     if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1]) return false;
   }

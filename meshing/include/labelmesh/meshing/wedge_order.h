@@ -22,8 +22,12 @@ struct EdgeFanEntry {
   LabelPair labels;
 };
 
-// The storage-free form: true when the fan around the edge from pa to pb is in label order.
-bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan);
+// The storage-free form: true when the fan around the edge from pa to pb is in label order and,
+// when min_wedge_rad > 0, no wedge between consecutive triangles is narrower than that (radians;
+// also checked for two-triangle edges). A fan with fewer than two (or, without an angle bound,
+// three) triangles is always consistent.
+bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan,
+                       double min_wedge_rad = 0);
 
 // True when the triangles `tris` (all containing the edge a-b) are ordered consistently with
 // their labels around the edge. Edges with fewer than three triangles are always consistent.
