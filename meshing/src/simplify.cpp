@@ -1181,7 +1181,7 @@ Verdict Simplifier::check(Placement& pl) {
 
   // Wedge order around the edges of the new star: a fold of one triangle past another around a
   // junction edge is invisible to the intersection test (they share the edge); near folds too.
-  if (false && !wedges_ok(r, k, pl.p)) return Verdict::kGeometry;
+  if (!wedges_ok(r, k, pl.p)) return Verdict::kGeometry;
 
   removed_id_ = r;
   keep_id_ = k;
