@@ -2,6 +2,8 @@
 // optionally core::smooth_surface), simplified to 10 %. Arguments: phantom size, smoothed (0/1),
 // self-intersection check (0/1). Size 320 gives a raw surface of about 2 million triangles.
 // Counters: input triangles, output triangles, and input triangles per second.
+// BM_HausdorffLiver: meshing::hausdorff_distance between that surface and its 10 % simplification
+// (arguments: phantom size, threads; 0 = hardware concurrency).
 #include <benchmark/benchmark.h>
 
 #include <map>
@@ -10,6 +12,7 @@
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/phantom.h"
 #include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/simplify.h"
 
 namespace {
@@ -53,6 +56,24 @@ void BM_SimplifyLiver(benchmark::State& state) {
       benchmark::Counter(n * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+void BM_HausdorffLiver(benchmark::State& state) {
+  const SurfaceMesh& input = phantom_surface(static_cast<int>(state.range(0)), false);
+  SurfaceMesh simplified = input;
+  labelmesh::meshing::SimplifyOptions options;
+  options.target_ratio = 0.1;
+  if (!labelmesh::meshing::simplify_surface(simplified, options).ok()) {
+    state.SkipWithError("simplify_surface failed");
+    return;
+  }
+  labelmesh::meshing::HausdorffOptions hausdorff;
+  hausdorff.threads = static_cast<int>(state.range(1));
+  double d = 0;
+  for (auto _ : state) d = labelmesh::meshing::hausdorff_distance(input, simplified, hausdorff).symmetric;
+  state.counters["tris_a"] = static_cast<double>(input.triangles.size());
+  state.counters["tris_b"] = static_cast<double>(simplified.triangles.size());
+  state.counters["hausdorff"] = d;
+}
+
 BENCHMARK(BM_SimplifyLiver)
     ->ArgsProduct({{64, 128}, {0, 1}, {1}})
     ->Unit(benchmark::kMillisecond)
@@ -61,6 +82,12 @@ BENCHMARK(BM_SimplifyLiver)
     ->Args({320, 0, 1})
     ->Args({320, 1, 1})
     ->Args({320, 0, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_HausdorffLiver)
+    ->Args({128, 0})
+    ->Args({320, 1})
+    ->Args({320, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 

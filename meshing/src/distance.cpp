@@ -1,67 +1,311 @@
 // Approximate two-sided Hausdorff distance between triangle surfaces. Each direction samples the
 // source surface (vertices, and optionally triangle centroids and edge mid-points) and measures
-// the distance of every sample to the target surface with a CGAL AABB tree (exact closest points
-// on triangles, inexact constructions). Degenerate target triangles are left out of the tree.
+// the distance of every sample to the target surface: closest point on a triangle (Ericson,
+// "Real-Time Collision Detection", 5.1.5, in doubles) over the triangles found through a uniform
+// grid of the target (each triangle listed in every cell its box overlaps). A query visits its
+// own cell first and then only cells, and triangles, whose boxes are nearer than the best
+// distance so far; the start bound comes from the previous sample (its distance plus the step
+// between the two samples bounds the distance of this one), which keeps the search to a few
+// cells because consecutive samples are neighbours on the surface. Without a bound (the first
+// sample of a chunk) the search grows ring by ring until no unvisited cell can be nearer.
+// Degenerate target triangles (exactly collinear corners) are left out.
+// Samples are processed in fixed chunks (core::parallel_for_chunks); chunks do not depend on the
+// thread count and the result is a maximum, so it is the same for any number of threads.
 #include "labelmesh/meshing/distance.h"
 
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
+
+#include "labelmesh/core/parallel.h"
 
 namespace labelmesh::meshing {
 
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = K::Point_3;
-using Tri = K::Triangle_3;
-using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<Tri>::const_iterator>;
-using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 
-Point to_point(const Vec3& p) { return Point(p[0], p[1], p[2]); }
+constexpr std::int64_t kChunk = 4096;  // samples per chunk
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
-double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options) {
-  std::vector<Tri> triangles;
-  triangles.reserve(to.triangles.size());
-  for (const auto& t : to.triangles) {
-    Tri tri(to_point(to.points[t[0]]), to_point(to.points[t[1]]), to_point(to.points[t[2]]));
-    if (!tri.is_degenerate()) triangles.push_back(tri);
+inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Squared distance from p to triangle (a, b, c), by the Voronoi regions of its features.
+double squared_distance_to_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
+  auto at = [&](const Vec3& base, const Vec3& d, double t) {
+    const Vec3 q{base[0] + t * d[0], base[1] + t * d[1], base[2] + t * d[2]};
+    const Vec3 e = sub(p, q);
+    return dot(e, e);
+  };
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return dot(ap, ap);
+  const Vec3 bp = sub(p, b);
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return dot(bp, bp);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return at(a, ab, d1 / (d1 - d3));
+  const Vec3 cp = sub(p, c);
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return dot(cp, cp);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return at(a, ac, d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    return at(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)));
   }
-  if (triangles.empty()) {
-    return from.triangles.empty() ? 0.0 : std::numeric_limits<double>::infinity();
-  }
-  Tree tree(triangles.begin(), triangles.end());
-  tree.accelerate_distance_queries();
-  double worst = 0;
-  auto measure = [&](const Vec3& p) { worst = std::max(worst, tree.squared_distance(to_point(p))); };
-  // Only points used by triangles are samples of the surface.
-  std::vector<char> used(from.points.size(), 0);
-  for (const auto& t : from.triangles) {
-    for (int c = 0; c < 3; ++c) used[t[c]] = 1;
-  }
-  for (std::size_t v = 0; v < from.points.size(); ++v) {
-    if (used[v]) measure(from.points[v]);
-  }
-  if (options.sample_triangles) {
-    for (const auto& t : from.triangles) {
-      const Vec3& a = from.points[t[0]];
-      const Vec3& b = from.points[t[1]];
-      const Vec3& c = from.points[t[2]];
-      measure({(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3});
-      for (int e = 0; e < 3; ++e) {
-        const Vec3& p = from.points[t[e]];
-        const Vec3& q = from.points[t[(e + 1) % 3]];
-        measure({(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2});
+  const double den = 1.0 / (va + vb + vc);
+  const double v = vb * den, w = vc * den;
+  const Vec3 q{a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w,
+               a[2] + ab[2] * v + ac[2] * w};
+  const Vec3 e = sub(p, q);
+  return dot(e, e);
+}
+
+// Uniform grid over the target's triangles, cells in one CSR array.
+class DistanceGrid {
+ public:
+  struct Tri {
+    Vec3 a, b, c;
+    Vec3 lo, hi;
+  };
+
+  // False when `to` has no non-degenerate triangle.
+  bool build(const SurfaceMesh& to) {
+    tris_.clear();
+    tris_.reserve(to.triangles.size());
+    double edge_sum = 0;
+    for (const auto& t : to.triangles) {
+      const Vec3 &a = to.points[t[0]], &b = to.points[t[1]], &c = to.points[t[2]];
+      if (CGAL::collinear(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
+                          K::Point_3(c[0], c[1], c[2]))) {
+        continue;
+      }
+      Tri r{a, b, c, a, a};
+      for (int i = 0; i < 3; ++i) {
+        r.lo[i] = std::min({a[i], b[i], c[i]});
+        r.hi[i] = std::max({a[i], b[i], c[i]});
+      }
+      edge_sum += std::sqrt(dot(sub(b, a), sub(b, a)));
+      tris_.push_back(r);
+    }
+    if (tris_.empty()) return false;
+    lo_ = tris_[0].lo;
+    Vec3 hi = tris_[0].hi;
+    for (const Tri& r : tris_) {
+      for (int i = 0; i < 3; ++i) {
+        lo_[i] = std::min(lo_[i], r.lo[i]);
+        hi[i] = std::max(hi[i], r.hi[i]);
       }
     }
+    // Cells about 1.5 mean edges, but at most about 4 cells per triangle.
+    const double n = static_cast<double>(tris_.size());
+    const Vec3 ext = sub(hi, lo_);
+    const double volume = std::max(ext[0], 1e-300) * std::max(ext[1], 1e-300) * std::max(ext[2], 1e-300);
+    double h = 1.5 * edge_sum / n;
+    const double extent = std::max({ext[0], ext[1], ext[2]});
+    h = std::max({h, std::cbrt(volume / (4 * n)), extent / 1024, 1e-300});
+    for (int i = 0; i < 3; ++i) {
+      dims_[i] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(ext[i] / h)) + 1);
+    }
+    // Degenerate extents (a flat surface) are covered by the extent / 1024 and 4n bounds.
+    while (dims_[0] * dims_[1] * dims_[2] > 8 * static_cast<std::int64_t>(n) + 64) {
+      h *= 1.25;
+      for (int i = 0; i < 3; ++i) {
+        dims_[i] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(ext[i] / h)) + 1);
+      }
+    }
+    h_ = h;
+    inv_ = 1.0 / h;
+    const std::int64_t cells = dims_[0] * dims_[1] * dims_[2];
+    begin_.assign(static_cast<std::size_t>(cells + 1), 0);
+    auto for_cells = [&](const Tri& r, auto&& f) {
+      std::int64_t c0[3], c1[3];
+      for (int i = 0; i < 3; ++i) {
+        c0[i] = cell(r.lo[i], i);
+        c1[i] = cell(r.hi[i], i);
+      }
+      for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
+        for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
+          for (std::int64_t x = c0[0]; x <= c1[0]; ++x) f((z * dims_[1] + y) * dims_[0] + x);
+    };
+    for (const Tri& r : tris_) for_cells(r, [&](std::int64_t c) { ++begin_[c + 1]; });
+    for (std::int64_t c = 0; c < cells; ++c) begin_[c + 1] += begin_[c];
+    refs_.resize(static_cast<std::size_t>(begin_[cells]));
+    std::vector<std::int64_t> fill(begin_.begin(), begin_.end() - 1);
+    for (std::size_t t = 0; t < tris_.size(); ++t) {
+      for_cells(tris_[t], [&](std::int64_t c) { refs_[fill[c]++] = static_cast<std::int32_t>(t); });
+    }
+    return true;
   }
-  return std::sqrt(worst);
+  std::size_t triangles() const { return tris_.size(); }
+
+  // Squared distance from p to the surface, given an upper bound `bound2` on it (kInf if none).
+  // stamp/seen: per-caller scratch marking visited triangles.
+  double squared_distance(const Vec3& p, double bound2, std::vector<std::uint32_t>& seen,
+                          std::uint32_t& stamp) const {
+    if (++stamp == 0) {
+      std::fill(seen.begin(), seen.end(), 0);
+      stamp = 1;
+    }
+    double best = bound2;
+    std::int64_t pc[3];
+    for (int i = 0; i < 3; ++i) pc[i] = cell(p[i], i);
+    auto visit_cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      // Nearest point of the cell's box.
+      double d2 = 0;
+      const std::int64_t c3[3] = {x, y, z};
+      for (int i = 0; i < 3; ++i) {
+        const double clo = lo_[i] + h_ * static_cast<double>(c3[i]);
+        const double chi = clo + h_;
+        const double d = p[i] < clo ? clo - p[i] : (p[i] > chi ? p[i] - chi : 0.0);
+        d2 += d * d;
+      }
+      // A triangle nearer than best has its nearest point in a cell nearer than best (the
+      // grid covers every triangle), where it is listed: farther cells can be skipped.
+      if (d2 >= best) return;
+      const std::int64_t c = (z * dims_[1] + y) * dims_[0] + x;
+      for (std::int64_t k = begin_[c]; k < begin_[c + 1]; ++k) {
+        const std::int32_t t = refs_[k];
+        if (seen[t] == stamp) continue;
+        seen[t] = stamp;
+        const Tri& r = tris_[t];
+        double b2 = 0;
+        for (int i = 0; i < 3; ++i) {
+          const double d = p[i] < r.lo[i] ? r.lo[i] - p[i] : (p[i] > r.hi[i] ? p[i] - r.hi[i] : 0.0);
+          b2 += d * d;
+        }
+        if (b2 >= best) continue;
+        best = std::min(best, squared_distance_to_triangle(p, r.a, r.b, r.c));
+      }
+    };
+    visit_cell(pc[0], pc[1], pc[2]);
+    std::int64_t c0[3], c1[3], box_cells = 0;
+    if (std::isfinite(best)) {
+      // Every triangle nearer than sqrt(best) has its nearest point within that radius of p.
+      const double r = std::sqrt(best);
+      box_cells = 1;
+      for (int i = 0; i < 3; ++i) {
+        c0[i] = cell(p[i] - r, i);
+        c1[i] = cell(p[i] + r, i);
+        box_cells *= c1[i] - c0[i] + 1;
+      }
+    }
+    if (box_cells > 0 && box_cells <= 125) {
+      for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
+        for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
+          for (std::int64_t x = c0[0]; x <= c1[0]; ++x) {
+            if (x != pc[0] || y != pc[1] || z != pc[2]) visit_cell(x, y, z);
+          }
+      return best;
+    }
+    // No bound, or a loose one: rings of cells around p's cell until none left can be nearer.
+    const std::int64_t max_ring = std::max({dims_[0], dims_[1], dims_[2]});
+    for (std::int64_t ring = 1; ring <= max_ring; ++ring) {
+      for (std::int64_t z = pc[2] - ring; z <= pc[2] + ring; ++z) {
+        if (z < 0 || z >= dims_[2]) continue;
+        for (std::int64_t y = pc[1] - ring; y <= pc[1] + ring; ++y) {
+          if (y < 0 || y >= dims_[1]) continue;
+          const bool yz_face = std::abs(z - pc[2]) == ring || std::abs(y - pc[1]) == ring;
+          for (std::int64_t x = pc[0] - ring; x <= pc[0] + ring; x += (yz_face ? 1 : 2 * ring)) {
+            if (x >= 0 && x < dims_[0]) visit_cell(x, y, z);
+          }
+        }
+      }
+      if (std::isfinite(best)) {
+        // Unvisited cells are at least this far from p (p's cell clamped into the grid).
+        double gap = kInf;
+        for (int i = 0; i < 3; ++i) {
+          const double clo = lo_[i] + h_ * static_cast<double>(pc[i] - ring);
+          const double chi = lo_[i] + h_ * static_cast<double>(pc[i] + ring + 1);
+          if (pc[i] - ring > 0) gap = std::min(gap, p[i] - clo);
+          if (pc[i] + ring < dims_[i] - 1) gap = std::min(gap, chi - p[i]);
+        }
+        if (gap == kInf || (gap > 0 && gap * gap >= best)) break;
+      }
+    }
+    return best;
+  }
+
+ private:
+  std::int64_t cell(double x, int i) const {
+    const double c = std::floor((x - lo_[i]) * inv_);
+    return static_cast<std::int64_t>(std::clamp(c, 0.0, static_cast<double>(dims_[i] - 1)));
+  }
+
+  std::vector<Tri> tris_;
+  Vec3 lo_{0, 0, 0};
+  double h_ = 1, inv_ = 1;
+  std::int64_t dims_[3] = {1, 1, 1};
+  std::vector<std::int64_t> begin_;
+  std::vector<std::int32_t> refs_;
+};
+
+double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options) {
+  DistanceGrid grid;
+  if (!grid.build(to)) return from.triangles.empty() ? 0.0 : kInf;
+  // Only points used by triangles are samples of the surface.
+  std::vector<std::int32_t> used_points;
+  {
+    std::vector<char> used(from.points.size(), 0);
+    for (const auto& t : from.triangles) {
+      for (int c = 0; c < 3; ++c) used[t[c]] = 1;
+    }
+    for (std::size_t v = 0; v < from.points.size(); ++v) {
+      if (used[v]) used_points.push_back(static_cast<std::int32_t>(v));
+    }
+  }
+  const auto nv = static_cast<std::int64_t>(used_points.size());
+  const std::int64_t per_tri = options.sample_triangles ? 4 : 0;
+  const std::int64_t total = nv + per_tri * static_cast<std::int64_t>(from.triangles.size());
+  if (total == 0) return 0.0;
+  // Sample i: a used vertex, then per triangle its centroid and three edge mid-points.
+  auto sample = [&](std::int64_t i) -> Vec3 {
+    if (i < nv) return from.points[used_points[i]];
+    const std::int64_t j = i - nv;
+    const auto& t = from.triangles[j / 4];
+    const Vec3& a = from.points[t[0]];
+    const Vec3& b = from.points[t[1]];
+    const Vec3& c = from.points[t[2]];
+    const int s = static_cast<int>(j % 4);
+    if (s == 0) return {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+    const Vec3& p = from.points[t[s - 1]];
+    const Vec3& q = from.points[t[s % 3]];
+    return {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2};
+  };
+  const std::int64_t chunks = (total + kChunk - 1) / kChunk;
+  std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
+  core::parallel_for_chunks(
+      0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
+        std::vector<std::uint32_t> seen(grid.triangles(), 0);
+        std::uint32_t stamp = 0;
+        for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
+          const std::int64_t end = std::min(total, (ch + 1) * kChunk);
+          Vec3 prev{0, 0, 0};
+          double prev_d = kInf, w = 0;
+          for (std::int64_t i = ch * kChunk; i < end; ++i) {
+            const Vec3 q = sample(i);
+            double bound2 = kInf;
+            if (std::isfinite(prev_d)) {
+              // Slightly enlarged so round-off cannot make the bound too small.
+              const double b = (prev_d + std::sqrt(dot(sub(q, prev), sub(q, prev)))) * (1 + 1e-9);
+              bound2 = b * b;
+            }
+            const double d2 = grid.squared_distance(q, bound2, seen, stamp);
+            w = std::max(w, d2);
+            prev = q;
+            prev_d = std::sqrt(d2);
+          }
+          worst[static_cast<std::size_t>(ch)] = w;
+        }
+      });
+  return std::sqrt(*std::max_element(worst.begin(), worst.end()));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -59,6 +60,67 @@ TEST(Hausdorff, EmptySurface) {
   const SurfaceMesh empty;
   EXPECT_TRUE(std::isinf(hausdorff_distance(a, empty).a_to_b));
   EXPECT_EQ(hausdorff_distance(empty, empty).symmetric, 0.0);
+}
+
+// Brute-force distance from p to the triangle soup of m (point-triangle distance by projection
+// onto the plane, else the closest edge point).
+double brute_distance(const Vec3& p, const SurfaceMesh& m) {
+  auto sub = [](const Vec3& a, const Vec3& b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto dot = [](const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto seg = [&](const Vec3& a, const Vec3& b) {
+    const Vec3 d = sub(b, a);
+    const double t = std::clamp(dot(sub(p, a), d) / dot(d, d), 0.0, 1.0);
+    const Vec3 c{a[0] + t * d[0], a[1] + t * d[1], a[2] + t * d[2]};
+    return std::sqrt(dot(sub(p, c), sub(p, c)));
+  };
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& t : m.triangles) {
+    const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+    const Vec3 u = sub(b, a), v = sub(c, a);
+    const Vec3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    const double h = dot(sub(p, a), n) / dot(n, n);
+    const Vec3 q{p[0] - h * n[0], p[1] - h * n[1], p[2] - h * n[2]};
+    // Barycentric test of the projection.
+    const Vec3 w = sub(q, a);
+    const double uu = dot(u, u), uv = dot(u, v), vv = dot(v, v), wu = dot(w, u), wv = dot(w, v);
+    const double den = uv * uv - uu * vv;
+    const double s = (uv * wv - vv * wu) / den, r = (uv * wu - uu * wv) / den;
+    if (s >= 0 && r >= 0 && s + r <= 1) {
+      best = std::min(best, std::abs(h) * std::sqrt(dot(n, n)));
+    } else {
+      best = std::min({best, seg(a, b), seg(b, c), seg(c, a)});
+    }
+  }
+  return best;
+}
+
+TEST(Hausdorff, MatchesBruteForceAndIgnoresThreadCount) {
+  // Two spheres of different resolution and radius, one shifted: large enough for several
+  // chunks of samples (so threads and query hints are exercised).
+  const SurfaceMesh a = testing::make_sphere({0, 0, 0}, 10, 4);
+  const SurfaceMesh b = testing::make_sphere({0.3, -0.2, 0.1}, 9.5, 2);
+  ASSERT_GT(a.points.size() + 4 * a.triangles.size(), 3u * 4096);
+  double a_to_b = 0;  // vertices, centroids and edge mid-points of a
+  for (const auto& t : a.triangles) {
+    const Vec3 &p = a.points[t[0]], &q = a.points[t[1]], &r = a.points[t[2]];
+    const Vec3 samples[7] = {p, q, r, {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
+                             {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
+                             {(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
+                             {(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
+    for (const Vec3& s : samples) a_to_b = std::max(a_to_b, brute_distance(s, b));
+  }
+  HausdorffOptions one;
+  one.threads = 1;
+  const auto h1 = hausdorff_distance(a, b, one);
+  EXPECT_NEAR(h1.a_to_b, a_to_b, 1e-9);
+  EXPECT_GT(h1.a_to_b, 0.4);
+  for (int threads : {2, 3, 0}) {
+    HausdorffOptions o;
+    o.threads = threads;
+    const auto h = hausdorff_distance(a, b, o);
+    EXPECT_EQ(h.a_to_b, h1.a_to_b) << threads;
+    EXPECT_EQ(h.b_to_a, h1.b_to_a) << threads;
+  }
 }
 
 }  // namespace

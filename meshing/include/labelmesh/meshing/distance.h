@@ -9,6 +9,8 @@ struct HausdorffOptions {
   // Sample each triangle's centroid and edge mid-points besides the vertices. Without it only
   // vertices are measured (faster, but it misses deviations inside large triangles).
   bool sample_triangles = true;
+  // Worker threads; 0 = hardware concurrency. The result does not depend on it.
+  int threads = 0;
 };
 
 // Approximate Hausdorff distances (mm): a_to_b is the largest distance from a sample of `a`
