@@ -754,6 +754,13 @@ class Simplifier {
   QuadHeap heap_;
 
   TriangleGrid grid_;
+  // Per triangle, its vertex ids and positions side by side (kept current for live triangles):
+  // a candidate of an intersection query costs one cache miss, not four.
+  struct TriRecord {
+    std::array<Vec3, 3> p;
+    Triangle v;
+  };
+  std::vector<TriRecord> rec_;
   std::size_t grid_rebuild_at_ = 0;
   std::int64_t grid_rebuild_alive_ = 0;
   std::vector<std::int32_t> excluded_;  // triangles of the stars of the collapsing edge
@@ -1340,6 +1347,9 @@ bool Simplifier::intersects_nearby() {
   grid_.query(all, [&](std::int32_t t, const TriangleGrid::Entry& e) {
     if (std::find(excluded_.begin(), excluded_.end(), t) != excluded_.end()) return;
     candidates_.push_back(t);
+    const char* rec = reinterpret_cast<const char*>(&rec_[t]);
+    __builtin_prefetch(rec);
+    __builtin_prefetch(rec + sizeof(TriRecord) - 1);
     for (int i = 0; i < 3; ++i) {
       cand_box_[i].push_back(e.lo[i]);
       cand_box_[3 + i].push_back(e.hi[i]);
@@ -1349,9 +1359,8 @@ bool Simplifier::intersects_nearby() {
   candidate_state_.assign(candidates_.size(), 0);
   auto ready = [&](std::size_t ci) {
     if (candidate_state_[ci] == 0) {
-      const Triangle& tr = T_[candidates_[ci]];
       TriGeo& g = candidate_geo_[ci];
-      make_geo({P_[tr[0]], P_[tr[1]], P_[tr[2]]}, g);
+      make_geo(rec_[candidates_[ci]].p, g);
       const Vec3 e1 = sub(g.p[1], g.p[0]), e2 = sub(g.p[2], g.p[0]);
       const double sc = std::max(dot(e1, e1), dot(e2, e2));
       const bool degenerate = !(dot(g.n, g.n) > 1e-20 * sc * sc) &&
@@ -1385,7 +1394,7 @@ bool Simplifier::intersects_nearby() {
     }
     for (std::size_t ci = 0; ci < nc; ++ci) {
       if (!overlap_[ci] || !ready(ci) || !overlap(gi.box, candidate_geo_[ci].box)) continue;
-      if (improper_intersection(new_ids_[i], gi, T_[candidates_[ci]], candidate_geo_[ci])) {
+      if (improper_intersection(new_ids_[i], gi, rec_[candidates_[ci]].v, candidate_geo_[ci])) {
         return true;
       }
     }
@@ -1433,7 +1442,9 @@ void Simplifier::apply(const Placement& pl) {
   // Re-register moved triangles in the grid.
   if (o_.check_self_intersections) {
     for (std::size_t i = 0; i < new_tris_.size(); ++i) {
-      if (new_changed_[i]) grid_.update(new_tris_[i], new_box_[i]);
+      if (!new_changed_[i]) continue;
+      grid_.update(new_tris_[i], new_box_[i]);
+      rec_[new_tris_[i]] = {new_pos_[i], T_[new_tris_[i]]};
     }
     if (grid_.entries() > grid_rebuild_at_ || alive_count_ < grid_rebuild_alive_) rebuild_grid();
   }
@@ -1502,6 +1513,11 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
   rebuild_stars();
   classify();
   if (o_.check_self_intersections) {
+    rec_.resize(T_.size());
+    for (std::size_t t = 0; t < T_.size(); ++t) {
+      const Triangle& tr = T_[t];
+      rec_[t] = {{P_[tr[0]], P_[tr[1]], P_[tr[2]]}, tr};
+    }
     rebuild_grid();
   }
   const std::int64_t to_remove = std::max<std::int64_t>(1, alive_count_ - target);
