@@ -42,8 +42,10 @@
 // Performance notes: flat arrays, a 4-ary heap of 16-byte entries, stars appended to one array
 // and rebuilt when it doubles, work buffers reused across collapses, the grid bulk-loaded with
 // each cell's entries contiguous and updated in place as triangles move (finest cell 4 mean edge
-// lengths; rebuilt when half of the triangles are gone), the separation filters working on
-// per-triangle planes computed once per query.
+// lengths; rebuilt when half of the triangles are gone; an occupancy bitmap skips empty cells
+// and the cells of a query are prefetched together), candidates filtered on the grid's float
+// boxes and read from a per-triangle record of ids and positions (one cache miss each), the
+// separation filters working on per-triangle planes computed once per query.
 #include "labelmesh/meshing/simplify.h"
 #include "labelmesh/meshing/wedge_order.h"
 
