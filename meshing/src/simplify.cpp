@@ -319,7 +319,9 @@ class TriangleGrid {
         while (slots_[slot].key != kEmpty && slots_[slot].key != keys[i]) slot = (slot + 1) & mask_;
         const Slot& s = slots_[slot];
         if (s.key == kEmpty || s.count == 0) continue;
-        __builtin_prefetch(entries_.data() + s.begin);
+        const char* block = reinterpret_cast<const char*>(entries_.data() + s.begin);
+        const std::size_t bytes = std::min<std::size_t>(s.count, 16) * sizeof(Entry);
+        for (std::size_t off = 0; off < bytes; off += 64) __builtin_prefetch(block + off);
         slots[m++] = slot;
       }
       for (int i = 0; i < m; ++i) {
