@@ -294,7 +294,8 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
                       {"inverted", m.inverted},
                       {"tetgen_switches", tr.switches},
                       {"regions", tr.regions},
-                      {"holes", tr.holes}};
+                      {"holes", tr.holes},
+                      {"relabelled_tets", tr.relabelled_tets}};
   }
   report["timing_seconds"] = timing;
   result.surface = std::move(surface);

@@ -16,6 +16,8 @@
 
 #include <tetgen.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <ctime>
 #include <cstdio>
@@ -257,12 +259,97 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
 
     std::set<Label> known;
     for (const auto& [label, v] : enclosed) known.insert(label);
+    // With -Y the surface triangles are faces of the output with the input point ids, so the
+    // label of each face-connected set of tets (connected through faces that are not surface
+    // triangles) follows from any surface triangle on its boundary: the side of the triangle
+    // the set lies on. That does not depend on where a seed landed.
+    std::vector<Label> face_label;
+    std::int64_t relabelled = 0;
+    if (options.preserve_surface) {
+      const std::int64_t nt = out.numberoftetrahedra;
+      const int corners = out.numberofcorners;
+      struct Face {
+        std::array<std::int32_t, 3> key;
+        std::int64_t owner;  // tet * 4 + local face, or -(triangle + 1) for a surface triangle
+        bool operator<(const Face& o) const { return key < o.key || (key == o.key && owner < o.owner); }
+      };
+      std::vector<Face> faces;
+      faces.reserve(static_cast<std::size_t>(4 * nt + nf));
+      auto sorted = [](std::int32_t a, std::int32_t b, std::int32_t c) {
+        std::array<std::int32_t, 3> k{a, b, c};
+        std::sort(k.begin(), k.end());
+        return k;
+      };
+      static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+      for (std::int64_t t = 0; t < nt; ++t) {
+        const int* v = out.tetrahedronlist + t * corners;
+        for (int f = 0; f < 4; ++f) faces.push_back({sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]), 4 * t + f});
+      }
+      for (int f = 0; f < nf; ++f) {
+        const auto& tr = surface.triangles[f];
+        faces.push_back({sorted(new_id[tr[0]], new_id[tr[1]], new_id[tr[2]]), -(static_cast<std::int64_t>(f) + 1)});
+      }
+      std::sort(faces.begin(), faces.end());
+      std::vector<std::int64_t> parent(static_cast<std::size_t>(nt));
+      for (std::int64_t t = 0; t < nt; ++t) parent[t] = t;
+      auto find = [&](std::int64_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      std::vector<Label> comp(static_cast<std::size_t>(nt), -1);
+      for (std::size_t i = 0; i < faces.size();) {
+        std::size_t j = i;
+        while (j < faces.size() && faces[j].key == faces[i].key) ++j;
+        // Surface triangles sort first (negative owner).
+        if (faces[i].owner >= 0) {
+          if (j - i == 2) {
+            const std::int64_t a = find(faces[i].owner / 4), b = find(faces[i + 1].owner / 4);
+            if (a != b) parent[a] = b;
+          }
+        }
+        i = j;
+      }
+      for (std::size_t i = 0; i < faces.size();) {
+        std::size_t j = i;
+        while (j < faces.size() && faces[j].key == faces[i].key) ++j;
+        if (faces[i].owner < 0) {
+          const std::int64_t tri = -faces[i].owner - 1;
+          const auto& tr = surface.triangles[tri];
+          const int pa = new_id[tr[0]], pb = new_id[tr[1]], pc = new_id[tr[2]];
+          const double* A = out.pointlist + 3 * pa;
+          const double* B = out.pointlist + 3 * pb;
+          const double* C = out.pointlist + 3 * pc;
+          const double ux = B[0] - A[0], uy = B[1] - A[1], uz = B[2] - A[2];
+          const double vx = C[0] - A[0], vy = C[1] - A[1], vz = C[2] - A[2];
+          const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
+          for (std::size_t q = i + 1; q < j; ++q) {
+            if (faces[q].owner < 0) continue;
+            const std::int64_t t = faces[q].owner / 4;
+            const int* v = out.tetrahedronlist + t * corners;
+            const double* D = out.pointlist + 3 * v[faces[q].owner % 4];
+            const double side = (D[0] - A[0]) * nx + (D[1] - A[1]) * ny + (D[2] - A[2]) * nz;
+            const Label l = surface.labels[tri][side > 0 ? 1 : 0];
+            Label& c = comp[find(t)];
+            if (c < 0) c = l;
+          }
+        }
+        i = j;
+      }
+      face_label.resize(static_cast<std::size_t>(nt));
+      for (std::int64_t t = 0; t < nt; ++t) {
+        const Label c = comp[find(t)];
+        const auto attr = static_cast<Label>(std::llround(out.tetrahedronattributelist[t * out.numberoftetrahedronattributes]));
+        face_label[t] = c < 0 ? attr : c;
+        if (face_label[t] != attr) ++relabelled;
+      }
+    }
+    if (report) report->relabelled_tets = relabelled;
     std::vector<std::int32_t> point_id(static_cast<std::size_t>(out.numberofpoints), -1);
     const int stride = out.numberofcorners;
     const int nattr = out.numberoftetrahedronattributes;
     for (int t = 0; t < out.numberoftetrahedra; ++t) {
       const double attribute = out.tetrahedronattributelist[static_cast<std::size_t>(t) * nattr];
-      const auto label = static_cast<Label>(std::llround(attribute));
+      const auto label = face_label.empty() ? static_cast<Label>(std::llround(attribute)) : face_label[t];
       if (label == 0) continue;
       if (!known.count(label))
         return tetgen_failed("TetGen returned a tet with attribute " + format(attribute) +

@@ -37,11 +37,6 @@ struct PipelineOptions {
   static tetra::TetrahedralizeOptions default_tetra_options() {
     tetra::TetrahedralizeOptions t;
     t.preserve_surface = true;
-    // A label's tet volume may differ from its surface's by 1e-4 (relative) before the run
-    // fails: on inputs with thousands of tiny pieces (itk_KmeansT1PrelimSeg: 10k components) a
-    // piece of about one voxel can end up in its neighbour's region (measured: 15 mm^3 of
-    // 8.76e6). Both volumes are in report.json per label.
-    t.volume_tolerance = 1e-4;
     return t;
   }
 };

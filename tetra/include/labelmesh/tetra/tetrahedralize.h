@@ -45,6 +45,10 @@ struct TetrahedralizeReport {
   std::int64_t input_triangles = 0;    // facets given to TetGen
   std::int64_t regions = 0;            // region seeds (one per non-background component)
   std::int64_t holes = 0;              // hole seeds (background cavities)
+  // With preserve_surface, every tet's label is taken from the surface triangles around its
+  // face-connected component (not from TetGen's region attribute); tets whose attribute
+  // disagreed (a seed that landed in a neighbouring piece) are counted here.
+  std::int64_t relabelled_tets = 0;
 };
 
 // Tetrahedralizes the regions bounded by `surface` (closed per label; regions may touch along
