@@ -262,7 +262,8 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
     // With -Y the surface triangles are faces of the output with the input point ids, so the
     // label of each face-connected set of tets (connected through faces that are not surface
     // triangles) follows from any surface triangle on its boundary: the side of the triangle
-    // the set lies on. That does not depend on where a seed landed.
+    // the set lies on. That does not depend on where a seed landed. A set whose surface faces
+    // disagree (TetGen did not keep some surface triangle as a face) keeps TetGen's attributes.
     std::vector<Label> face_label;
     std::int64_t relabelled = 0;
     if (options.preserve_surface) {
@@ -330,7 +331,11 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
             const double side = (D[0] - A[0]) * nx + (D[1] - A[1]) * ny + (D[2] - A[2]) * nz;
             const Label l = surface.labels[tri][side > 0 ? 1 : 0];
             Label& c = comp[find(t)];
-            if (c < 0) c = l;
+            if (c == -1) {
+              c = l;
+            } else if (c != l) {
+              c = -2;  // the set is not closed off by the surface here: keep TetGen's attributes
+            }
           }
         }
         i = j;
@@ -339,7 +344,7 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
       for (std::int64_t t = 0; t < nt; ++t) {
         const Label c = comp[find(t)];
         const auto attr = static_cast<Label>(std::llround(out.tetrahedronattributelist[t * out.numberoftetrahedronattributes]));
-        face_label[t] = c < 0 ? attr : c;
+        face_label[t] = c < 0 ? attr : c;  // -1: no surface face, -2: conflicting faces
         if (face_label[t] != attr) ++relabelled;
       }
     }

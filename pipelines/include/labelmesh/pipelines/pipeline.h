@@ -37,6 +37,12 @@ struct PipelineOptions {
   static tetra::TetrahedralizeOptions default_tetra_options() {
     tetra::TetrahedralizeOptions t;
     t.preserve_surface = true;
+    // A label's tet volume may differ from its surface's by 1e-4 (relative) before the run
+    // fails. Tets are labelled from the surface (tetra::TetrahedralizeReport::relabelled_tets),
+    // but where TetGen does not keep a surface triangle as a face the seeds' attributes decide;
+    // on itk_KmeansT1PrelimSeg (10k pieces) that leaves 11 mm^3 of 8.76e6 (1.2e-6) with a
+    // neighbouring label. Both volumes are in report.json per label.
+    t.volume_tolerance = 1e-4;
     return t;
   }
 };
