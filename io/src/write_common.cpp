@@ -313,4 +313,18 @@ void put_xml_escaped(FileWriter& w, std::string_view s) {
   }
 }
 
+StatusOr<TetExport> prepare_tet_export(const std::string& path, const TetMesh& tets,
+                                       const LabelTable& table) {
+  LABELMESH_RETURN_IF_ERROR(check_tets(path, tets));
+  auto found = find_tet_interfaces(tets);
+  if (!found.ok()) return InvalidInput(path + ": " + found.status().message());
+  TetExport e;
+  e.interfaces = std::move(found).value();
+  e.groups = group_tets_by_label(tets);
+  std::vector<Label> all_labels = e.groups.labels;
+  all_labels.insert(all_labels.begin(), 0);
+  e.names = unique_sanitized_names(all_labels, table);
+  return e;
+}
+
 }  // namespace labelmesh::io::detail

@@ -132,6 +132,16 @@ struct TetsByLabel {
 };
 TetsByLabel group_tets_by_label(const TetMesh& tets);
 
+// What the set-based volume formats (Abaqus, FEBio) start from: the checked mesh's interfaces,
+// its tets grouped by label, and unique sanitised names for its labels and the background (0).
+struct TetExport {
+  TetInterfaces interfaces;
+  TetsByLabel groups;
+  std::map<Label, std::string> names;
+};
+StatusOr<TetExport> prepare_tet_export(const std::string& path, const TetMesh& tets,
+                                       const LabelTable& table);
+
 // Layout of VTK XML raw appended data: each block is a UInt64 byte count followed by the bytes.
 // add() returns the block's offset attribute (from the '_' marker).
 class AppendedLayout {

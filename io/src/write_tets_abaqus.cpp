@@ -9,14 +9,11 @@
 namespace labelmesh::io {
 
 Status write_tets_abaqus(const std::string& path, const TetMesh& tets, const LabelTable& table) {
-  LABELMESH_RETURN_IF_ERROR(detail::check_tets(path, tets));
-  auto found = detail::find_tet_interfaces(tets);
-  if (!found.ok()) return InvalidInput(path + ": " + found.status().message());
-  const detail::TetInterfaces& ifs = *found;
-  const detail::TetsByLabel groups = detail::group_tets_by_label(tets);
-  std::vector<Label> all_labels = groups.labels;
-  all_labels.insert(all_labels.begin(), 0);
-  const auto names = detail::unique_sanitized_names(all_labels, table);
+  auto prepared = detail::prepare_tet_export(path, tets, table);
+  if (!prepared.ok()) return prepared.status();
+  const detail::TetInterfaces& ifs = prepared->interfaces;
+  const detail::TetsByLabel& groups = prepared->groups;
+  const auto& names = prepared->names;
 
   detail::FileWriter w(path);
   LABELMESH_RETURN_IF_ERROR(w.open());
