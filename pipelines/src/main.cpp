@@ -99,10 +99,10 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--smooth-lambda", o.smooth.lambda, "Smoothing factor lambda, 0 < lambda < 1")->capture_default_str();
   app->add_option("--smooth-mu", o.smooth.mu, "Taubin factor mu, mu < -lambda")->capture_default_str();
-  app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect")->capture_default_str();
+  app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect (default: on)")->capture_default_str();
   app->add_option("--repair-rounds", o.repair_options.max_rounds, "Rounds of local repair")->capture_default_str();
   // Simplification (paper section 5).
-  app->add_flag("--simplify,!--no-simplify", o.simplify, "QEM simplification before tetrahedralisation")->capture_default_str();
+  app->add_flag("--simplify,!--no-simplify", o.simplify, "QEM simplification before tetrahedralisation (default: on)")->capture_default_str();
   app->add_option("--target-triangles", o.simplify_options.target_triangles, "Simplify to at most N triangles (0 = unused)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--target-ratio", o.simplify_options.target_ratio, "Simplify to at most RATIO x the raw triangles (0 = unused)")
@@ -115,15 +115,15 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--min-angle", o.simplify_options.min_angle_deg, "Smallest triangle angle a collapse may create, degrees")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
   // Tetrahedralisation (TetGen).
-  app->add_flag("--no-tets", s.no_tets, "Surface only: no tetrahedra");
-  app->add_flag("--quality,!--no-quality", o.tetra_options.quality, "TetGen quality refinement (-q)")->capture_default_str();
+  app->add_flag("--no-tets", s.no_tets, "Surface only: no tetrahedra (default: tets are made)");
+  app->add_flag("--quality,!--no-quality", o.tetra_options.quality, "TetGen quality refinement -q (default: on)")->capture_default_str();
   app->add_option("--max-radius-edge", o.tetra_options.max_radius_edge, "TetGen -q radius-edge bound")->capture_default_str();
   app->add_option("--min-dihedral", o.tetra_options.min_dihedral_deg, "TetGen -q minimum dihedral angle, degrees")->capture_default_str();
   app->add_option("--max-volume", o.tetra_options.max_volume, "Largest tet volume, mm^3 (0 = unbounded)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--max-volume-label", s.max_volume_label, "Largest tet volume for one label, LABEL:MM3 (repeatable)");
   app->add_flag("--preserve-surface,!--no-preserve-surface", o.tetra_options.preserve_surface,
-                "Keep the surface unchanged: no Steiner points on it (TetGen -Y)")->capture_default_str();
+                "Keep the surface unchanged: no Steiner points on it, TetGen -Y (default: on)")->capture_default_str();
   app->add_option("--optimize-level", o.tetra_options.optimize_level, "TetGen mesh optimisation level -O, 0..9")
       ->capture_default_str()->check(CLI::Range(0, 9));
   app->add_option("--tetgen-switches", o.tetra_options.extra_switches, "Expert: extra TetGen switches appended (e.g. o/150)");
