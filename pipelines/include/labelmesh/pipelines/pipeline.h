@@ -30,8 +30,8 @@ struct PipelineOptions {
   bool tets = true;                  // tetrahedralise (false: surface only)
   // TetGen options. The pipeline keeps the surface (-Y) by default: the tets then conform
   // exactly to surface.vtp, and on smoothed surfaces TetGen otherwise splits the boundary into
-  // ~10x more tets (measured on the phantom: 258k vs 25k tets, 2.2 s vs 0.1 s) with no fewer
-  // slivers (<5 degrees: 0.15% vs 0.27%).
+  // ~10x more tets (measured on the phantom: 258k vs 25k tets, 2.2 s vs 0.1 s) and more slivers
+  // by count (under 5 degrees: 390 vs 68; as a share 0.15% vs 0.27%).
   tetra::TetrahedralizeOptions tetra_options = default_tetra_options();
 
   static tetra::TetrahedralizeOptions default_tetra_options() {
