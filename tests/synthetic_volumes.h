@@ -9,10 +9,14 @@
 
 namespace labelmesh::testing {
 
+// A volume of dims nx x ny x nz with labels f(i, j, k), spacing and origin as given.
 inline LabelVolume make_volume(std::int64_t nx, std::int64_t ny, std::int64_t nz,
-                               const std::function<Label(std::int64_t, std::int64_t, std::int64_t)>& f) {
+                               const std::function<Label(std::int64_t, std::int64_t, std::int64_t)>& f,
+                               Vec3 spacing = {1, 1, 1}, Vec3 origin = {0, 0, 0}) {
   LabelVolume v;
   v.dims = {nx, ny, nz};
+  v.spacing = spacing;
+  v.origin = origin;
   v.labels.resize(v.voxel_count());
   for (std::int64_t k = 0; k < nz; ++k)
     for (std::int64_t j = 0; j < ny; ++j)

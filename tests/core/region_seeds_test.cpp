@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "quad_surface.h"
+#include "synthetic_volumes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -150,19 +151,7 @@ TEST(RegionSeeds, MislabelledInterfaceIsAnError) {
   EXPECT_FALSE(find_region_seeds(s.mesh()).ok());
 }
 
-// A volume of dims with labels from f(i, j, k); spacing 1.
-template <class F>
-LabelVolume make_volume(std::int64_t nx, std::int64_t ny, std::int64_t nz, F f,
-                        Vec3 spacing = {1, 1, 1}) {
-  LabelVolume v;
-  v.dims = {nx, ny, nz};
-  v.spacing = spacing;
-  v.labels.resize(v.voxel_count());
-  for (std::int64_t k = 0; k < nz; ++k)
-    for (std::int64_t j = 0; j < ny; ++j)
-      for (std::int64_t i = 0; i < nx; ++i) v.labels[v.index(i, j, k)] = f(i, j, k);
-  return v;
-}
+using testing::make_volume;
 
 // Number of 6-connected components of each label (0 included, padded outside counted once).
 std::map<Label, int> component_counts(const LabelVolume& v) {

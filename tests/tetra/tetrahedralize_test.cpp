@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "quad_surface.h"
+#include "synthetic_volumes.h"
 
 #include <algorithm>
 #include <map>
@@ -23,18 +24,11 @@ namespace labelmesh::tetra {
 namespace {
 using testing::QuadSurface;
 
+// Test volumes have an origin off zero, so physical placement is exercised.
 template <class F>
 LabelVolume make_volume(std::int64_t nx, std::int64_t ny, std::int64_t nz, F f,
                         Vec3 spacing = {1, 1, 1}) {
-  LabelVolume v;
-  v.dims = {nx, ny, nz};
-  v.spacing = spacing;
-  v.origin = {10.5, -20.25, 3.0};
-  v.labels.resize(v.voxel_count());
-  for (std::int64_t k = 0; k < nz; ++k)
-    for (std::int64_t j = 0; j < ny; ++j)
-      for (std::int64_t i = 0; i < nx; ++i) v.labels[v.index(i, j, k)] = f(i, j, k);
-  return v;
+  return testing::make_volume(nx, ny, nz, f, spacing, {10.5, -20.25, 3.0});
 }
 
 using Face = std::array<Vec3, 3>;  // sorted corner positions
