@@ -19,6 +19,11 @@ foreach(module core meshing tetra io pipelines)
   endif()
 endforeach()
 
+# The tet tests smooth and repair surfaces as the pipeline does.
+if(TARGET tetra_tests)
+  target_link_libraries(tetra_tests PRIVATE labelmesh_meshing)
+endif()
+
 if(TARGET pipelines_tests)
   find_package(nlohmann_json REQUIRED)
   find_package(ZLIB REQUIRED)

@@ -1,32 +1,49 @@
-// Constrained Laplacian and Taubin smoothing, after Reitinger et al. 2005, section 4, with
-// Taubin's lambda|mu scheme ("Curve and surface smoothing without shrinkage", ICCV 1995).
+// Constrained smoothing, after Reitinger et al. 2005, section 4.
 //
-// Each step moves every vertex i by factor * (mean(x_j) - x_i) over its admissible neighbours j
-// (uniform weights 1/N, equation 2 of the paper). Admissible by node class:
+// Every method moves vertex i towards the mean of its admissible neighbours j (uniform weights
+// 1/N, equation 2 of the paper). Admissible by node class:
 //   domain, interface          -> every neighbour
-//   domain-junction            -> domain-junction and domain neighbours
+//   domain-junction            -> domain-junction (and, for Laplacian/Taubin, domain) neighbours
 //   junction                   -> junction and domain-junction neighbours
 //   frozen                     -> never moves (26-connected contacts would grow spikes)
 // The constraint keeps junction curves on themselves and domain-junction curves on the outer
 // surface, so no ridges form where interfaces meet (Figure 7 of the paper).
-// Volume correction (preserve_volume): Taubin smoothing still changes the volume of thin and
-// strongly curved labels by a few percent. Each label L gets an offset c_L (c_0 = 0 for the
-// background); a domain or interface node between labels a (behind) and b (in front) moves by
-// (c_a - c_b) along its unit normal. To first order this changes V_L by
-// sum over L's nodes of w_v (c_L - c_other), w_v = |area vector of v's triangles| / 3: a graph
-// Laplacian in the labels, solved by conjugate gradients for the volume deficits, re-measured
-// and repeated a few times. Offsets are capped at a quarter of the mean edge length.
-// The admissible neighbour lists are built once; each step is a Jacobi update (read old, write new
-// into a reused buffer), so the result does not depend on the thread count.
+//
+// Laplacian and Taubin (Taubin, "Curve and surface smoothing without shrinkage", ICCV 1995):
+// the paper's filters, Jacobi steps x <- x + f (mean - x) with f = lambda (and mu for Taubin).
+//
+// Windowed sinc (default; Taubin, Zhang and Golub, "Optimal surface smoothing as filter design",
+// ECCV 1996, the basis of VTK's vtkWindowedSincPolyDataFilter): with W the neighbour-average
+// operator and K = I - W, the output is f(K) x for a polynomial f approximating the ideal low
+// pass that keeps eigenvalues k < k_PB: f = sum_n w_n c_n T_n(1 - k), T_n the Chebyshev
+// polynomials (computed by the recurrence x_{n+1} = 2 W x_n - x_{n-1}), c_n the Fourier
+// coefficients of the pass band and w_n a Hann window; normalised so f(0) = 1. Taubin's lambda|mu
+// pairs act at the scale of a few edges; the raw surface has 8 triangles per voxel face, so the
+// voxel terraces are low frequencies for them and survive 40 pairs. A designed low pass reaches
+// them in one pass. Junction and domain-junction nodes average only the curve neighbours they
+// share an edge of three or more triangles with, so curves are smoothed as curves, in the same
+// pass as the surfaces (as VTK's non-manifold smoothing). After the filter, every curve's vertices
+// are re-spaced evenly along it and domain/interface nodes relaxed tangentially (straightening a
+// staircased curve shortens it unevenly, which would leave slivers along it).
+//
+// Feature guard (windowed sinc): where the filter moved a vertex further than a voxel from its raw
+// position it is flattening a structure as small as the terraces (a thin tube, a lone voxel); the
+// result is blended there towards a gentle filter, and towards the raw position where even that
+// one moves too far (SmoothOptions::feature_guard).
+// Volume correction (preserve_volume): core/volume_correction.h, per closed piece of each label.
+// Every step is a Jacobi update (read old, write new into reused buffers) over fixed chunks, so the
+// result does not depend on the thread count.
 #include "labelmesh/core/smooth.h"
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <unordered_map>
+#include <array>
+#include <vector>
 
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/core/side_components.h"
+#include "labelmesh/core/volume_correction.h"
 
 namespace labelmesh::core {
 
@@ -49,131 +66,15 @@ bool admissible(NodeClass self, NodeClass other) {
   return false;
 }
 
-// One round-set of volume correction towards `target` (per label).
-void correct_volumes(SurfaceMesh& mesh, const std::map<Label, double>& target, int rounds) {
-  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
-  // Dense label indices; index 0 is the background.
-  std::unordered_map<Label, int> index{{0, 0}};
-  std::vector<Label> labels{0};
-  for (const auto& [l, v] : target) {
-    if (l == 0) continue;
-    index.emplace(l, static_cast<int>(labels.size()));
-    labels.push_back(l);
-  }
-  const int nl = static_cast<int>(labels.size());
-  if (nl <= 1) return;
-  // Per movable vertex: its label pair (as indices) from any incident triangle; vertices whose
-  // triangles carry different pairs (junctions) are not moved.
-  std::vector<std::int32_t> pair_a(n, -1), pair_b(n, -1);
-  std::vector<bool> movable(n, false);
-  for (std::int64_t v = 0; v < n; ++v) {
-    const NodeClass c = mesh.node_classes[v];
-    movable[v] = c == NodeClass::kDomain || c == NodeClass::kInterface;
-  }
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const int a = index.at(mesh.labels[t][0]), b = index.at(mesh.labels[t][1]);
-    for (std::int32_t v : mesh.triangles[t]) {
-      if (!movable[v]) continue;
-      if (pair_a[v] < 0) {
-        pair_a[v] = a;
-        pair_b[v] = b;
-      } else if (pair_a[v] != a || pair_b[v] != b) {
-        movable[v] = false;
-      }
-    }
-  }
-  double edge_sum = 0;
-  for (const auto& t : mesh.triangles) {
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 &p = mesh.points[t[k]], &q = mesh.points[t[(k + 1) % 3]];
-      edge_sum += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
-    }
-  }
-  const double cap = 0.25 * edge_sum / std::max<std::size_t>(1, 3 * mesh.triangles.size());
-  std::vector<Vec3> area(n);
-  std::vector<double> w(n);
-  for (int round = 0; round < rounds; ++round) {
-    const auto current = enclosed_volume_per_label(mesh);
-    std::vector<double> rhs(nl, 0.0);
-    double worst = 0;
-    for (int i = 1; i < nl; ++i) {
-      const double want = target.at(labels[i]);
-      const double have = current.count(labels[i]) ? current.at(labels[i]) : 0.0;
-      rhs[i] = want - have;
-      if (want > 0) worst = std::max(worst, std::abs(rhs[i]) / want);
-    }
-    if (worst < 1e-6) return;
-    std::fill(area.begin(), area.end(), Vec3{0, 0, 0});
-    for (const auto& t : mesh.triangles) {
-      const Vec3 &p = mesh.points[t[0]], &q = mesh.points[t[1]], &r = mesh.points[t[2]];
-      const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
-      const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
-      const Vec3 c{(uy * vz - uz * vy) / 2, (uz * vx - ux * vz) / 2, (ux * vy - uy * vx) / 2};
-      for (std::int32_t v : t)
-        for (int a = 0; a < 3; ++a) area[v][a] += c[a];
-    }
-    for (std::int64_t v = 0; v < n; ++v) {
-      w[v] = movable[v] ? std::sqrt(area[v][0] * area[v][0] + area[v][1] * area[v][1] + area[v][2] * area[v][2]) / 3 : 0.0;
-    }
-    // A x = rhs with (A x)_L = sum_{v in dL} w_v (x_L - x_other); x_0 = 0. Conjugate gradients,
-    // with a tiny diagonal shift for label groups that never touch a movable background node.
-    auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
-      std::fill(y.begin(), y.end(), 0.0);
-      for (std::int64_t v = 0; v < n; ++v) {
-        if (w[v] == 0) continue;
-        const int a = pair_a[v], b = pair_b[v];
-        const double d = w[v] * (x[a] - x[b]);
-        y[a] += d;
-        y[b] -= d;
-      }
-      y[0] = 0;
-      for (int i = 1; i < nl; ++i) y[i] += 1e-12 * x[i];
-    };
-    std::vector<double> x(nl, 0.0), r = rhs, p = rhs, ap(nl);
-    double rr = 0;
-    for (double e : r) rr += e * e;
-    const double rr0 = rr;
-    for (int it = 0; it < 4 * nl + 20 && rr > 1e-24 * rr0; ++it) {
-      apply(p, ap);
-      double pap = 0;
-      for (int i = 0; i < nl; ++i) pap += p[i] * ap[i];
-      if (!(pap > 0)) break;
-      const double alpha = rr / pap;
-      double rr_new = 0;
-      for (int i = 0; i < nl; ++i) {
-        x[i] += alpha * p[i];
-        r[i] -= alpha * ap[i];
-        rr_new += r[i] * r[i];
-      }
-      for (int i = 0; i < nl; ++i) p[i] = r[i] + (rr_new / rr) * p[i];
-      rr = rr_new;
-    }
-    for (std::int64_t v = 0; v < n; ++v) {
-      if (w[v] == 0) continue;
-      const double len = 3 * w[v];
-      double d = x[pair_a[v]] - x[pair_b[v]];
-      d = std::clamp(d, -cap, cap);
-      for (int a = 0; a < 3; ++a) mesh.points[v][a] += d * area[v][a] / len;
-    }
-  }
-}
-
 }  // namespace
 
-Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const ProgressCallback& progress) {
-  if (options.method == SmoothMethod::kNone || options.iterations <= 0) return Status::Ok();
-  if (mesh.node_classes.size() != mesh.points.size()) {
-    return InvalidArgument("smooth_surface: the mesh has no node classes");
-  }
-  if (!(options.lambda > 0 && options.lambda < 1)) {
-    return InvalidArgument("smooth_surface: lambda must be in (0, 1)");
-  }
-  if (options.method == SmoothMethod::kTaubin && !(options.mu < -options.lambda)) {
-    return InvalidArgument("smooth_surface: Taubin needs mu < -lambda");
-  }
-  const Csr all = vertex_neighbors(mesh);
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Admissible neighbours of every vertex, compacted (CSR).
+Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(NodeClass, NodeClass)) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
-  // Admissible neighbours, compacted.
   Csr nb;
   nb.offsets.assign(static_cast<std::size_t>(n + 1), 0);
   nb.ids.reserve(all.ids.size());
@@ -181,16 +82,261 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
     const NodeClass self = mesh.node_classes[v];
     for (std::int64_t e = all.offsets[v]; e < all.offsets[v + 1]; ++e) {
       const std::int32_t w = all.ids[e];
-      if (admissible(self, mesh.node_classes[w])) nb.ids.push_back(w);
+      if (rule(self, mesh.node_classes[w])) nb.ids.push_back(w);
     }
     nb.offsets[v + 1] = static_cast<std::int64_t>(nb.ids.size());
   }
+  return nb;
+}
 
+// Neighbours for the windowed sinc: domain and interface nodes take every neighbour; junction
+// and domain-junction nodes take the neighbours they share a curve edge with (an edge of three or
+// more triangles, where interfaces meet) among the classes admissible() allows; frozen nodes none.
+// Following only curve edges keeps a staircased junction curve a chain: the raw surface also has
+// junction-to-junction chords across a patch, and averaging over those squeezes the patch's first
+// row of triangles into slivers.
+Csr sinc_neighbors(const SurfaceMesh& mesh, const Csr& all) {
+  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
+  const Csr tris = vertex_triangles(mesh);
+  Csr nb;
+  nb.offsets.assign(static_cast<std::size_t>(n + 1), 0);
+  nb.ids.reserve(all.ids.size());
+  for (std::int64_t v = 0; v < n; ++v) {
+    const NodeClass self = mesh.node_classes[v];
+    const bool curve = self == NodeClass::kJunction || self == NodeClass::kDomainJunction;
+    for (std::int64_t e = all.offsets[v]; e < all.offsets[v + 1]; ++e) {
+      const std::int32_t w = all.ids[e];
+      if (!admissible(self, mesh.node_classes[w])) continue;
+      if (curve) {
+        int shared = 0;
+        for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+          const auto& t = mesh.triangles[tris.ids[k]];
+          if (t[0] == w || t[1] == w || t[2] == w) ++shared;
+        }
+        if (shared < 3) continue;
+      }
+      nb.ids.push_back(w);
+    }
+    nb.offsets[v + 1] = static_cast<std::int64_t>(nb.ids.size());
+  }
+  return nb;
+}
+
+// Coefficients w_n c_n of the windowed-sinc low pass of degree `degree` and pass band k_pb,
+// normalised to sum 1 (f(0) = 1).
+std::vector<double> sinc_coefficients(int degree, double pass_band) {
+  const double theta = std::acos(std::clamp(1.0 - pass_band, -1.0, 1.0));
+  std::vector<double> c(static_cast<std::size_t>(degree) + 1);
+  double sum = 0;
+  for (int i = 0; i <= degree; ++i) {
+    const double ideal = i == 0 ? theta / kPi : 2.0 * std::sin(i * theta) / (i * kPi);
+    const double window = 0.5 + 0.5 * std::cos(i * kPi / (degree + 1));
+    c[i] = ideal * window;
+    sum += c[i];
+  }
+  for (double& x : c) x /= sum;
+  return c;
+}
+
+// Windowed-sinc filter of the vertices in `ids` (the others fixed), in place.
+// prev, cur, next and acc each hold every point (reused buffers).
+struct SincBuffers {
+  std::vector<Vec3> prev, cur, next, acc;
+};
+
+void sinc_filter(std::vector<Vec3>& points, const std::vector<std::int32_t>& ids, const Csr& nb,
+                const std::vector<double>& coef, int threads, SincBuffers& buf) {
+  if (ids.empty()) return;
+  const std::int64_t m = static_cast<std::int64_t>(ids.size());
+  buf.prev = points;
+  buf.cur = points;
+  buf.next = points;
+  buf.acc.resize(points.size());
+  constexpr std::int64_t kChunk = 8192;
+  auto mean_of = [&](const std::vector<Vec3>& x, std::int32_t v) {
+    const std::int64_t lo = nb.offsets[v], hi = nb.offsets[v + 1];
+    double sx = 0, sy = 0, sz = 0;
+    for (std::int64_t k = lo; k < hi; ++k) {
+      const Vec3& q = x[nb.ids[k]];
+      sx += q[0];
+      sy += q[1];
+      sz += q[2];
+    }
+    const double inv = 1.0 / static_cast<double>(hi - lo);
+    return Vec3{sx * inv, sy * inv, sz * inv};
+  };
+  // x_0 = points, x_1 = W x_0.
+  parallel_for_chunks(0, m, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t i = b; i < e; ++i) {
+      const std::int32_t v = ids[i];
+      const Vec3& p = points[v];
+      const Vec3 x1 = mean_of(points, v);
+      buf.cur[v] = x1;
+      for (int a = 0; a < 3; ++a) buf.acc[v][a] = coef[0] * p[a] + coef[1] * x1[a];
+    }
+  });
+  for (std::size_t n = 2; n < coef.size(); ++n) {
+    const double cn = coef[n];
+    parallel_for_chunks(0, m, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t i = b; i < e; ++i) {
+        const std::int32_t v = ids[i];
+        const Vec3 mean = mean_of(buf.cur, v);
+        const Vec3& pv = buf.prev[v];
+        Vec3& nx = buf.next[v];
+        for (int a = 0; a < 3; ++a) {
+          nx[a] = 2.0 * mean[a] - pv[a];
+          buf.acc[v][a] += cn * nx[a];
+        }
+      }
+    });
+    // Rotate: prev <- cur <- next (fixed vertices hold their position in all three).
+    buf.prev.swap(buf.cur);
+    buf.cur.swap(buf.next);
+  }
+  for (std::int32_t v : ids) points[v] = buf.acc[v];
+}
+
+// Spaces the vertices of every junction and domain-junction curve evenly along it. Straightening
+// a staircased curve shortens it by up to sqrt(3), unevenly, so neighbouring curve vertices can end
+// up a tenth of an edge apart and the first row of triangles of each patch along it turns into
+// slivers. Chains run between nodes (frozen points, curve ends, points where curves branch or
+// meet): each chain keeps its polyline and its ends, its inner vertices move along it to equal
+// arc-length steps. Closed loops keep their lowest-id vertex. Sequential (curves are short).
+void respace_curves(std::vector<Vec3>& points, const std::vector<NodeClass>& classes, const Csr& nb) {
+  const std::int64_t n = static_cast<std::int64_t>(points.size());
+  auto is_curve = [&](std::int64_t v) {
+    return classes[v] == NodeClass::kJunction || classes[v] == NodeClass::kDomainJunction;
+  };
+  // Undirected curve graph: v -- w when w is a curve neighbour of v or v of w.
+  std::vector<std::vector<std::int32_t>> adj(static_cast<std::size_t>(n));
+  for (std::int64_t v = 0; v < n; ++v) {
+    if (!is_curve(v)) continue;
+    for (std::int64_t k = nb.offsets[v]; k < nb.offsets[v + 1]; ++k) {
+      const std::int32_t w = nb.ids[k];
+      adj[v].push_back(w);
+      adj[w].push_back(static_cast<std::int32_t>(v));
+    }
+  }
+  for (auto& a : adj) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+  }
+  auto interior = [&](std::int64_t v) { return is_curve(v) && adj[v].size() == 2; };
+  std::vector<char> done(static_cast<std::size_t>(n), 0);
+  std::vector<std::int32_t> chain;
+  std::vector<double> arc;
+  auto respace = [&]() {
+    const std::size_t m = chain.size();
+    if (m < 3) return;
+    arc.assign(m, 0.0);
+    for (std::size_t i = 1; i < m; ++i) {
+      const Vec3 &p = points[chain[i - 1]], &q = points[chain[i]];
+      arc[i] = arc[i - 1] + std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                                      (p[2] - q[2]) * (p[2] - q[2]));
+    }
+    const double total = arc[m - 1];
+    if (!(total > 0)) return;
+    std::vector<Vec3> placed(m);
+    std::size_t seg = 1;
+    for (std::size_t i = 1; i + 1 < m; ++i) {
+      const double s = total * static_cast<double>(i) / static_cast<double>(m - 1);
+      while (seg + 1 < m && arc[seg] < s) ++seg;
+      const double len = arc[seg] - arc[seg - 1];
+      const double f = len > 0 ? (s - arc[seg - 1]) / len : 0.0;
+      const Vec3 &p = points[chain[seg - 1]], &q = points[chain[seg]];
+      placed[i] = {p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1]), p[2] + f * (q[2] - p[2])};
+    }
+    for (std::size_t i = 1; i + 1 < m; ++i) points[chain[i]] = placed[i];
+  };
+  auto walk = [&](std::int32_t start, std::int32_t first) {
+    chain.assign({start});
+    std::int32_t prev = start, cur = first;
+    while (true) {
+      chain.push_back(cur);
+      if (!interior(cur) || cur == start) break;
+      done[cur] = 1;
+      const std::int32_t next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      prev = cur;
+      cur = next;
+    }
+    respace();
+  };
+  for (std::int64_t v = 0; v < n; ++v) {  // chains from nodes
+    if (adj[v].empty() || interior(v)) continue;
+    for (std::int32_t w : adj[v])
+      if (interior(w) && !done[w]) walk(static_cast<std::int32_t>(v), w);
+  }
+  for (std::int64_t v = 0; v < n; ++v) {  // closed loops of interior vertices only
+    if (!interior(v) || done[v]) continue;
+    done[v] = 1;
+    walk(static_cast<std::int32_t>(v), adj[v][0]);
+  }
+}
+
+// Tangential relaxation of domain and interface nodes: each moves towards the mean of its
+// neighbours within its tangent plane (normal from the area vectors of its triangles), which
+// evens out the triangles, above all along re-spaced curves, without changing the shape to first
+// order. Jacobi steps over fixed chunks.
+void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& all,
+                        const Csr& tris, int iterations, double factor, int threads) {
+  const std::int64_t n = static_cast<std::int64_t>(points.size());
+  std::vector<Vec3> next = points;
+  for (int it = 0; it < iterations; ++it) {
+    parallel_for_chunks(0, n, 8192, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t v = b; v < e; ++v) {
+        const NodeClass c = mesh.node_classes[v];
+        next[v] = points[v];
+        if (c != NodeClass::kDomain && c != NodeClass::kInterface) continue;
+        const std::int64_t lo = all.offsets[v], hi = all.offsets[v + 1];
+        if (lo == hi) continue;
+        Vec3 normal{0, 0, 0};
+        for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+          const auto& t = mesh.triangles[tris.ids[k]];
+          const Vec3 &p = points[t[0]], &q = points[t[1]], &r = points[t[2]];
+          const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
+          const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
+          normal[0] += uy * vz - uz * vy;
+          normal[1] += uz * vx - ux * vz;
+          normal[2] += ux * vy - uy * vx;
+        }
+        const double nl = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+        if (!(nl > 0)) continue;
+        for (double& x : normal) x /= nl;
+        Vec3 d{0, 0, 0};
+        for (std::int64_t k = lo; k < hi; ++k)
+          for (int a = 0; a < 3; ++a) d[a] += points[all.ids[k]][a];
+        const double inv = 1.0 / static_cast<double>(hi - lo);
+        for (int a = 0; a < 3; ++a) d[a] = d[a] * inv - points[v][a];
+        const double dn = d[0] * normal[0] + d[1] * normal[1] + d[2] * normal[2];
+        for (int a = 0; a < 3; ++a) next[v][a] = points[v][a] + factor * (d[a] - dn * normal[a]);
+      }
+    });
+    points.swap(next);
+  }
+}
+
+void windowed_sinc(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options) {
+  const Csr nb = sinc_neighbors(mesh, all);
+  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
+  std::vector<std::int32_t> moving;  // vertices with neighbours; the others stay
+  for (std::int64_t v = 0; v < n; ++v)
+    if (nb.offsets[v + 1] > nb.offsets[v]) moving.push_back(static_cast<std::int32_t>(v));
+  const std::vector<double> coef = sinc_coefficients(std::max(options.iterations, 1), options.pass_band);
+  SincBuffers buf;
+  sinc_filter(mesh.points, moving, nb, coef, options.threads, buf);
+  respace_curves(mesh.points, mesh.node_classes, nb);
+  const Csr tris = vertex_triangles(mesh);
+  relax_tangentially(mesh.points, mesh, all, tris, 10, 0.5, options.threads);
+}
+
+void lambda_mu(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options,
+               const ProgressCallback& progress) {
+  const Csr nb = admissible_neighbors(mesh, all, admissible);
+  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   std::vector<Vec3> next(mesh.points.size());
-  const int threads = options.threads;
   auto step = [&](double factor) {
     const std::vector<Vec3>& cur = mesh.points;
-    parallel_for_chunks(0, n, 8192, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    parallel_for_chunks(0, n, 8192, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
       for (std::int64_t v = b; v < e; ++v) {
         const std::int64_t lo = nb.offsets[v], hi = nb.offsets[v + 1];
         const Vec3& p = cur[v];
@@ -212,14 +358,192 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
     });
     mesh.points.swap(next);
   };
-  const std::map<Label, double> target = options.preserve_volume ? enclosed_volume_per_label(mesh)
-                                                                 : std::map<Label, double>{};
   for (int it = 0; it < options.iterations; ++it) {
     step(options.lambda);
     if (options.method == SmoothMethod::kTaubin) step(options.mu);
     if (progress) progress(static_cast<double>(it + 1) / options.iterations);
   }
-  if (options.preserve_volume) correct_volumes(mesh, target, options.volume_iterations);
+}
+
+// Length of displacement d (mm) in voxels: its components along the image axes divided by the
+// spacing.
+double voxel_length(const Vec3& d, const SmoothOptions& o) {
+  const auto& m = o.voxel_direction;
+  double sum = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double along = (m[a] * d[0] + m[3 + a] * d[1] + m[6 + a] * d[2]) / o.voxel_spacing[a];
+    sum += along * along;
+  }
+  return std::sqrt(sum);
+}
+
+// Blend weights in [0, 1] for moving from `from` towards `to`: 0 while a vertex is at most
+// guard_start_voxels from it, 1 from guard_end_voxels on; then spread over two rings
+// (each pass takes the larger of a vertex's weight and its neighbours' mean).
+std::vector<double> guard_weights(const std::vector<Vec3>& from, const std::vector<Vec3>& to,
+                                  const Csr& all, const SmoothOptions& o, bool* any) {
+  const std::size_t n = from.size();
+  std::vector<double> w(n, 0.0);
+  *any = false;
+  const double span = std::max(o.guard_end_voxels - o.guard_start_voxels, 1e-9);
+  for (std::size_t v = 0; v < n; ++v) {
+    const Vec3 d{from[v][0] - to[v][0], from[v][1] - to[v][1], from[v][2] - to[v][2]};
+    w[v] = std::clamp((voxel_length(d, o) - o.guard_start_voxels) / span, 0.0, 1.0);
+    if (w[v] > 0) *any = true;
+  }
+  if (!*any) return w;
+  std::vector<double> next(n);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t v = 0; v < n; ++v) {
+      const std::int64_t lo = all.offsets[v], hi = all.offsets[v + 1];
+      double mean = 0;
+      for (std::int64_t k = lo; k < hi; ++k) mean += w[all.ids[k]];
+      next[v] = hi > lo ? std::max(w[v], mean / static_cast<double>(hi - lo)) : w[v];
+    }
+    w.swap(next);
+  }
+  return w;
+}
+
+void blend(std::vector<Vec3>& x, const std::vector<Vec3>& towards, const std::vector<double>& w) {
+  for (std::size_t v = 0; v < x.size(); ++v)
+    for (int a = 0; a < 3; ++a) x[v][a] += w[v] * (towards[v][a] - x[v][a]);
+}
+
+void blend_small_pieces_to_raw(SurfaceMesh& mesh, const std::vector<Vec3>& raw,
+                               const SideComponents& pieces, const std::vector<double>& raw_volume,
+                               const SmoothOptions& o) {
+  const double voxel = o.voxel_spacing[0] * o.voxel_spacing[1] * o.voxel_spacing[2];
+  std::vector<double> piece_w(static_cast<std::size_t>(pieces.count()), 0.0);
+  bool any = false;
+  for (std::int32_t p = 0; p < pieces.count(); ++p) {
+    if (pieces.piece_label[p] == 0) continue;
+    const double voxels = std::abs(raw_volume[p]) / voxel;
+    piece_w[p] = voxels < 8 ? 0.5 : voxels < 27 ? 0.5 * (27 - voxels) / 19 : 0.0;
+    if (piece_w[p] > 0) any = true;
+  }
+  if (!any) return;
+  std::vector<double> w(mesh.points.size(), 0.0);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const double wt = std::max(piece_w[pieces.piece_of_side[2 * t]], piece_w[pieces.piece_of_side[2 * t + 1]]);
+    if (wt == 0) continue;
+    for (std::int32_t v : mesh.triangles[t])
+      if (mesh.node_classes[v] != NodeClass::kFrozen) w[v] = std::max(w[v], wt);
+  }
+  blend(mesh.points, raw, w);
+}
+
+// Keeps every vertex inside the image box (SmoothOptions::image_lo/hi) along the image axes.
+void clamp_to_image(std::vector<Vec3>& points, const SmoothOptions& o) {
+  const auto& d = o.voxel_direction;
+  for (Vec3& p : points)
+    for (int a = 0; a < 3; ++a) {
+      const double u = d[a] * p[0] + d[3 + a] * p[1] + d[6 + a] * p[2];
+      const double c = std::clamp(u, o.image_lo[a], o.image_hi[a]);
+      if (c == u) continue;
+      for (int r = 0; r < 3; ++r) p[r] += d[3 * r + a] * (c - u);
+    }
+}
+
+}  // namespace
+
+void SmoothOptions::set_voxel_frame(const LabelVolume& volume) {
+  voxel_spacing = volume.spacing;
+  voxel_direction = volume.direction;
+  for (int a = 0; a < 3; ++a) {
+    const double o = voxel_direction[a] * volume.origin[0] + voxel_direction[3 + a] * volume.origin[1] +
+                     voxel_direction[6 + a] * volume.origin[2];
+    const double x0 = o - 0.5 * volume.spacing[a];
+    const double x1 = o + (static_cast<double>(volume.dims[a]) - 0.5) * volume.spacing[a];
+    image_lo[a] = std::min(x0, x1);
+    image_hi[a] = std::max(x0, x1);
+  }
+}
+
+Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const ProgressCallback& progress) {
+  if (options.method == SmoothMethod::kNone || options.iterations <= 0) return Status::Ok();
+  if (mesh.node_classes.size() != mesh.points.size()) {
+    return InvalidArgument("smooth_surface: the mesh has no node classes");
+  }
+  if (options.method == SmoothMethod::kWindowedSinc) {
+    if (!(options.pass_band > 0 && options.pass_band < 2))
+      return InvalidArgument("smooth_surface: pass band must be in (0, 2)");
+  } else {
+    if (!(options.lambda > 0 && options.lambda < 1)) {
+      return InvalidArgument("smooth_surface: lambda must be in (0, 1)");
+    }
+    if (options.method == SmoothMethod::kTaubin && !(options.mu < -options.lambda)) {
+      return InvalidArgument("smooth_surface: Taubin needs mu < -lambda");
+    }
+  }
+  const bool guard = options.method == SmoothMethod::kWindowedSinc && options.feature_guard;
+  const std::vector<Vec3> raw = guard ? mesh.points : std::vector<Vec3>{};
+  SmoothOptions frame = options;  // the voxel frame the guard measures in
+  if (guard && !(options.voxel_spacing[0] > 0 && options.voxel_spacing[1] > 0 && options.voxel_spacing[2] > 0)) {
+    // Unknown voxel frame: isotropic voxels of twice the median edge of the raw surface (its
+    // edges are half a voxel along the axes and 0.71 across faces).
+    std::vector<double> edges;
+    edges.reserve(mesh.triangles.size());
+    for (const auto& t : mesh.triangles) {
+      const Vec3 &p = mesh.points[t[0]], &q = mesh.points[t[1]];
+      edges.push_back(std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
+    }
+    double voxel = 1.0;
+    if (!edges.empty()) {
+      std::nth_element(edges.begin(), edges.begin() + static_cast<std::ptrdiff_t>(edges.size() / 2), edges.end());
+      voxel = std::max(2.0 * edges[edges.size() / 2], 1e-12);
+    }
+    frame.voxel_spacing = {voxel, voxel, voxel};
+    frame.voxel_direction = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  }
+  SideComponents pieces;
+  std::vector<double> target;
+  if (options.preserve_volume) {
+    pieces = side_components(mesh);
+    target = piece_volumes(mesh, pieces);
+  }
+  const Csr all = vertex_neighbors(mesh);
+  if (options.method == SmoothMethod::kWindowedSinc) {
+    windowed_sinc(mesh, all, options);
+    if (guard) {
+      // The gentle filter; where the strong one departs from it by over guard_start_voxels it is
+      // flattening a small structure: blend towards the gentle result there, and towards the raw
+      // positions where even the gentle one moves that far.
+      SurfaceMesh gentle = mesh;
+      gentle.points = raw;
+      SmoothOptions go = options;
+      go.pass_band = options.guard_pass_band;
+      go.iterations = options.guard_iterations;
+      windowed_sinc(gentle, all, go);
+      bool any = false;
+      const std::vector<double> w = guard_weights(mesh.points, gentle.points, all, frame, &any);
+      if (any) blend(mesh.points, gentle.points, w);
+      // Pieces of a few voxels are all high frequency even for the gentle filter, which shrinks
+      // them towards a point, where no normal is left for the volume correction to inflate them
+      // along: blend them back halfway to their raw positions (under 8 voxels), tapering off by
+      // 27 voxels.
+      if (options.preserve_volume) blend_small_pieces_to_raw(mesh, raw, pieces, target, frame);
+    }
+    if (progress) progress(1.0);
+  } else {
+    lambda_mu(mesh, all, options, progress);
+  }
+  const bool clamp = options.image_lo[0] < options.image_hi[0] && options.image_lo[1] < options.image_hi[1] &&
+                     options.image_lo[2] < options.image_hi[2];
+  if (clamp) clamp_to_image(mesh.points, options);
+  if (options.preserve_volume) {
+    VolumeCorrectionOptions vc;
+    vc.rounds = options.volume_iterations;
+    vc.threads = options.threads;
+    correct_piece_volumes(mesh, pieces, target, vc);
+    if (clamp) {
+      // Clamped again, and corrected once more for what the clamp took.
+      clamp_to_image(mesh.points, options);
+      vc.rounds = 2;
+      correct_piece_volumes(mesh, pieces, target, vc);
+      clamp_to_image(mesh.points, options);
+    }
+  }
   return Status::Ok();
 }
 

@@ -11,6 +11,9 @@
 //     time it is touched and all the way the second time;
 //  4. only triangles around moved vertices are re-checked (find_self_intersections_among); pairs
 //     of untouched triangles keep their previous verdict.
+// Folds around junction edges (a triangle turned past its neighbour in the fan, which no pairwise
+// test sees; meshing/wedge_order.h) are offending too: every pair of triangles of such a fan is
+// treated as an intersecting pair, and the fans of edges at moved vertices are re-checked.
 // The reference is intersection-free by assumption, so growing rings end at the reference in
 // the worst case; max_rounds bounds the work.
 #include "labelmesh/meshing/repair.h"
@@ -21,6 +24,7 @@
 
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/meshing/validate.h"
+#include "labelmesh/meshing/wedge_order.h"
 
 namespace labelmesh::meshing {
 namespace {
@@ -48,6 +52,53 @@ std::vector<std::int32_t> triangles_of(const std::vector<Pair>& pairs) {
   return tris;
 }
 
+// The triangles around edge a-b (from the incident lists).
+std::vector<std::int32_t> edge_fan(const SurfaceMesh& mesh, const core::Csr& incident, std::int32_t a,
+                                   std::int32_t b) {
+  std::vector<std::int32_t> fan;
+  for (std::int64_t e = incident.offsets[a]; e < incident.offsets[a + 1]; ++e) {
+    const Triangle& t = mesh.triangles[incident.ids[e]];
+    if (t[0] == b || t[1] == b || t[2] == b) fan.push_back(incident.ids[e]);
+  }
+  return fan;
+}
+
+// Every pair of triangles of each folded fan.
+void add_fan_pairs(const std::vector<std::int32_t>& fan, std::vector<Pair>& out) {
+  for (std::size_t i = 0; i < fan.size(); ++i)
+    for (std::size_t j = i + 1; j < fan.size(); ++j)
+      out.push_back({std::min(fan[i], fan[j]), std::max(fan[i], fan[j])});
+}
+
+using Edge = std::array<std::int32_t, 2>;
+
+// Of the given edges and the non-manifold edges at the given vertices, those whose fan is folded.
+std::vector<Edge> folded_edges(const SurfaceMesh& mesh, const core::Csr& neighbors,
+                               const core::Csr& incident, std::vector<Edge> candidates,
+                               const std::vector<std::int32_t>& vertices) {
+  for (std::int32_t v : vertices)
+    for (std::int64_t e = neighbors.offsets[v]; e < neighbors.offsets[v + 1]; ++e)
+      candidates.push_back({std::min(v, neighbors.ids[e]), std::max(v, neighbors.ids[e])});
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  std::vector<Edge> out;
+  for (const Edge& ed : candidates) {
+    const std::vector<std::int32_t> fan = edge_fan(mesh, incident, ed[0], ed[1]);
+    if (fan.size() >= 3 && !edge_wedges_consistent(mesh, ed[0], ed[1], fan)) out.push_back(ed);
+  }
+  return out;
+}
+
+// Intersecting pairs plus every pair of each folded fan, sorted and unique.
+std::vector<Pair> offending_pairs(const SurfaceMesh& mesh, const core::Csr& incident,
+                                  const std::vector<Pair>& intersecting, const std::vector<Edge>& folds) {
+  std::vector<Pair> pairs = intersecting;
+  for (const Edge& f : folds) add_fan_pairs(edge_fan(mesh, incident, f[0], f[1]), pairs);
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
 }  // namespace
 
 StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
@@ -71,11 +122,15 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
   const bool have_classes = mesh.node_classes.size() == n_points;
 
   RepairReport report;
-  std::vector<Pair> pairs = find_self_intersections(mesh, options.threads);
-  report.initial_pairs = static_cast<std::int64_t>(pairs.size());
+  std::vector<Pair> intersecting = find_self_intersections(mesh, options.threads);
+  std::vector<Edge> folds = find_wedge_violations(mesh);
+  report.initial_pairs = static_cast<std::int64_t>(intersecting.size());
+  report.initial_folded_edges = static_cast<std::int64_t>(folds.size());
+  const bool work = !intersecting.empty() || !folds.empty();
+  const core::Csr neighbors = work ? core::vertex_neighbors(mesh) : core::Csr{};
+  const core::Csr incident = work ? core::vertex_triangles(mesh) : core::Csr{};
+  std::vector<Pair> pairs = offending_pairs(mesh, incident, intersecting, folds);
   if (!pairs.empty()) {
-    const core::Csr neighbors = core::vertex_neighbors(mesh);
-    const core::Csr incident = core::vertex_triangles(mesh);
     std::vector<std::uint8_t> level(n_points, 0);  // 0 untouched, 1 halfway back, 2 at reference
     std::vector<std::uint8_t> moved(n_points, 0);
     std::vector<int> budget(n_points, -1);                // rings left to spread, -1 = not reached
@@ -144,8 +199,8 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
         }
       }
       std::vector<Pair> next;
-      next.reserve(pairs.size());
-      for (const Pair& p : pairs) {
+      next.reserve(intersecting.size());
+      for (const Pair& p : intersecting) {
         if (!tri_mark[p[0]] && !tri_mark[p[1]]) next.push_back(p);
       }
       const std::vector<Pair> local = find_self_intersections_among(mesh, touched, options.threads);
@@ -153,7 +208,9 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
       next.insert(next.end(), local.begin(), local.end());
       std::sort(next.begin(), next.end());
       next.erase(std::unique(next.begin(), next.end()), next.end());
-      pairs = std::move(next);
+      intersecting = std::move(next);
+      folds = folded_edges(mesh, neighbors, incident, std::move(folds), changed);
+      pairs = offending_pairs(mesh, incident, intersecting, folds);
     }
     for (std::uint8_t m : moved) report.vertices_moved += m;
   }

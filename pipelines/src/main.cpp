@@ -71,7 +71,7 @@ struct CliSettings {
   std::string output;
   int size = 96;
   bool quiet = false;
-  std::string smooth_method = "taubin";
+  std::string smooth_method = "sinc";
   bool no_tets = false;
   std::string formats = "vtp,vtu,msh";
   std::string space = "LPS";
@@ -93,10 +93,14 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--threads", o.threads, "Worker threads, 0 = all cores")->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_flag("-q,--quiet", s.quiet, "No progress on stderr");
   // Smoothing (paper section 4).
-  app->add_option("--smooth", s.smooth_method, "Smoothing: taubin, laplacian or none")
-      ->capture_default_str()->check(CLI::IsMember({"taubin", "laplacian", "none"}));
-  app->add_option("--smooth-iterations", o.smooth.iterations, "Smoothing iterations (Taubin: lambda/mu pairs)")
+  app->add_option("--smooth", s.smooth_method, "Smoothing: sinc (windowed-sinc low pass), taubin, laplacian or none")
+      ->capture_default_str()->check(CLI::IsMember({"sinc", "taubin", "laplacian", "none"}));
+  app->add_option("--smooth-iterations", o.smooth.iterations, "Smoothing iterations (sinc: filter degree; Taubin: lambda/mu pairs)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--smooth-pass-band", o.smooth.pass_band, "Windowed sinc: pass band of the graph Laplacian, 0 < k < 2 (smaller = smoother)")
+      ->capture_default_str();
+  app->add_flag("--smooth-guard,!--no-smooth-guard", o.smooth.feature_guard, "Windowed sinc: keep structures as small as the terraces (thin tubes, lone voxels) by blending to a gentler filter where the strong one moves a vertex over 0.6-1 voxel (default: on)")
+      ->capture_default_str();
   app->add_option("--smooth-lambda", o.smooth.lambda, "Smoothing factor lambda, 0 < lambda < 1")->capture_default_str();
   app->add_option("--smooth-mu", o.smooth.mu, "Taubin factor mu, mu < -lambda")->capture_default_str();
   app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect (default: on)")->capture_default_str();
@@ -229,7 +233,8 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
   o.tets = !s.no_tets;
   o.smooth.method = s.smooth_method == "none"        ? core::SmoothMethod::kNone
                     : s.smooth_method == "laplacian" ? core::SmoothMethod::kLaplacian
-                                                     : core::SmoothMethod::kTaubin;
+                    : s.smooth_method == "taubin"    ? core::SmoothMethod::kTaubin
+                                                     : core::SmoothMethod::kWindowedSinc;
   for (const auto& spec : s.max_volume_label) {
     const auto colon = spec.find(':');
     try {

@@ -1,7 +1,7 @@
 // The pipeline: each stage is a library call of its module; this file only sequences them, times
 // them and gathers the report. Stages:
 //   extract   core::extract_surface (paper section 3: Algorithms 1 and 2, node classes)
-//   smooth    core::smooth_surface (section 4: constrained Taubin / Laplacian)
+//   smooth    core::smooth_surface (section 4: constrained windowed sinc / Taubin / Laplacian)
 //   validate  meshing::validate_surface, then meshing::repair_self_intersections when smoothing
 //             made triangles intersect (smoothing is undone locally, towards the raw surface)
 //   simplify  meshing::simplify_surface (section 5: QEM), then validated again
@@ -125,6 +125,8 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
   std::vector<Vec3> raw_points = surface.points;
   core::SmoothOptions so = options.smooth;
   so.threads = options.threads;
+  // The fidelity bound is in voxels of this volume.
+  so.set_voxel_frame(volume);
   Status st = stages.run("smooth", [&](auto progress) { return core::smooth_surface(surface, so, progress); });
   if (!st.ok()) return fail(st);
   const auto smoothed_volume = core::enclosed_volume_per_label(surface);
@@ -135,12 +137,14 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
   json validation;
   auto check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, vo); });
   validation["after_smoothing"] = validation_json(check);
-  if (check.self_intersecting_pairs > 0) {
+  if (check.self_intersecting_pairs > 0 || !check.wedge_violations.empty()) {
     if (!options.repair) {
       report["surface"]["validation"] = validation;
       return fail(Status(StatusCode::kValidationFailed,
                          "smoothing created " + std::to_string(check.self_intersecting_pairs) +
-                             " self-intersecting triangle pairs and repair is off"));
+                             " self-intersecting triangle pairs and " +
+                             std::to_string(check.wedge_violations.size()) +
+                             " folded junction edges, and repair is off"));
     }
     meshing::RepairOptions ro = options.repair_options;
     ro.threads = options.threads;
@@ -153,6 +157,7 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
     }
     validation["repair"] = {{"rounds", repaired->rounds},
                             {"initial_pairs", repaired->initial_pairs},
+                            {"initial_folded_edges", repaired->initial_folded_edges},
                             {"vertices_moved", repaired->vertices_moved},
                             {"remaining_pairs", repaired->remaining_pairs}};
   }

@@ -16,6 +16,7 @@
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
 #include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 
@@ -77,8 +78,12 @@ SurfaceMesh extract(const LabelVolume& v, bool smooth) {
   EXPECT_TRUE(r.ok()) << r.status().message();
   SurfaceMesh m = std::move(r).value();
   if (smooth) {
+    // Smoothed and repaired as the pipeline does.
+    const std::vector<Vec3> raw = m.points;
     core::SmoothOptions so;
     EXPECT_TRUE(core::smooth_surface(m, so).ok());
+    auto repaired = meshing::repair_self_intersections(m, raw);
+    EXPECT_TRUE(repaired.ok()) << repaired.status().message();
   }
   return m;
 }
@@ -499,7 +504,9 @@ TEST(Simplify, ThinSheetAcrossTwoLabelsHard) {
   SimplifyOptions o;
   o.target_ratio = 0.02;
   Tolerances tol;
-  tol.volume_rel = 0.05;
+  // The windowed-sinc smoothed sheet is round at its rim; at 2% of the triangles it loses 5.2%
+  // (it lost under 5% of the flatter Taubin-smoothed one).
+  tol.volume_rel = 0.06;
   simplify_and_check(before, o, tol);
 }
 

@@ -7,6 +7,7 @@
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/phantom.h"
 #include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/validate.h"
 #include "synthetic_volumes.h"
 
@@ -44,9 +45,54 @@ TEST(WedgeOrder, ExtractedAndSmoothedSurfacesHaveNone) {
                         core::make_liver_phantom(32)}) {
     auto m = core::extract_surface(v).value();
     EXPECT_TRUE(find_wedge_violations(m).empty());
+    // The paper's Taubin filter folds none of these.
+    SurfaceMesh taubin = m;
+    core::SmoothOptions to;
+    to.method = core::SmoothMethod::kTaubin;
+    ASSERT_TRUE(core::smooth_surface(taubin, to).ok());
+    EXPECT_TRUE(find_wedge_violations(taubin).empty());
+    // The default windowed sinc may fold a junction fan on the coarse liver phantom (1 edge at
+    // 32^3, where the vessel's junction loops are a few voxels round); the repair, as the
+    // pipeline runs it, unfolds every one.
+    const std::vector<Vec3> raw = m.points;
     ASSERT_TRUE(core::smooth_surface(m, core::SmoothOptions{}).ok());
+    auto repaired = repair_self_intersections(m, raw);
+    ASSERT_TRUE(repaired.ok()) << repaired.status().message();
     EXPECT_TRUE(find_wedge_violations(m).empty());
+    EXPECT_TRUE(find_self_intersections(m).empty());
   }
+}
+
+TEST(WedgeOrder, RepairUnfoldsAFoldedFan) {
+  // 8 labels in one cell: an interface vertex is pushed until a junction fan around one of its
+  // edges folds (found by search), then repaired.
+  auto m = core::extract_surface(testing::eight_labels_in_a_cell()).value();
+  const std::vector<Vec3> raw = m.points;
+  ASSERT_TRUE(find_wedge_violations(m).empty());
+  // Fold: move one interface vertex next to a junction edge across the neighbouring patch.
+  const auto folds_before = find_wedge_violations(m).size();
+  EXPECT_EQ(folds_before, 0u);
+  bool folded = false;
+  for (std::size_t v = 0; v < m.points.size() && !folded; ++v) {
+    if (m.node_classes[v] != NodeClass::kInterface) continue;
+    const Vec3 keep = m.points[v];
+    for (int a = 0; a < 3 && !folded; ++a)
+      for (double d : {-0.9, 0.9}) {
+        m.points[v] = keep;
+        m.points[v][a] += d;
+        if (!find_wedge_violations(m).empty()) {
+          folded = true;
+          break;
+        }
+      }
+    if (!folded) m.points[v] = keep;
+  }
+  ASSERT_TRUE(folded);
+  auto repaired = repair_self_intersections(m, raw);
+
+  ASSERT_TRUE(repaired.ok()) << repaired.status().message();
+  EXPECT_GT(repaired->initial_folded_edges, 0);
+  EXPECT_TRUE(find_wedge_violations(m).empty());
 }
 
 TEST(WedgeOrder, ValidationReportsAFold) {

@@ -18,6 +18,7 @@
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
 #include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/repair.h"
 #include "labelmesh/tetra/tet_quality.h"
 
 namespace labelmesh::tetra {
@@ -338,7 +339,11 @@ TEST(TetrahedralizeVoxels, LiverPhantomRawAndSmoothed) {
   ASSERT_EQ(voxels.size(), 9u);
   TetrahedralizeOptions options;
   check_tetrahedralize(*surface, options, voxels);
+  // Smoothed and repaired, as the pipeline does (the default low pass can fold a junction fan on
+  // so coarse a phantom; the repair unfolds it).
+  const std::vector<Vec3> raw = surface->points;
   ASSERT_TRUE(core::smooth_surface(*surface, core::SmoothOptions{}).ok());
+  ASSERT_TRUE(meshing::repair_self_intersections(*surface, raw).ok());
   options.preserve_surface = true;
   check_tetrahedralize(*surface, options);
 }
@@ -352,7 +357,9 @@ TEST(TetrahedralizeVoxels, SmoothedSurface) {
   auto surface = core::extract_surface(v);
   ASSERT_TRUE(surface.ok());
   core::SmoothOptions smooth;
+  const std::vector<Vec3> raw = surface->points;
   ASSERT_TRUE(core::smooth_surface(*surface, smooth).ok());
+  ASSERT_TRUE(meshing::repair_self_intersections(*surface, raw).ok());
   TetrahedralizeOptions options;
   check_tetrahedralize(*surface, options);
   options.preserve_surface = true;

@@ -1,5 +1,6 @@
-// Constrained Laplacian and Taubin smoothing of a classified non-manifold surface
-// (Reitinger et al. 2005, section 4).
+// Constrained smoothing of a classified non-manifold surface (Reitinger et al. 2005, section 4):
+// the paper's Laplacian and Taubin filters, and a windowed-sinc low-pass filter (Taubin, Zhang
+// and Golub 1996) under the same node-class constraints, which is the default.
 #pragma once
 
 #include "labelmesh/core/status.h"
@@ -7,25 +8,60 @@
 
 namespace labelmesh::core {
 
-enum class SmoothMethod { kNone, kLaplacian, kTaubin };
+enum class SmoothMethod { kNone, kLaplacian, kTaubin, kWindowedSinc };
 
 struct SmoothOptions {
-  SmoothMethod method = SmoothMethod::kTaubin;
-  int iterations = 40;   // Laplacian steps, or Taubin (lambda, mu) pairs
-  double lambda = 0.7;   // 0 < lambda < 1
+  SmoothMethod method = SmoothMethod::kWindowedSinc;
+  // Laplacian steps, Taubin (lambda, mu) pairs, or the degree of the windowed-sinc polynomial
+  // (one neighbour average per degree and per constraint level).
+  int iterations = 60;
+  double lambda = 0.7;   // Laplacian and Taubin: 0 < lambda < 1
   double mu = -0.73;     // Taubin only; mu < -lambda
+  // Windowed sinc: pass band k_PB in (0, 2) of the uniform graph Laplacian K = I - W. Spatial
+  // frequencies (eigenvalues of K) below it pass, higher ones are removed. The raw surface has
+  // vertices every half voxel, so a terrace of period p voxels sits at k ~ 2 (pi / (2 p))^2.
+  double pass_band = 0.01;
+  // Feature guard (windowed sinc): a low pass that removes the voxel terraces also flattens what
+  // is as small as they are: a tube two voxels across would shrink to its axis, a lone voxel to a
+  // point. Where the result departs further than guard_start_voxels (in voxels along the image
+  // axes) from that of a gentle filter (pass band guard_pass_band, degree guard_iterations), which
+  // keeps such structures, it is blended towards the gentle result, fully at guard_end_voxels; on
+  // large shapes the two differ by the terraces only, under half a voxel. Where even the gentle
+  // filter moves a vertex that far from its raw position, it is blended towards the raw one. The blend weights are spread over two rings of
+  // neighbours so that no seam forms. Measured in the voxels of voxel_spacing/voxel_direction (the
+  // pipeline sets them); when voxel_spacing is zero, isotropic voxels of twice the raw surface's
+  // median edge length are assumed.
+  bool feature_guard = true;
+  double guard_start_voxels = 0.6;
+  double guard_end_voxels = 1.0;
+  double guard_pass_band = 0.1;
+  int guard_iterations = 20;
+  Vec3 voxel_spacing{0, 0, 0};                        // mm; zero = estimate from the surface
+  std::array<double, 9> voxel_direction{1, 0, 0, 0, 1, 0, 0, 0, 1};  // image axes (columns)
+  // The image's extent along each image axis (mm, dot product of a point with the axis), its
+  // outer voxel faces; when lo < hi on every axis, no vertex leaves it (no true boundary lies
+  // outside the image; without it the volume correction pushes the flat faces of labels cut by
+  // the image border outwards to make up for their rounded rims).
+  Vec3 image_lo{0, 0, 0}, image_hi{0, 0, 0};
+  // Sets voxel_spacing, voxel_direction, image_lo and image_hi from `volume`.
+  void set_voxel_frame(const LabelVolume& volume);
   int threads = 0;       // 0 = all hardware threads; the result is identical for any count
-  // After smoothing, restore every label's enclosed volume to its value before smoothing by
-  // moving domain and interface nodes along their normals (one offset per label, solved
-  // together; junction, domain-junction and frozen nodes stay). Default on.
+  // After smoothing, restore the volume enclosed by every closed piece of every label (each
+  // connected component of each label separately, see core/side_components.h) to its value
+  // before smoothing, by moving domain and interface nodes along their normals (one offset per
+  // piece, solved together on the graph of touching pieces); junction, domain-junction and
+  // frozen nodes stay. Default on.
   bool preserve_volume = true;
-  int volume_iterations = 3;  // Newton-like correction rounds (each re-measures the volumes)
+  int volume_iterations = 8;  // Newton-like correction rounds (each re-measures the volumes)
 };
 
 // Moves the points of `mesh` (which must have node_classes) in place.
-// With preserve_volume, label volumes are then corrected as described at SmoothOptions. Domain and interface nodes
-// average all neighbours, domain-junction nodes only domain and domain-junction neighbours,
-// junction nodes only junction and domain-junction neighbours; frozen nodes never move.
+// Node-class constraints (all methods): domain and interface nodes average all neighbours,
+// domain-junction nodes domain-junction (and, for Laplacian/Taubin, domain) neighbours, junction
+// nodes junction and domain-junction neighbours (windowed sinc: only those along curve edges, the
+// edges of three or more triangles); frozen nodes never move. The windowed sinc then re-spaces
+// curve vertices evenly along their curves and relaxes the surfaces tangentially, and applies the
+// feature guard. With preserve_volume, volumes are then corrected as described at SmoothOptions.
 Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options,
                       const ProgressCallback& progress = {});
 

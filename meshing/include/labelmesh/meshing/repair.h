@@ -25,13 +25,15 @@ struct RepairOptions {
 struct RepairReport {
   int rounds = 0;                    // rounds actually run
   std::int64_t initial_pairs = 0;    // intersecting triangle pairs before the repair
+  std::int64_t initial_folded_edges = 0;  // junction edges whose fan was folded (wedge order)
   std::int64_t vertices_moved = 0;   // distinct vertices whose position changed
   std::int64_t remaining_pairs = 0;  // intersecting pairs after the repair
   // Centroids (mm) of still-intersecting triangles, at most 1000 (for the error report).
   std::vector<Vec3> remaining_locations;
 };
 
-// Removes self-intersections created by smoothing by locally undoing it: the vertices of
+// Removes self-intersections and folded junction fans (meshing/wedge_order.h; their triangles
+// count as intersecting pairs) created by smoothing by locally undoing it: the vertices of
 // offending triangles (and `ring` rings of neighbours around them) are moved back toward
 // `reference_points` (positions known to be intersection-free, e.g. the raw surface; same size
 // as mesh.points), halfway the first time a vertex is touched and fully the second time,
