@@ -10,9 +10,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 #include "labelmesh/tetra/tet_quality.h"
@@ -85,9 +87,11 @@ json validation_json(const meshing::ValidationReport& r) {
 
 }  // namespace
 
-StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTable& table,
-                                      const PipelineOptions& options, const StageCallbacks& callbacks,
-                                      std::string* failure_report_json) {
+namespace {
+
+StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable& table,
+                                    const PipelineOptions& options, const StageCallbacks& callbacks,
+                                    std::string* failure_report_json) {
   json report;
   json timing = json::object();
   StageRunner stages(callbacks, timing);
@@ -301,6 +305,20 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
   result.surface = std::move(surface);
   result.report_json = report.dump(2);
   return result;
+}
+
+}  // namespace
+
+StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTable& table,
+                                      const PipelineOptions& options, const StageCallbacks& callbacks,
+                                      std::string* failure_report_json) {
+  // One TBB arena of options.threads threads for the whole run: every stage's parallel loops
+  // (core::parallel_for_chunks with threads = options.threads) run in it.
+  std::optional<StatusOr<PipelineResult>> result;
+  core::with_threads(options.threads, [&] {
+    result.emplace(run_stages(volume, table, options, callbacks, failure_report_json));
+  });
+  return std::move(*result);
 }
 
 }  // namespace labelmesh::pipelines

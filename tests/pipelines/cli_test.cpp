@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -118,6 +119,63 @@ TEST(Cli, DemoWritesTheContractOutputs) {
     EXPECT_NEAR(l["volume_mm3"].get<double>(), l["surface_volume_mm3"].get<double>(),
                 1e-6 * l["surface_volume_mm3"].get<double>());
     EXPECT_NEAR(l["volume_mm3"].get<double>() / l["voxel_mm3"].get<double>(), 1.0, 0.05) << l.dump();
+  }
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// report.json without what legitimately differs between runs: timings, memory, the command line,
+// the thread count and the output folder.
+json report_without_run_fields(const fs::path& p) {
+  json r = read_json(p);
+  r.erase("timing_seconds");
+  r.erase("peak_memory_mb");
+  r["program"].erase("command");
+  r["config"].erase("threads");
+  r["config"].erase("output");
+  r["outputs"].erase("folder");
+  return r;
+}
+
+// --threads 1, 2 and 5 (more than this machine's cores: the TBB pool is raised for it) write
+// byte-identical files, end to end: extraction, smoothing, validation, repair, simplification,
+// Hausdorff, tets and writers. Two runs: the default pipeline, and one whose over-smoothing makes
+// the repair stage work.
+TEST(Cli, OutputsAreIdenticalForAnyThreadCount) {
+  struct Case {
+    std::string name, args;
+  };
+  for (const Case& c : {Case{"default", "demo --size 40 -q --formats vtp,vtu,msh,inp"},
+                        Case{"repair", "demo --size 32 -q --no-tets --smooth laplacian --smooth-iterations 30 "
+                                       "--smooth-lambda 0.9"}}) {
+    std::vector<fs::path> outs;
+    for (int threads : {1, 2, 5}) {
+      outs.push_back(temp_dir("threads_" + c.name + std::to_string(threads)));
+      auto r = run(c.args + " --threads " + std::to_string(threads) + " -o " + outs.back().string());
+      ASSERT_EQ(r.code, 0) << c.name << " " << threads << ": " << r.output;
+    }
+    if (c.name == "repair") {  // the case does exercise repair
+      EXPECT_GT(read_json(outs[0] / "report.json")["surface"]["validation"]["repair"]["initial_pairs"].get<int>(), 0);
+    }
+    std::vector<std::string> names;
+    for (const auto& f : files_in(outs[0])) names.push_back(f.filename().string());
+    EXPECT_GE(names.size(), c.name == "default" ? 5u : 2u);
+    for (std::size_t i = 1; i < outs.size(); ++i) {
+      EXPECT_EQ(files_in(outs[i]).size(), names.size()) << c.name;
+      for (const auto& n : names) {
+        if (n == "report.json") {
+          const json a = report_without_run_fields(outs[0] / n), b = report_without_run_fields(outs[i] / n);
+          EXPECT_TRUE(a == b) << c.name << " " << n << ": " << json::diff(a, b).dump();
+        } else {
+          const std::string a = file_bytes(outs[0] / n), b = file_bytes(outs[i] / n);
+          EXPECT_FALSE(a.empty()) << n;
+          EXPECT_TRUE(a == b) << c.name << ": " << n << " differs between 1 and " << (i == 1 ? 2 : 5) << " threads";
+        }
+      }
+    }
   }
 }
 
