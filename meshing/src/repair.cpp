@@ -52,7 +52,8 @@ std::vector<std::int32_t> triangles_of(const std::vector<Pair>& pairs) {
 
 StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
                                                  std::span<const Vec3> reference_points,
-                                                 const RepairOptions& options) {
+                                                 const RepairOptions& options,
+                                                 const std::vector<Pair>* known_pairs) {
   if (reference_points.size() != mesh.points.size()) {
     return InvalidArgument("repair_self_intersections: " + std::to_string(reference_points.size()) +
                            " reference points for " + std::to_string(mesh.points.size()) +
@@ -71,7 +72,7 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
   const bool have_classes = mesh.node_classes.size() == n_points;
 
   RepairReport report;
-  std::vector<Pair> pairs = find_self_intersections(mesh, options.threads);
+  std::vector<Pair> pairs = known_pairs ? *known_pairs : find_self_intersections(mesh, options.threads);
   report.initial_pairs = static_cast<std::int64_t>(pairs.size());
   if (!pairs.empty()) {
     const core::Csr neighbors = core::vertex_neighbors(mesh);

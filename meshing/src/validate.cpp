@@ -20,7 +20,9 @@ bool ValidationReport::ok() const {
 
 ValidationReport validate_surface(const SurfaceMesh& mesh, const ValidateOptions& options) {
   ValidationReport report;
-  const auto pairs = find_self_intersections(mesh, options.threads);
+  report.self_intersections_checked = options.check_self_intersections;
+  const auto pairs = options.check_self_intersections ? find_self_intersections(mesh, options.threads)
+                                                      : std::vector<std::array<std::int32_t, 2>>{};
   report.self_intersecting_pairs = static_cast<std::int64_t>(pairs.size());
   report.intersecting_pairs.assign(
       pairs.begin(), pairs.begin() + static_cast<std::ptrdiff_t>(

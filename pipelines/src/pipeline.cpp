@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -76,14 +77,29 @@ class StageRunner {
   json& timing_;
 };
 
-json validation_json(const meshing::ValidationReport& r) {
+// `how`: how self-intersections were ruled out (or checked) for this surface.
+json validation_json(const meshing::ValidationReport& r, const std::string& how) {
+  constexpr std::size_t kListedPairs = 100;
   json pairs = json::array();
-  for (const auto& p : r.intersecting_pairs) pairs.push_back({p[0], p[1]});
-  return json{{"self_intersecting_pairs", r.self_intersecting_pairs},
+  for (std::size_t i = 0; i < r.intersecting_pairs.size() && i < kListedPairs; ++i) {
+    pairs.push_back({r.intersecting_pairs[i][0], r.intersecting_pairs[i][1]});
+  }
+  return json{{"self_intersections", how},
+              {"self_intersecting_pairs", r.self_intersecting_pairs},
               {"first_pairs", pairs},
               {"degenerate_triangles", r.degenerate_triangles},
               {"wedge_violations", r.wedge_violations.size()}};
 }
+
+// The reasons a global self-intersection check is skipped (stated in report.json).
+constexpr const char* kCheckedGlobally = "checked globally (exact predicates)";
+constexpr const char* kRawByConstruction =
+    "not checked: smoothing is off and the raw surface lies on the voxel lattice, intersection-free by construction";
+constexpr const char* kUnchangedSinceRepair =
+    "not checked again: unchanged since the global check after smoothing (and repair's local re-checks)";
+constexpr const char* kGuardedBySimplifier =
+    "not checked globally: every collapse was tested against its neighbourhood with exact predicates "
+    "(simplify_options.check_self_intersections); --full-validation checks globally";
 
 }  // namespace
 
@@ -133,12 +149,22 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   if (!st.ok()) return fail(st);
   const auto smoothed_volume = core::enclosed_volume_per_label(surface);
 
-  // 3. Validation and repair.
+  // 3. Validation and repair. The raw surface needs no self-intersection check (it lies on the
+  // voxel lattice), so without smoothing this whole step is skipped; the final validation below
+  // still checks degenerate triangles, wedge order and open edges.
+  const bool smoothed = so.method != core::SmoothMethod::kNone && so.iterations > 0;
   meshing::ValidateOptions vo;
   vo.threads = options.threads;
   json validation;
-  auto check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, vo); });
-  validation["after_smoothing"] = validation_json(check);
+  meshing::ValidationReport check;
+  if (smoothed || options.full_validation) {
+    meshing::ValidateOptions all_pairs = vo;  // repair takes them all: no second global check
+    all_pairs.max_reported_pairs = std::numeric_limits<std::size_t>::max();
+    check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, all_pairs); });
+    validation["after_smoothing"] = validation_json(check, kCheckedGlobally);
+  } else {
+    validation["after_smoothing"] = {{"self_intersections", kRawByConstruction}};
+  }
   if (check.self_intersecting_pairs > 0) {
     if (!options.repair) {
       report["surface"]["validation"] = validation;
@@ -149,7 +175,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     meshing::RepairOptions ro = options.repair_options;
     ro.threads = options.threads;
     auto repaired = stages.run("repair", [&](auto) {
-      return meshing::repair_self_intersections(surface, raw_points, ro);
+      return meshing::repair_self_intersections(surface, raw_points, ro, &check.intersecting_pairs);
     });
     if (!repaired.ok()) {
       report["surface"]["validation"] = validation;
@@ -202,9 +228,21 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"volume_per_label", change}};
   }
 
-  // Final validation of the surface the tets are built on.
-  auto final_check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, vo); });
-  validation["final"] = validation_json(final_check);
+  // Final validation of the surface the tets are built on. Degenerate triangles, wedge order and
+  // open edges are checked globally (cheap); self-intersections only where no earlier check
+  // covers the surface as it is now, or with options.full_validation.
+  const char* how = kCheckedGlobally;
+  if (!options.full_validation) {
+    if (options.simplify && options.simplify_options.check_self_intersections) {
+      how = kGuardedBySimplifier;
+    } else if (!options.simplify) {
+      how = smoothed ? kUnchangedSinceRepair : kRawByConstruction;
+    }
+  }
+  meshing::ValidateOptions final_vo = vo;
+  final_vo.check_self_intersections = how == kCheckedGlobally;
+  auto final_check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, final_vo); });
+  validation["final"] = validation_json(final_check, how);
   report["surface"]["validation"] = validation;
   const auto final_volume = core::enclosed_volume_per_label(surface);
   const auto final_open = core::open_edges_per_label(surface);
@@ -215,6 +253,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     s["node_classes"] = node_class_json(surface);
     s["open_edges"] = open_edges_json(final_open);
     s["self_intersecting_pairs"] = final_check.self_intersecting_pairs;
+    s["self_intersections"] = how;
     s["degenerate_triangles"] = final_check.degenerate_triangles;
     s["wedge_violations"] = final_check.wedge_violations.size();
     json per_pair = json::array();

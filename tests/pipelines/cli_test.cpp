@@ -179,6 +179,42 @@ TEST(Cli, OutputsAreIdenticalForAnyThreadCount) {
   }
 }
 
+// Self-intersections are checked globally only where no earlier check covers the surface, and
+// report.json says why for each stage; --full-validation checks everywhere and confirms the
+// skipped checks would have found nothing.
+TEST(Cli, SelfIntersectionChecksAreNotRepeated) {
+  const fs::path raw = temp_dir("raw_only");
+  auto r = run("demo --size 24 -q --no-tets --no-simplify --smooth none -o " + raw.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  json v = read_json(raw / "report.json")["surface"]["validation"];
+  EXPECT_NE(v["after_smoothing"]["self_intersections"].get<std::string>().find("by construction"), std::string::npos);
+  EXPECT_FALSE(v["after_smoothing"].contains("self_intersecting_pairs"));  // nothing claimed
+  EXPECT_NE(v["final"]["self_intersections"].get<std::string>().find("by construction"), std::string::npos);
+
+  const fs::path lean = temp_dir("lean"), full = temp_dir("full");
+  r = run("demo --size 32 -q --no-tets -o " + lean.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("demo --size 32 -q --no-tets --full-validation -o " + full.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json a = read_json(lean / "report.json"), b = read_json(full / "report.json");
+  EXPECT_EQ(a["surface"]["validation"]["after_smoothing"]["self_intersections"],
+            "checked globally (exact predicates)");
+  EXPECT_NE(a["surface"]["validation"]["final"]["self_intersections"].get<std::string>().find("every collapse"),
+            std::string::npos);
+  EXPECT_EQ(b["surface"]["validation"]["final"]["self_intersections"], "checked globally (exact predicates)");
+  EXPECT_EQ(b["surface"]["validation"]["final"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(file_bytes(lean / "surface.vtp"), file_bytes(full / "surface.vtp"));  // checks only
+
+  // The raw surface checked anyway has no intersecting pair.
+  const fs::path raw_full = temp_dir("raw_full");
+  r = run("demo --size 24 -q --no-tets --no-simplify --smooth none --full-validation -o " + raw_full.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  v = read_json(raw_full / "report.json")["surface"]["validation"];
+  EXPECT_EQ(v["after_smoothing"]["self_intersections"], "checked globally (exact predicates)");
+  EXPECT_EQ(v["after_smoothing"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(v["final"]["self_intersecting_pairs"], 0);
+}
+
 // The independent check: VTK and meshio read our files, count and measure.
 TEST(Cli, OutputsReadBackWithVtkAndMeshio) {
   const fs::path out = temp_dir("readback");

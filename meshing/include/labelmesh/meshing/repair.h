@@ -1,6 +1,7 @@
 // Repair of self-intersections that smoothing created, by locally undoing the smoothing.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -39,8 +40,12 @@ struct RepairReport {
 // Frozen vertices (node class kFrozen) are never moved.
 // Errors: kInvalidArgument for a size mismatch or negative options; kValidationFailed, with the
 // count and the positions of the first remaining intersections, when intersections remain.
+// `known_pairs`, when given, must be every intersecting pair of `mesh` as it is now (as
+// find_self_intersections returns them, e.g. from a validate_surface run just before): the
+// initial global check is then skipped.
 StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
                                                  std::span<const Vec3> reference_points,
-                                                 const RepairOptions& options = {});
+                                                 const RepairOptions& options = {},
+                                                 const std::vector<std::array<std::int32_t, 2>>* known_pairs = nullptr);
 
 }  // namespace labelmesh::meshing

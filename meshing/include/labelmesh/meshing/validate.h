@@ -19,9 +19,15 @@ struct ValidateOptions {
   // How many intersecting pairs to list in ValidationReport::intersecting_pairs (the smallest,
   // in sorted order); all pairs are still counted. 0 lists none.
   std::size_t max_reported_pairs = 100;
+  // Run the global self-intersection test. Callers that know the surface is intersection-free
+  // (the raw extracted surface lies on the voxel lattice; the simplifier guards every collapse
+  // with an exact local test; repair re-checks locally) may turn it off: the other checks still
+  // run, and ValidationReport::self_intersections_checked says it was skipped.
+  bool check_self_intersections = true;
 };
 
 struct ValidationReport {
+  bool self_intersections_checked = true;  // false: ValidateOptions::check_self_intersections off
   std::int64_t self_intersecting_pairs = 0;                     // count of all pairs
   std::vector<std::array<std::int32_t, 2>> intersecting_pairs;  // first max_reported_pairs, sorted
   std::vector<std::int32_t> intersecting_triangles;  // every triangle in any pair, sorted unique

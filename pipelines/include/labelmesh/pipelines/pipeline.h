@@ -20,6 +20,11 @@ struct PipelineOptions {
   int threads = 0;                   // worker threads for every stage; 0 = all cores
   core::SmoothOptions smooth;        // constrained Taubin by default
   bool repair = true;                // undo smoothing locally where it made self-intersections
+  // Run the global self-intersection check after every stage, even where it is redundant: on the
+  // raw surface (intersection-free by construction), and after simplification (whose collapses
+  // are each checked locally with exact predicates). Off by default; report.json says per stage
+  // how self-intersections were ruled out (surface.validation.*.self_intersections).
+  bool full_validation = false;
   meshing::RepairOptions repair_options;
   bool simplify = true;              // QEM simplification before tetrahedralisation
   meshing::SimplifyOptions simplify_options;
