@@ -1,6 +1,7 @@
 # meshing: validation, repair, simplification. CGAL lives here (PRIVATE).
 find_package(CGAL REQUIRED)
-file(GLOB LABELMESH_MESHING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB LABELMESH_MESHING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/simplify/*.cpp)
 if(NOT LABELMESH_MESHING_SOURCES)  # module still empty: keep the build configurable
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp "")
   set(LABELMESH_MESHING_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp)

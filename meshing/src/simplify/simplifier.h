@@ -1,0 +1,119 @@
+// The simplifier's state and steps (meshing/src/simplify.cpp: the collapse loop; classify.cpp:
+// vertex classification, quadrics and the initial heap). Internal to meshing.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "labelmesh/meshing/simplify.h"
+#include "labelmesh/meshing/wedge_order.h"
+#include "geometry.h"
+#include "quad_heap.h"
+#include "quadric.h"
+#include "tri_tri.h"
+#include "triangle_grid.h"
+
+namespace labelmesh::meshing::simplify_detail {
+
+inline std::uint64_t pair_key(const LabelPair& p) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(p[0])) << 32) |
+         static_cast<std::uint32_t>(p[1]);
+}
+
+struct Placement {
+  std::int32_t keep = -1, remove = -1;
+  Vec3 p{0, 0, 0};
+  double cost = 0;  // quadric value at p
+  double error = 0;  // mm, sqrt(cost / area weight)
+};
+
+enum class Verdict { kOk, kTopology, kGeometry, kIntersection, kError };
+
+class Simplifier {
+ public:
+  Simplifier(SurfaceMesh& mesh, const SimplifyOptions& options)
+      : m_(mesh), o_(options), P_(mesh.points), T_(mesh.triangles) {}
+
+  SimplifyReport run(const ProgressCallback& progress);
+
+ private:
+  void rebuild_stars();
+  void classify();
+  void rebuild_grid();
+  void gather_star(std::int32_t v, std::vector<std::int32_t>& out) const {
+    out.clear();
+    const std::int64_t b = star_begin_[v], e = b + star_size_[v];
+    for (std::int64_t k = b; k < e; ++k) {
+      const std::int32_t t = refs_[k];
+      if (alive_[t]) out.push_back(t);
+    }
+  }
+  static bool has(const Triangle& t, std::int32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
+  bool placement(std::int32_t a, std::int32_t b, Placement& out) const;
+  void push_edge(std::int32_t a, std::int32_t b, bool ordered);
+  // Is (a, b) an edge of a junction curve or crease (so curve vertices may collapse along it)?
+  bool feature_edge(std::int32_t a, std::int32_t b) const {
+    return (kind_[a] == kCurve && (curve_nb_[a][0] == b || curve_nb_[a][1] == b)) ||
+           (kind_[b] == kCurve && (curve_nb_[b][0] == a || curve_nb_[b][1] == a));
+  }
+  Verdict check(Placement& pl);
+  void preserve_volume(Placement& pl) const;
+  void apply(const Placement& pl);
+  bool intersects_nearby();
+  bool wedges_ok(std::int32_t r, std::int32_t k, const Vec3& p);
+  bool planar_collapse(const Placement& pl) const;
+  void compact(SimplifyReport& report);
+
+  SurfaceMesh& m_;
+  const SimplifyOptions& o_;
+  std::vector<Vec3>& P_;
+  std::vector<Triangle>& T_;
+
+  std::vector<std::uint8_t> alive_;
+  std::int64_t alive_count_ = 0;
+  std::vector<std::int64_t> star_begin_;
+  std::vector<std::int32_t> star_size_;
+  std::vector<std::int32_t> refs_;
+  std::size_t refs_rebuild_at_ = 0;
+
+  std::vector<std::uint8_t> kind_, removed_;
+  std::vector<std::array<std::int32_t, 2>> curve_nb_;  // curve vertices: their two curve neighbours
+  std::vector<std::uint32_t> version_;
+  std::vector<Quadric> quadric_;
+  std::vector<double> weight_;  // area (mm^2) behind each vertex's face quadrics
+
+  QuadHeap heap_;
+
+  TriangleGrid grid_;
+  // Per triangle, its vertex ids and positions side by side (kept current for live triangles):
+  // a candidate of an intersection query costs one cache miss, not four.
+  struct TriRecord {
+    std::array<Vec3, 3> p;
+    Triangle v;
+  };
+  std::vector<TriRecord> rec_;
+  std::size_t grid_rebuild_at_ = 0;
+  std::int64_t grid_rebuild_alive_ = 0;
+  std::vector<std::int32_t> excluded_;  // triangles of the stars of the collapsing edge
+
+  // Work buffers reused across collapses.
+  std::vector<std::int32_t> star_r_, star_k_, on_edge_, opposite_, nb_r_, nb_k_, common_;
+  std::vector<std::uint64_t> keys_old_, keys_new_;
+  std::vector<std::int32_t> new_tris_;            // triangles of the new star of k
+  std::vector<EdgeFanEntry> fan_;                 // wedges_ok: one edge's fan
+  std::vector<std::int32_t> fan_star_, fan_nb_;   // wedges_ok: a star and the new star's vertices
+  std::vector<std::uint8_t> new_changed_;         // per new_tris_: geometry changed
+  std::vector<std::array<Vec3, 3>> new_pos_;      // per new_tris_: positions after the collapse
+  std::vector<Box> new_box_;
+  std::vector<std::int32_t> candidates_;
+  std::vector<TriGeo> candidate_geo_, new_geo_;  // grown, never shrunk (no fresh memory)
+  std::vector<Triangle> new_ids_;
+  std::vector<std::uint8_t> candidate_state_, overlap_;
+  std::vector<float> cand_box_[6];  // candidates' grid boxes: lo x, y, z, hi x, y, z
+  std::int32_t removed_id_ = -1, keep_id_ = -1;
+
+  double cos_max_normal_ = 0, cos_min_angle_ = 1;
+  SimplifyReport report_;
+};
+}  // namespace labelmesh::meshing::simplify_detail
