@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# labelmesh against the anchors available here, on the same generated volumes (bench/make_phantom.py:
+# an N^3 uint8 ball cut into 8 labels by oblique planes, uncompressed .mha), in one run. Per size
+# and tool the median of RUNS runs (default 3) is printed, and the ratios labelmesh / VTK:
+#   VTK FE     vtkDiscreteFlyingEdges3D, all 8 labels in one pass (python3-vtk9, in-process timing)
+#   VTK sinc   vtkWindowedSincPolyDataFilter on that output, 3D Slicer's closed-surface settings
+#              (see bench/vtk_anchor.py for the exact settings and how they differ from Slicer's)
+#   lm read    labelmesh reading the .mha (report.json timing_seconds.read)
+#   lm extract `labelmesh mesh --no-tets --no-simplify --smooth none`: timing_seconds.extract
+#   lm smooth  `labelmesh mesh --no-tets --no-simplify` (40 Taubin pairs, default): .smooth, and
+#              .validate (the global self-intersection check of the smoothed surface)
+# CGAL Mesh_3 and meshoptimizer are not run (not packaged for this script yet).
+#   bench/compare.sh [SIZES...]        e.g. bench/compare.sh 128 256 512   (default: 128 256)
+# Environment: RUNS (3), THREADS (2), LABELMESH (build/pipelines/labelmesh), WORK (/tmp/labelmesh_compare).
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+bin=${LABELMESH:-$here/build/pipelines/labelmesh}
+runs=${RUNS:-3}
+threads=${THREADS:-2}
+work=${WORK:-/tmp/labelmesh_compare}
+py=/usr/bin/python3  # the system python has python3-vtk9 and numpy
+sizes=("$@")
+[ ${#sizes[@]} -eq 0 ] && sizes=(128 256)
+mkdir -p "$work"
+
+median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
+field() { $py -c "import json,sys; r=json.load(open(sys.argv[1])); v=r
+for k in sys.argv[2].split('.'): v=v[k]
+print(v)" "$1" "$2"; }
+
+printf '%-6s %-11s %10s %12s\n' size tool median_s triangles
+for n in "${sizes[@]}"; do
+  vol=$work/phantom_$n.mha
+  [ -f "$vol" ] || $py "$here/bench/make_phantom.py" "$n" "$vol"
+  : > "$work/vtk_$n.txt"
+  for ((i = 0; i < runs; ++i)); do $py "$here/bench/vtk_anchor.py" "$vol" 8 "$threads" >> "$work/vtk_$n.txt"; done
+  vtk_fe=$($py -c "import json,sys; [print(json.loads(l)['fe_s']) for l in open(sys.argv[1])]" "$work/vtk_$n.txt" | median)
+  vtk_sinc=$($py -c "import json,sys; [print(json.loads(l)['sinc_s']) for l in open(sys.argv[1])]" "$work/vtk_$n.txt" | median)
+  vtk_read=$($py -c "import json,sys; [print(json.loads(l)['read_s']) for l in open(sys.argv[1])]" "$work/vtk_$n.txt" | median)
+  vtk_tri=$($py -c "import json,sys; print(json.loads(open(sys.argv[1]).readline())['fe_triangles'])" "$work/vtk_$n.txt")
+  ext=(); rd=(); sm=(); va=()
+  for ((i = 0; i < runs; ++i)); do
+    "$bin" mesh "$vol" -q --threads "$threads" --no-tets --no-simplify --smooth none -o "$work/lm_raw_$n" > /dev/null
+    ext+=("$(field "$work/lm_raw_$n/report.json" timing_seconds.extract)")
+    rd+=("$(field "$work/lm_raw_$n/report.json" timing_seconds.read)")
+    "$bin" mesh "$vol" -q --threads "$threads" --no-tets --no-simplify -o "$work/lm_smooth_$n" > /dev/null
+    sm+=("$(field "$work/lm_smooth_$n/report.json" timing_seconds.smooth)")
+    va+=("$(field "$work/lm_smooth_$n/report.json" timing_seconds.validate)")
+  done
+  lm_tri=$(field "$work/lm_raw_$n/report.json" surface.raw.triangles)
+  lm_ext=$(printf '%s\n' "${ext[@]}" | median); lm_read=$(printf '%s\n' "${rd[@]}" | median)
+  lm_sm=$(printf '%s\n' "${sm[@]}" | median); lm_va=$(printf '%s\n' "${va[@]}" | median)
+  printf '%-6s %-11s %10.3f %12s\n' "$n" "VTK read" "$vtk_read" "" "$n" "VTK FE" "$vtk_fe" "$vtk_tri" \
+    "$n" "VTK sinc" "$vtk_sinc" "" "$n" "lm read" "$lm_read" "" "$n" "lm extract" "$lm_ext" "$lm_tri" \
+    "$n" "lm smooth" "$lm_sm" "" "$n" "lm validate" "$lm_va" ""
+  awk -v a="$lm_ext" -v b="$vtk_fe" -v c="$lm_sm" -v d="$vtk_sinc" -v e="$lm_read" -v f="$vtk_read" \
+      -v t="$lm_tri" -v u="$vtk_tri" -v n="$n" 'BEGIN {
+    printf "%-6s ratios labelmesh/VTK: extract %.2f  smooth %.2f  read %.2f  triangles %.2f\n", n, a / b, c / d, e / f, t / u }'
+done
+echo "threads $threads, $runs runs each, medians; $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
