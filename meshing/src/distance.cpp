@@ -9,6 +9,9 @@
 // cells because consecutive samples are neighbours on the surface. Without a bound (the first
 // sample of a chunk) the search grows ring by ring until no unvisited cell can be nearer.
 // Degenerate target triangles (exactly collinear corners) are left out.
+// Since only the maximum is wanted, a sample is measured only when that bound exceeds the largest
+// distance found so far (the bound then carries on to the next sample): most samples are skipped
+// and the maximum is exactly the one over all samples.
 // Samples are processed in fixed chunks (core::parallel_for_chunks); chunks do not depend on the
 // thread count and the result is a maximum, so it is the same for any number of threads.
 #include "labelmesh/meshing/distance.h"
@@ -17,6 +20,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -281,6 +285,7 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
   };
   const std::int64_t chunks = (total + kChunk - 1) / kChunk;
   std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
+  std::atomic<double> shared_worst{0.0};  // squared; only ever a distance some sample has
   core::parallel_for_chunks(
       0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
         std::vector<std::uint32_t> seen(grid.triangles(), 0);
@@ -296,9 +301,22 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
               // Slightly enlarged so round-off cannot make the bound too small.
               const double b = (prev_d + std::sqrt(dot(sub(q, prev), sub(q, prev)))) * (1 + 1e-9);
               bound2 = b * b;
+              // Only the maximum matters: a sample whose upper bound is no more than the largest
+              // distance found so far (here or in another chunk) cannot raise it, so it is not
+              // measured and its bound carries on to the next sample. The result is the same.
+              if (bound2 <= std::max(w, shared_worst.load(std::memory_order_relaxed))) {
+                prev = q;
+                prev_d = b;
+                continue;
+              }
             }
             const double d2 = grid.squared_distance(q, bound2, seen, stamp);
-            w = std::max(w, d2);
+            if (d2 > w) {
+              w = d2;
+              double seen_worst = shared_worst.load(std::memory_order_relaxed);
+              while (w > seen_worst && !shared_worst.compare_exchange_weak(seen_worst, w, std::memory_order_relaxed)) {
+              }
+            }
             prev = q;
             prev_d = std::sqrt(d2);
           }
