@@ -27,6 +27,7 @@
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -192,9 +193,15 @@ bool triangles_intersect(const SurfaceMesh& mesh, std::int32_t ta, std::int32_t 
   // where they do not collapse: CGAL's 3D coplanar branches are not statically filtered.
   const Point a0 = pa(0), a1 = pa(1), a2 = pa(2);
   const Point b0 = pb(0), b1 = pb(1), b2 = pb(2);
-  if (CGAL::orientation(a0, a1, a2, b0) == CGAL::COPLANAR &&
-      CGAL::orientation(a0, a1, a2, b1) == CGAL::COPLANAR &&
-      CGAL::orientation(a0, a1, a2, b2) == CGAL::COPLANAR) {
+  // Orientations of b's vertices to a's plane. A shared vertex is on it exactly (same position):
+  // not computed, since an exact zero defeats CGAL's static filter and costs an exact evaluation.
+  const int skip_b = shared == 1 ? ib[0] : -1, skip_a = shared == 1 ? ia[0] : -1;
+  const auto orient = [](const Point& p, const Point& q, const Point& r, const Point& t, bool known_zero) {
+    return known_zero ? CGAL::COPLANAR : CGAL::orientation(p, q, r, t);
+  };
+  const std::array<CGAL::Orientation, 3> ob{orient(a0, a1, a2, b0, skip_b == 0), orient(a0, a1, a2, b1, skip_b == 1),
+                                            orient(a0, a1, a2, b2, skip_b == 2)};
+  if (ob[0] == CGAL::COPLANAR && ob[1] == CGAL::COPLANAR && ob[2] == CGAL::COPLANAR) {
     int x = 0, y = 1;
     for (const auto& [c, d] : {std::pair{0, 1}, std::pair{1, 2}, std::pair{0, 2}}) {
       if (CGAL::orientation(Point2(a0[c], a0[d]), Point2(a1[c], a1[d]), Point2(a2[c], a2[d])) !=
@@ -214,6 +221,23 @@ bool triangles_intersect(const SurfaceMesh& mesh, std::int32_t ta, std::int32_t 
     }
     return triangles_intersect_2(ta2, tb2);
   }
+  // Separation by a supporting plane (exact orientations, statically filtered, so much cheaper
+  // than CGAL's do_intersect): when every vertex of one triangle that is not the shared one lies
+  // strictly on one side of the other's plane, the triangles meet at most in the shared vertex (a
+  // shared vertex has orientation 0 exactly: same position).
+  const auto one_side = [&](const std::array<CGAL::Orientation, 3>& o, int skip) {
+    CGAL::Orientation side = CGAL::COPLANAR;
+    for (int k = 0; k < 3; ++k) {
+      if (k == skip) continue;
+      if (o[k] == CGAL::COPLANAR || (side != CGAL::COPLANAR && o[k] != side)) return false;
+      side = o[k];
+    }
+    return true;
+  };
+  if (one_side(ob, skip_b)) return false;
+  const std::array<CGAL::Orientation, 3> oa{orient(b0, b1, b2, a0, skip_a == 0), orient(b0, b1, b2, a1, skip_a == 1),
+                                            orient(b0, b1, b2, a2, skip_a == 2)};
+  if (one_side(oa, skip_a)) return false;
   const CgalTriangle tri_a(a0, a1, a2);
   const CgalTriangle tri_b(b0, b1, b2);
   if (shared == 1) {
