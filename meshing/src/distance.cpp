@@ -9,9 +9,9 @@
 // cells because consecutive samples are neighbours on the surface. Without a bound (the first
 // sample of a chunk) the search grows ring by ring until no unvisited cell can be nearer.
 // Degenerate target triangles (exactly collinear corners) are left out.
-// Since only the maximum is wanted, a sample is measured only when that bound exceeds the largest
-// distance found so far (the bound then carries on to the next sample): most samples are skipped
-// and the maximum is exactly the one over all samples.
+// Since only the maximum is wanted, a sample is measured only when its bound (from the last
+// measured sample: its distance plus the step to it) exceeds the largest distance found so far;
+// skipped samples cannot raise the maximum, so it is exactly the one over all samples.
 // Samples are processed in fixed chunks (core::parallel_for_chunks); chunks do not depend on the
 // thread count and the result is a maximum, so it is the same for any number of threads.
 #include "labelmesh/meshing/distance.h"
@@ -303,12 +303,9 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
               bound2 = b * b;
               // Only the maximum matters: a sample whose upper bound is no more than the largest
               // distance found so far (here or in another chunk) cannot raise it, so it is not
-              // measured and its bound carries on to the next sample. The result is the same.
-              if (bound2 <= std::max(w, shared_worst.load(std::memory_order_relaxed))) {
-                prev = q;
-                prev_d = b;
-                continue;
-              }
+              // measured; the bound stays anchored at the last measured sample. The result is
+              // the same.
+              if (bound2 <= std::max(w, shared_worst.load(std::memory_order_relaxed))) continue;
             }
             const double d2 = grid.squared_distance(q, bound2, seen, stamp);
             if (d2 > w) {
