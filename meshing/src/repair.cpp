@@ -103,7 +103,8 @@ std::vector<Pair> offending_pairs(const SurfaceMesh& mesh, const core::Csr& inci
 
 StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
                                                  std::span<const Vec3> reference_points,
-                                                 const RepairOptions& options) {
+                                                 const RepairOptions& options,
+                                                 const std::vector<Pair>* known_pairs) {
   if (reference_points.size() != mesh.points.size()) {
     return InvalidArgument("repair_self_intersections: " + std::to_string(reference_points.size()) +
                            " reference points for " + std::to_string(mesh.points.size()) +
@@ -122,7 +123,8 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
   const bool have_classes = mesh.node_classes.size() == n_points;
 
   RepairReport report;
-  std::vector<Pair> intersecting = find_self_intersections(mesh, options.threads);
+  std::vector<Pair> intersecting =
+      known_pairs ? *known_pairs : find_self_intersections(mesh, options.threads);
   std::vector<Edge> folds = find_wedge_violations(mesh);
   report.initial_pairs = static_cast<std::int64_t>(intersecting.size());
   report.initial_folded_edges = static_cast<std::int64_t>(folds.size());

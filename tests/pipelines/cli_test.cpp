@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -119,6 +120,99 @@ TEST(Cli, DemoWritesTheContractOutputs) {
                 1e-6 * l["surface_volume_mm3"].get<double>());
     EXPECT_NEAR(l["volume_mm3"].get<double>() / l["voxel_mm3"].get<double>(), 1.0, 0.05) << l.dump();
   }
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// report.json without what legitimately differs between runs: timings, memory, the command line,
+// the thread count and the output folder.
+json report_without_run_fields(const fs::path& p) {
+  json r = read_json(p);
+  r.erase("timing_seconds");
+  r.erase("peak_memory_mb");
+  r["program"].erase("command");
+  r["config"].erase("threads");
+  r["config"].erase("output");
+  r["outputs"].erase("folder");
+  return r;
+}
+
+// --threads 1, 2 and 5 (more than this machine's cores: the TBB pool is raised for it) write
+// byte-identical files, end to end: extraction, smoothing, validation, repair, simplification,
+// Hausdorff, tets and writers. Two runs: the default pipeline, and one whose over-smoothing makes
+// the repair stage work.
+TEST(Cli, OutputsAreIdenticalForAnyThreadCount) {
+  struct Case {
+    std::string name, args;
+  };
+  for (const Case& c : {Case{"default", "demo --size 40 -q --formats vtp,vtu,msh,inp"},
+                        Case{"repair", "demo --size 32 -q --no-tets --smooth laplacian --smooth-iterations 30 "
+                                       "--smooth-lambda 0.9"}}) {
+    std::vector<fs::path> outs;
+    for (int threads : {1, 2, 5}) {
+      outs.push_back(temp_dir("threads_" + c.name + std::to_string(threads)));
+      auto r = run(c.args + " --threads " + std::to_string(threads) + " -o " + outs.back().string());
+      ASSERT_EQ(r.code, 0) << c.name << " " << threads << ": " << r.output;
+    }
+    if (c.name == "repair") {  // the case does exercise repair
+      EXPECT_GT(read_json(outs[0] / "report.json")["surface"]["validation"]["repair"]["initial_pairs"].get<int>(), 0);
+    }
+    std::vector<std::string> names;
+    for (const auto& f : files_in(outs[0])) names.push_back(f.filename().string());
+    EXPECT_GE(names.size(), c.name == "default" ? 5u : 2u);
+    for (std::size_t i = 1; i < outs.size(); ++i) {
+      EXPECT_EQ(files_in(outs[i]).size(), names.size()) << c.name;
+      for (const auto& n : names) {
+        if (n == "report.json") {
+          const json a = report_without_run_fields(outs[0] / n), b = report_without_run_fields(outs[i] / n);
+          EXPECT_TRUE(a == b) << c.name << " " << n << ": " << json::diff(a, b).dump();
+        } else {
+          const std::string a = file_bytes(outs[0] / n), b = file_bytes(outs[i] / n);
+          EXPECT_FALSE(a.empty()) << n;
+          EXPECT_TRUE(a == b) << c.name << ": " << n << " differs between 1 and " << (i == 1 ? 2 : 5) << " threads";
+        }
+      }
+    }
+  }
+}
+
+// Self-intersections are checked globally only where no earlier check covers the surface, and
+// report.json says why for each stage; --full-validation checks everywhere and confirms the
+// skipped checks would have found nothing.
+TEST(Cli, SelfIntersectionChecksAreNotRepeated) {
+  const fs::path raw = temp_dir("raw_only");
+  auto r = run("demo --size 24 -q --no-tets --no-simplify --smooth none -o " + raw.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  json v = read_json(raw / "report.json")["surface"]["validation"];
+  EXPECT_NE(v["after_smoothing"]["self_intersections"].get<std::string>().find("by construction"), std::string::npos);
+  EXPECT_FALSE(v["after_smoothing"].contains("self_intersecting_pairs"));  // nothing claimed
+  EXPECT_NE(v["final"]["self_intersections"].get<std::string>().find("by construction"), std::string::npos);
+
+  const fs::path lean = temp_dir("lean"), full = temp_dir("full");
+  r = run("demo --size 32 -q --no-tets -o " + lean.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  r = run("demo --size 32 -q --no-tets --full-validation -o " + full.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json a = read_json(lean / "report.json"), b = read_json(full / "report.json");
+  EXPECT_EQ(a["surface"]["validation"]["after_smoothing"]["self_intersections"],
+            "checked globally (exact predicates)");
+  EXPECT_NE(a["surface"]["validation"]["final"]["self_intersections"].get<std::string>().find("every collapse"),
+            std::string::npos);
+  EXPECT_EQ(b["surface"]["validation"]["final"]["self_intersections"], "checked globally (exact predicates)");
+  EXPECT_EQ(b["surface"]["validation"]["final"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(file_bytes(lean / "surface.vtp"), file_bytes(full / "surface.vtp"));  // checks only
+
+  // The raw surface checked anyway has no intersecting pair.
+  const fs::path raw_full = temp_dir("raw_full");
+  r = run("demo --size 24 -q --no-tets --no-simplify --smooth none --full-validation -o " + raw_full.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  v = read_json(raw_full / "report.json")["surface"]["validation"];
+  EXPECT_EQ(v["after_smoothing"]["self_intersections"], "checked globally (exact predicates)");
+  EXPECT_EQ(v["after_smoothing"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(v["final"]["self_intersecting_pairs"], 0);
 }
 
 // The independent check: VTK and meshio read our files, count and measure.
