@@ -1,0 +1,116 @@
+// Face matching of a tet mesh: the interface surface (faces between tets of different labels,
+// and boundary faces) and the connected tet regions per label. Every tet contributes its four
+// faces as sorted vertex triples; one sort brings equal faces together (two for an inner face,
+// one for a boundary face). Tets of one label sharing a face are joined in a union-find.
+#include <algorithm>
+#include <array>
+#include <map>
+#include <numeric>
+#include <vector>
+
+#include "labelmesh/meshing/agreement.h"
+
+namespace labelmesh::meshing {
+
+namespace {
+
+struct FaceRef {
+  std::array<std::int32_t, 3> key;  // sorted vertex ids
+  std::int32_t tet;
+  std::int8_t face;  // index of the opposite vertex
+  bool operator<(const FaceRef& o) const { return key != o.key ? key < o.key : tet < o.tet; }
+};
+
+std::int32_t find(std::vector<std::int32_t>& parent, std::int32_t x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+// Face f of tet t, oriented outwards for a positively oriented tet.
+Triangle outward_face(const Tet& t, int f) {
+  static constexpr int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  return {t[kFaces[f][0]], t[kFaces[f][1]], t[kFaces[f][2]]};
+}
+
+double orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
+}
+
+}  // namespace
+
+SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Label, std::int64_t>>* components) {
+  const auto nt = static_cast<std::int32_t>(tets.tets.size());
+  std::vector<FaceRef> faces;
+  faces.reserve(static_cast<std::size_t>(nt) * 4);
+  for (std::int32_t t = 0; t < nt; ++t) {
+    if (tets.labels[t] == 0) continue;
+    const Tet& tet = tets.tets[t];
+    for (int f = 0; f < 4; ++f) {
+      std::array<std::int32_t, 3> k{};
+      for (int i = 0, j = 0; i < 4; ++i) {
+        if (i != f) k[j++] = tet[i];
+      }
+      std::sort(k.begin(), k.end());
+      faces.push_back({k, t, static_cast<std::int8_t>(f)});
+    }
+  }
+  std::sort(faces.begin(), faces.end());
+  std::vector<std::int32_t> parent(static_cast<std::size_t>(nt));
+  std::iota(parent.begin(), parent.end(), 0);
+  SurfaceMesh out;
+  out.points = tets.points;
+  auto emit = [&](const FaceRef& r, Label other) {
+    const Tet& tet = tets.tets[r.tet];
+    Triangle tri = outward_face(tet, r.face);
+    // Other tools may write negatively oriented tets.
+    if (orient(tets.points[tet[0]], tets.points[tet[1]], tets.points[tet[2]], tets.points[tet[3]]) < 0) {
+      std::swap(tri[1], tri[2]);
+    }
+    const Label mine = tets.labels[r.tet];
+    // Convention: background is [1]; between materials the smaller is [0] (outward for [0]).
+    if (other != 0 && other < mine) {
+      std::swap(tri[1], tri[2]);
+      out.labels.push_back({other, mine});
+    } else {
+      out.labels.push_back({mine, other});
+    }
+    out.triangles.push_back(tri);
+  };
+  for (std::size_t i = 0; i < faces.size();) {
+    std::size_t j = i + 1;
+    while (j < faces.size() && faces[j].key == faces[i].key) ++j;
+    if (j - i == 1) {
+      emit(faces[i], 0);
+    } else {
+      // Two tets share the face (more is a non-conforming mesh: pair them in order).
+      for (std::size_t a = i; a + 1 < j; a += 2) {
+        const FaceRef &x = faces[a], &y = faces[a + 1];
+        const Label lx = tets.labels[x.tet], ly = tets.labels[y.tet];
+        if (lx == ly) {
+          const auto rx = find(parent, x.tet), ry = find(parent, y.tet);
+          if (rx != ry) parent[std::max(rx, ry)] = std::min(rx, ry);
+        } else {
+          emit(lx < ly ? x : y, lx < ly ? ly : lx);
+        }
+      }
+      if ((j - i) % 2 == 1) emit(faces[j - 1], 0);
+    }
+    i = j;
+  }
+  if (components) {
+    std::map<Label, std::int64_t> count;
+    for (std::int32_t t = 0; t < nt; ++t) {
+      if (tets.labels[t] != 0 && find(parent, t) == t) ++count[tets.labels[t]];
+    }
+    components->assign(count.begin(), count.end());
+  }
+  return out;
+}
+
+}  // namespace labelmesh::meshing
