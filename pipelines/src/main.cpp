@@ -2,6 +2,7 @@
 //
 //   labelmesh mesh INPUT -o OUTDIR [options]
 //   labelmesh demo -o OUTDIR [--size N] [options]
+//   labelmesh validate MESH --reference SEG [-o OUTDIR]   (pipelines/src/validate_command.cpp)
 //
 // This file only parses options, reads the input, calls pipelines::run_pipeline and writes the
 // outputs through io::OutputSet (all or nothing). Exit codes are listed in kExitCodes.
@@ -27,6 +28,7 @@
 #include "labelmesh/io/write_tets.h"
 #include "labelmesh/pipelines/config.h"
 #include "labelmesh/pipelines/pipeline.h"
+#include "labelmesh/pipelines/validate.h"
 
 namespace {
 
@@ -116,6 +118,8 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
   // Tetrahedralisation (TetGen).
   app->add_flag("--no-tets", s.no_tets, "Surface only: no tetrahedra (default: tets are made)");
+  app->add_flag("--agreement,!--no-agreement", o.agreement,
+                "Measure the outputs against the input: Dice, distances, components (default: on)")->capture_default_str();
   app->add_flag("--quality,!--no-quality", o.tetra_options.quality, "TetGen quality refinement -q (default: on)")->capture_default_str();
   app->add_option("--max-radius-edge", o.tetra_options.max_radius_edge, "TetGen -q radius-edge bound")->capture_default_str();
   app->add_option("--min-dihedral", o.tetra_options.min_dihedral_deg, "TetGen -q minimum dihedral angle, degrees")->capture_default_str();
@@ -451,6 +455,19 @@ int main(int argc, char** argv) {
   demo->add_option("--size", demo_run.s.size, "Phantom size in voxels per axis")->capture_default_str()->check(CLI::Range(8, 1024));
   add_pipeline_options(demo, demo_run.s, demo_run.o);
   demo->footer(kExitCodes);
+  pipelines::ValidateRequest validate_request;
+  bool validate_quiet = false;
+  CLI::App* validate = app.add_subcommand(
+      "validate", "Measure a labelled tet mesh (.vtu, .msh, .mesh) or surface (.vtp) from any tool against a segmentation");
+  validate->add_option("mesh", validate_request.mesh_path, "Mesh file: .vtu, .msh, .mesh (tets) or .vtp (labelled surface)")->required();
+  validate->add_option("--reference", validate_request.reference_path, "The segmentation (label image) to compare with, or builtin:liver-phantom:N (the demo input)")->required();
+  validate->add_option("-o,--output", validate_request.output_dir, "Output folder for report.json")->capture_default_str();
+  validate->add_option("--labels", validate_request.labels_file, "Label names: ITK-SNAP, 3D Slicer or FreeSurfer table");
+  validate->add_option("--connectivity", validate_request.connectivity, "Connectivity of the input's components: 6 or 26")
+      ->capture_default_str()->check(CLI::IsMember({6, 26}));
+  validate->add_option("--threads", validate_request.threads, "Worker threads, 0 = all cores")->capture_default_str()->check(CLI::NonNegativeNumber);
+  validate->add_flag("-q,--quiet", validate_quiet, "No summary on stderr");
+  validate->footer(kExitCodes);
   for (CLI::App* sub : {mesh, demo}) {
     for (CLI::Option* opt : sub->get_options()) {
       if (opt->get_lnames().size() && (opt->get_lnames()[0] == "merge" || opt->get_lnames()[0] == "max-volume-label")) {
@@ -466,6 +483,7 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitUsage;
   }
   try {
+    if (validate->parsed()) return pipelines::run_validate_command(validate_request, validate_quiet);
     if (mesh->parsed()) return execute("mesh", mesh, mesh_run, argv[0]);
     return execute("demo", demo, demo_run, argv[0]);
   } catch (const std::exception& e) {

@@ -6,12 +6,14 @@
 //             made triangles intersect (smoothing is undone locally, towards the raw surface)
 //   simplify  meshing::simplify_surface (section 5: QEM), then validated again
 //   tets      tetra::tetrahedralize (TetGen), measured by tetra::measure_tets
+//   agreement meshing::agreement_with_tets (or _with_surface): the final output against the input
 #include "labelmesh/pipelines/pipeline.h"
 
 #include <algorithm>
 #include <chrono>
 #include <nlohmann/json.hpp>
 
+#include "agreement_json.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
@@ -296,6 +298,16 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
                       {"regions", tr.regions},
                       {"holes", tr.holes},
                       {"relabelled_tets", tr.relabelled_tets}};
+  }
+  // 6. Agreement of the final outputs with the input (Dice, distances, components).
+  if (options.agreement) {
+    meshing::AgreementOptions ao;
+    ao.threads = options.threads;
+    const auto agreement = stages.run("agreement", [&](auto) {
+      return options.tets ? meshing::agreement_with_tets(volume, result.tets, ao)
+                          : meshing::agreement_with_surface(volume, surface, ao);
+    });
+    report["agreement"] = agreement_json(agreement, volume, table);
   }
   report["timing_seconds"] = timing;
   result.surface = std::move(surface);

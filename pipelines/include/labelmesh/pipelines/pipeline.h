@@ -33,6 +33,8 @@ struct PipelineOptions {
   // ~10x more tets (measured on the phantom: 258k vs 25k tets, 2.2 s vs 0.1 s) and more slivers
   // by count (under 5 degrees: 390 vs 68; as a share 0.15% vs 0.27%).
   tetra::TetrahedralizeOptions tetra_options = default_tetra_options();
+  // Measure the final tets (or surface) against the input: report.json "agreement".
+  bool agreement = true;
 
   static tetra::TetrahedralizeOptions default_tetra_options() {
     tetra::TetrahedralizeOptions t;
@@ -57,7 +59,7 @@ struct StageCallbacks {
 struct PipelineResult {
   SurfaceMesh surface;       // final surface (smoothed, repaired, simplified): the tets conform to it
   TetMesh tets;              // empty when options.tets is false
-  std::string report_json;   // the "surface", "simplification", "tets" and "timing" sections
+  std::string report_json;   // the "surface", "simplification", "tets", "agreement" and "timing" sections
 };
 
 // Runs the pipeline on `volume`. `table` only feeds names into the report. On failure the status
