@@ -1,7 +1,8 @@
 // Connected components for the agreement report: the input's voxel components per label
 // (breadth-first search, 6- or 26-connectivity, in scan order so the list is deterministic), each
 // with the number of its voxel centres that the mesh region of the same label contains; and the
-// connected pieces of each label's surface (union-find over the vertices of its triangles).
+// connected pieces of each label's surface (union-find over its triangles, across edges that
+// exactly two of them share).
 #include <algorithm>
 #include <numeric>
 #include <vector>
@@ -67,20 +68,30 @@ std::vector<VoxelComponent> voxel_components(const LabelVolume& v, const std::ve
 std::map<Label, std::int64_t> surface_components(const SurfaceMesh& s) {
   std::map<Label, std::vector<std::int32_t>> by_label;  // triangles of each label
   for (std::size_t t = 0; t < s.triangles.size(); ++t) {
-    for (Label l : s.labels[t]) {
-      if (l != 0) by_label[l].push_back(static_cast<std::int32_t>(t));
-    }
-    if (s.labels[t][0] == s.labels[t][1] && s.labels[t][0] != 0) by_label[s.labels[t][0]].pop_back();
+    const LabelPair& lp = s.labels[t];
+    if (lp[0] != 0) by_label[lp[0]].push_back(static_cast<std::int32_t>(t));
+    if (lp[1] != 0 && lp[1] != lp[0]) by_label[lp[1]].push_back(static_cast<std::int32_t>(t));
   }
   std::map<Label, std::int64_t> out;
+  struct EdgeRef {
+    std::int32_t a, b, local;
+    bool operator<(const EdgeRef& o) const { return a != o.a ? a < o.a : (b != o.b ? b < o.b : local < o.local); }
+  };
   for (const auto& [l, tris] : by_label) {
-    std::vector<std::int32_t> verts;
-    verts.reserve(tris.size() * 3);
-    for (auto t : tris)
-      for (auto p : s.triangles[static_cast<std::size_t>(t)]) verts.push_back(p);
-    std::sort(verts.begin(), verts.end());
-    verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-    std::vector<std::int32_t> parent(verts.size());
+    // Triangles of the label are joined across edges that exactly two of them share: where
+    // pieces touch along an edge (four triangles) or at a vertex they stay apart, as voxels that
+    // are not 6-connected do.
+    std::vector<EdgeRef> edges;
+    edges.reserve(tris.size() * 3);
+    for (std::size_t i = 0; i < tris.size(); ++i) {
+      const Triangle& tri = s.triangles[static_cast<std::size_t>(tris[i])];
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t a = tri[k], b = tri[(k + 1) % 3];
+        edges.push_back({std::min(a, b), std::max(a, b), static_cast<std::int32_t>(i)});
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::int32_t> parent(tris.size());
     std::iota(parent.begin(), parent.end(), 0);
     auto find = [&](std::int32_t x) {
       while (parent[static_cast<std::size_t>(x)] != x) {
@@ -89,19 +100,17 @@ std::map<Label, std::int64_t> surface_components(const SurfaceMesh& s) {
       }
       return x;
     };
-    auto local = [&](std::int32_t p) {
-      return static_cast<std::int32_t>(std::lower_bound(verts.begin(), verts.end(), p) - verts.begin());
-    };
-    for (auto t : tris) {
-      const Triangle& tri = s.triangles[static_cast<std::size_t>(t)];
-      for (int k = 1; k < 3; ++k) {
-        const std::int32_t a = find(local(tri[0]));
-        const std::int32_t b = find(local(tri[k]));
-        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].a == edges[i].a && edges[j].b == edges[i].b) ++j;
+      if (j - i == 2) {
+        const std::int32_t x = find(edges[i].local), y = find(edges[i + 1].local);
+        if (x != y) parent[static_cast<std::size_t>(std::max(x, y))] = std::min(x, y);
       }
+      i = j;
     }
     std::int64_t n = 0;
-    for (std::size_t i = 0; i < verts.size(); ++i) {
+    for (std::size_t i = 0; i < tris.size(); ++i) {
       if (find(static_cast<std::int32_t>(i)) == static_cast<std::int32_t>(i)) ++n;
     }
     out[l] = n;

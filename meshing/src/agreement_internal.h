@@ -43,7 +43,8 @@ struct VoxelComponent {
 std::vector<VoxelComponent> voxel_components(const LabelVolume& volume, const std::vector<Label>& mesh_labels,
                                              int connectivity);
 
-// Connected pieces of each label's surface (its triangles joined through shared vertices).
+// Connected pieces of each label's surface: its triangles joined across edges that exactly two
+// of them share (pieces touching along an edge or at a vertex stay apart, like 6-connectivity).
 std::map<Label, std::int64_t> surface_components(const SurfaceMesh& surface);
 
 }  // namespace labelmesh::meshing::detail

@@ -265,6 +265,24 @@ TEST(Agreement, RawSurfaceOfSplitBallReproducesTheVoxels) {
   EXPECT_EQ(meshing::voxelise_surface(v, *s, 1), meshing::voxelise_surface(v, *s, 2));
 }
 
+TEST(Agreement, SurfacePiecesTouchingAlongAnEdgeStayApart) {
+  // Two boxes of label 1 meeting only along an edge: two 6-connected components, and two
+  // pieces of the raw surface (their triangles meet only at a non-manifold edge).
+  const LabelVolume v = testing::make_volume(10, 10, 6, [](auto i, auto j, auto k) -> Label {
+    if (k < 1 || k > 4) return 0;
+    if (i >= 1 && i <= 3 && j >= 1 && j <= 3) return 1;
+    if (i >= 4 && i <= 6 && j >= 4 && j <= 6) return 1;
+    return 0;
+  });
+  auto s = core::extract_surface(v, {});
+  ASSERT_TRUE(s.ok());
+  const auto a = of(agreement_with_surface(v, *s), 1);
+  EXPECT_EQ(a.input_components, 2);
+  EXPECT_EQ(a.mesh_components, 2);
+  EXPECT_DOUBLE_EQ(a.dice, 1.0);
+  EXPECT_EQ(of(agreement_with_surface(v, *s, {.connectivity = 26}), 1).input_components, 1);
+}
+
 TEST(Agreement, VoxeliseTetsIsThreadIndependent) {
   const LabelVolume v = box_volume(16, 2, 12);
   TetMesh m;

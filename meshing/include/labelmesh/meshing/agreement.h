@@ -45,6 +45,8 @@ struct LabelAgreement {
   std::int64_t mesh_samples = 0;    // surface samples measured (vertices + triangle centroids)
   std::int64_t boundary_faces = 0;  // voxel boundary faces of the label
   std::int64_t input_components = 0;
+  // Tets: regions of the label's tets connected through shared faces. Surfaces: pieces of the
+  // label's triangles connected across edges that exactly two of them share.
   std::int64_t mesh_components = 0;
   std::vector<LostComponent> lost_components;  // input components with no voxel centre in the mesh region
 };
