@@ -21,6 +21,10 @@ namespace labelmesh::meshing {
 
 namespace {
 
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 struct Counts {
   std::int64_t input = 0, mesh = 0, overlap = 0;
 };
@@ -30,6 +34,7 @@ AgreementReport assemble(const LabelVolume& v, const std::vector<Label>& mesh_la
                          const std::map<Label, double>& mesh_volume, const AgreementOptions& options,
                          AgreementReport report) {
   report.connectivity = options.connectivity == 26 ? 26 : 6;
+  auto t = std::chrono::steady_clock::now();
   // 1. Voxel counts.
   std::map<Label, Counts> counts;
   for (Label l : mesh_label_set) counts[l];
@@ -63,14 +68,18 @@ AgreementReport assemble(const LabelVolume& v, const std::vector<Label>& mesh_la
     if (lp[0] != 0) tris[lp[0]].push_back(static_cast<std::int32_t>(t));
     if (lp[1] != 0 && lp[1] != lp[0]) tris[lp[1]].push_back(static_cast<std::int32_t>(t));
   }
-  // 2. Distances.
-  const detail::BoundaryFaces faces = detail::voxel_boundary_faces(v);
-  const std::vector<detail::VoxelFace> no_faces;
-  const std::vector<std::int32_t> no_tris;
+  report.voxelise_seconds += seconds_since(t);
   // 3. Components.
+  t = std::chrono::steady_clock::now();
   const auto components = detail::voxel_components(v, mesh_labels, report.connectivity);
   std::map<Label, std::vector<const detail::VoxelComponent*>> comps;
   for (const auto& c : components) comps[c.label].push_back(&c);
+  report.components_seconds += seconds_since(t);
+  // 2. Distances.
+  t = std::chrono::steady_clock::now();
+  const detail::BoundaryFaces faces = detail::voxel_boundary_faces(v);
+  const std::vector<detail::VoxelFace> no_faces;
+  const std::vector<std::int32_t> no_tris;
 
   for (const auto& [l, c] : counts) {
     LabelAgreement a;
@@ -105,11 +114,8 @@ AgreementReport assemble(const LabelVolume& v, const std::vector<Label>& mesh_la
     if (c.input == 0) report.labels_extra.push_back(l);
     report.per_label.push_back(std::move(a));
   }
+  report.distance_seconds += seconds_since(t);
   return report;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 }  // namespace
@@ -128,8 +134,12 @@ AgreementReport agreement_with_tets(const LabelVolume& volume, const TetMesh& te
       "boundary faces, measured to the nearest of its mesh triangles; HD95 is the larger of the two directed 95th "
       "percentiles (nearest rank), mean is over both sample sets";
   std::vector<std::pair<Label, std::int64_t>> comp;
+  auto t = std::chrono::steady_clock::now();
   SurfaceMesh iface = tet_interface_surface(tets, &comp);
+  r.components_seconds = seconds_since(t);
+  t = std::chrono::steady_clock::now();
   std::vector<Label> mesh_labels = voxelise_tets(volume, tets, options.threads, &r.overlapping_voxels, &r.degenerate_tets);
+  r.voxelise_seconds = seconds_since(t);
   std::set<Label> present;
   std::map<Label, double> vol;
   for (std::size_t t = 0; t < tets.tets.size(); ++t) {
@@ -164,8 +174,10 @@ AgreementReport agreement_with_surface(const LabelVolume& volume, const SurfaceM
       "to the nearest voxel boundary face (a rectangle) of that label; voxel samples are the centres of the label's "
       "boundary faces, measured to the nearest of its surface triangles; HD95 is the larger of the two directed "
       "95th percentiles (nearest rank), mean is over both sample sets";
+  auto t = std::chrono::steady_clock::now();
   std::vector<Label> mesh_labels =
       voxelise_surface(volume, surface, options.threads, &r.overlapping_voxels, &r.odd_crossing_lines);
+  r.voxelise_seconds = seconds_since(t);
   std::set<Label> present;
   for (const auto& lp : surface.labels) {
     for (Label l : lp) {

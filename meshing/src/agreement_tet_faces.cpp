@@ -18,7 +18,13 @@ struct FaceRef {
   std::array<std::int32_t, 3> key;  // sorted vertex ids
   std::int32_t tet;
   std::int8_t face;  // index of the opposite vertex
-  bool operator<(const FaceRef& o) const { return key != o.key ? key < o.key : tet < o.tet; }
+  bool operator<(const FaceRef& o) const {
+    if (key[0] != o.key[0]) return key[0] < o.key[0];
+    if (key[1] != o.key[1]) return key[1] < o.key[1];
+    if (key[2] != o.key[2]) return key[2] < o.key[2];
+    return tet < o.tet;
+  }
+  bool same_face(const FaceRef& o) const { return key[0] == o.key[0] && key[1] == o.key[1] && key[2] == o.key[2]; }
 };
 
 std::int32_t find(std::vector<std::int32_t>& parent, std::int32_t x) {
@@ -84,7 +90,7 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
   };
   for (std::size_t i = 0; i < faces.size();) {
     std::size_t j = i + 1;
-    while (j < faces.size() && faces[j].key == faces[i].key) ++j;
+    while (j < faces.size() && faces[j].same_face(faces[i])) ++j;
     if (j - i == 1) {
       emit(faces[i], 0);
     } else {

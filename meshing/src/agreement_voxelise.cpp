@@ -3,7 +3,8 @@
 // Tets (scan of each tet's bounding box): each tet's vertices are mapped to continuous index
 // coordinates only to find the voxel centres in its bounding box (enlarged by 1e-6 voxel against
 // round-off); each candidate centre, in physical millimetres from LabelVolume::index_to_physical,
-// is tested against the four face planes with CGAL's exact orientation predicate. A centre
+// is tested against the four face planes with an exact orientation predicate (doubles with
+// Shewchuk's static error bound, CGAL's exact predicate when that is not conclusive). A centre
 // exactly on a face plane is decided by the simulation-of-simplicity rule: it counts as moved by
 // (d, d^2, d^3), d -> 0+, so it is inside when the face's inward normal is lexicographically
 // positive (first non-zero of its x, y, z components, each an exact 2D orientation). Both tets of
@@ -67,12 +68,42 @@ int sign_of(CGAL::Orientation o) { return o == CGAL::POSITIVE ? 1 : (o == CGAL::
 
 constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
 
+// Sign of det[b - a, c - a, d - a] (CGAL::orientation's convention): in doubles when the result
+// is certain by Shewchuk's bound for this expression (errboundA, "Adaptive Precision
+// Floating-Point Arithmetic and Fast Robust Geometric Predicates", 1997), else CGAL's exact
+// filtered predicate.
+int orient3d(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const double ux = b[0] - a[0], uy = b[1] - a[1], uz = b[2] - a[2];
+  const double vx = c[0] - a[0], vy = c[1] - a[1], vz = c[2] - a[2];
+  const double wx = d[0] - a[0], wy = d[1] - a[1], wz = d[2] - a[2];
+  const double m1 = vy * wz, m2 = vz * wy, m3 = vz * wx, m4 = vx * wz, m5 = vx * wy, m6 = vy * wx;
+  const double det = ux * (m1 - m2) + uy * (m3 - m4) + uz * (m5 - m6);
+  const double permanent = std::abs(ux) * (std::abs(m1) + std::abs(m2)) + std::abs(uy) * (std::abs(m3) + std::abs(m4)) +
+                           std::abs(uz) * (std::abs(m5) + std::abs(m6));
+  const double bound = 7.7715611723761027e-16 * permanent;
+  if (det > bound) return 1;
+  if (det < -bound) return -1;
+  return sign_of(CGAL::orientation(P3(a[0], a[1], a[2]), P3(b[0], b[1], b[2]), P3(c[0], c[1], c[2]), P3(d[0], d[1], d[2])));
+}
+
+// Where a centre exactly on the plane of (a, b, c) goes: +1 to the positive side when the
+// plane's normal (b - a) x (c - a) is lexicographically positive. Its x, y, z signs are exact 2D
+// orientations in the (y, z), (z, x) and (x, y) planes.
+int tie_side(const Vec3& a, const Vec3& b, const Vec3& c) {
+  int s = sign_of(CGAL::orientation(P2(a[1], a[2]), P2(b[1], b[2]), P2(c[1], c[2])));
+  if (s == 0) s = sign_of(CGAL::orientation(P2(a[2], a[0]), P2(b[2], b[0]), P2(c[2], c[0])));
+  if (s == 0) s = sign_of(CGAL::orientation(P2(a[0], a[1]), P2(b[0], b[1]), P2(c[0], c[1])));
+  return s;
+}
+
 }  // namespace
 
 std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, int threads,
                                  std::int64_t* overlaps, std::int64_t* degenerate) {
   const std::size_t n = grid.voxel_count();
-  std::vector<std::int32_t> claim(n, kNone);
+  // Claims (tet indices) are made in the output array itself, then turned into labels.
+  static_assert(sizeof(Label) == sizeof(std::int32_t));
+  std::vector<Label> claim(n, kNone);
   const IndexMap to_index(grid);
   const auto nt = static_cast<std::int64_t>(tets.tets.size());
   constexpr std::int64_t kChunk = 4096;
@@ -84,33 +115,20 @@ std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, i
     for (std::int64_t t = b; t < e; ++t) {
       if (tets.labels[static_cast<std::size_t>(t)] == 0) continue;
       const Tet& tet = tets.tets[static_cast<std::size_t>(t)];
-      std::array<P3, 4> v;
-      for (int i = 0; i < 4; ++i) {
-        const Vec3& p = tets.points[static_cast<std::size_t>(tet[i])];
-        v[i] = P3(p[0], p[1], p[2]);
-      }
-      if (CGAL::orientation(v[0], v[1], v[2], v[3]) == CGAL::COPLANAR) {
+      const Vec3* v[4];
+      for (int i = 0; i < 4; ++i) v[i] = &tets.points[static_cast<std::size_t>(tet[i])];
+      const int orientation = orient3d(*v[0], *v[1], *v[2], *v[3]);
+      if (orientation == 0) {
         ++flat;
         continue;
       }
       // Face f: the three other vertices, ordered so that the opposite vertex is on the
-      // positive side; tie[f]: the side a centre exactly on the plane is given to.
-      std::array<std::array<P3, 3>, 4> face;
-      std::array<int, 4> tie{};
+      // positive side (the table is for positive tets; a negative one swaps two of them).
+      static constexpr int kFaces[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+      std::array<std::array<const Vec3*, 3>, 4> face;
       for (int f = 0; f < 4; ++f) {
-        std::array<P3, 3> q;
-        for (int i = 0, k = 0; i < 4; ++i) {
-          if (i != f) q[k++] = v[i];
-        }
-        if (CGAL::orientation(q[0], q[1], q[2], v[f]) == CGAL::NEGATIVE) std::swap(q[1], q[2]);
-        face[f] = q;
-        // Inward normal (q1 - q0) x (q2 - q0): its x, y, z signs are 2D orientations in the
-        // (y, z), (z, x) and (x, y) planes.
-        const P3 &a = q[0], &bb = q[1], &cc = q[2];
-        int s = sign_of(CGAL::orientation(P2(a.y(), a.z()), P2(bb.y(), bb.z()), P2(cc.y(), cc.z())));
-        if (s == 0) s = sign_of(CGAL::orientation(P2(a.z(), a.x()), P2(bb.z(), bb.x()), P2(cc.z(), cc.x())));
-        if (s == 0) s = sign_of(CGAL::orientation(P2(a.x(), a.y()), P2(bb.x(), bb.y()), P2(cc.x(), cc.y())));
-        tie[f] = s;
+        face[f] = {v[kFaces[f][0]], v[kFaces[f][1]], v[kFaces[f][2]]};
+        if (orientation < 0) std::swap(face[f][1], face[f][2]);
       }
       Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
       for (int i = 0; i < 4; ++i) {
@@ -132,11 +150,10 @@ std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, i
         for (std::int64_t j = i0[1]; j <= i1[1]; ++j)
           for (std::int64_t i = i0[0]; i <= i1[0]; ++i) {
             const Vec3 c = grid.index_to_physical(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-            const P3 p(c[0], c[1], c[2]);
             bool inside = true;
             for (int f = 0; f < 4 && inside; ++f) {
-              const int s = sign_of(CGAL::orientation(face[f][0], face[f][1], face[f][2], p));
-              inside = s > 0 || (s == 0 && tie[f] > 0);
+              const int s = orient3d(*face[f][0], *face[f][1], *face[f][2], c);
+              inside = s > 0 || (s == 0 && tie_side(*face[f][0], *face[f][1], *face[f][2]) > 0);
             }
             if (!inside) continue;
             std::atomic_ref<std::int32_t> slot(claim[grid.index(i, j, k)]);
@@ -150,10 +167,7 @@ std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, i
     chunk_overlaps[static_cast<std::size_t>(c)] = extra;
     chunk_degenerate[static_cast<std::size_t>(c)] = flat;
   });
-  std::vector<Label> out(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (claim[i] != kNone) out[i] = tets.labels[static_cast<std::size_t>(claim[i])];
-  }
+  for (Label& c : claim) c = c == kNone ? 0 : tets.labels[static_cast<std::size_t>(c)];
   if (overlaps) {
     *overlaps = 0;
     for (auto x : chunk_overlaps) *overlaps += x;
@@ -162,7 +176,7 @@ std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, i
     *degenerate = 0;
     for (auto x : chunk_degenerate) *degenerate += x;
   }
-  return out;
+  return claim;
 }
 
 namespace {

@@ -88,7 +88,10 @@ json agreement_json(const meshing::AgreementReport& r, const LabelVolume& volume
               {"overlapping_voxels", r.overlapping_voxels},
               {"degenerate_tets", r.degenerate_tets},
               {"odd_crossing_lines", r.odd_crossing_lines},
-              {"seconds", r.seconds}};
+              {"seconds", r.seconds},
+              {"seconds_per_part", {{"voxelise", r.voxelise_seconds},
+                                    {"distances", r.distance_seconds},
+                                    {"components", r.components_seconds}}}};
 }
 
 }  // namespace labelmesh::pipelines

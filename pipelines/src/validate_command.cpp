@@ -4,6 +4,7 @@
 // built by validate_mesh() so that other writers (e.g. an HTML report) can use the same result.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -127,9 +128,12 @@ StatusOr<ValidateResult> validate_mesh(const ValidateRequest& request) {
   ao.threads = request.threads;
   ao.connectivity = request.connectivity;
   t = Clock::now();
+  const std::clock_t cpu0 = std::clock();
   const auto agreement = r.mesh.has_tets ? meshing::agreement_with_tets(volume, r.mesh.tets, ao)
                                          : meshing::agreement_with_surface(volume, r.mesh.surface, ao);
   timing["agreement"] = since(t);
+  // Process CPU time (all threads): on a loaded machine a steadier figure than wall time.
+  timing["agreement_cpu"] = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   json mesh{{"path", request.mesh_path},
             {"format", r.mesh.format},

@@ -67,6 +67,9 @@ struct AgreementReport {
   std::int64_t degenerate_tets = 0;
   std::int64_t odd_crossing_lines = 0;
   double seconds = 0;                     // wall time of the computation
+  // Its parts: voxelisation and counts; voxel boundary and distances; components (input
+  // components and, for tets, the face matching that also gives the interface surface).
+  double voxelise_seconds = 0, distance_seconds = 0, components_seconds = 0;
 };
 
 // Agreement of a labelled tet mesh (tets of label 0 are ignored) with `volume`. The interface
