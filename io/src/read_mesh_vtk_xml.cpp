@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -62,8 +63,39 @@ Attributes parse_attributes(std::string_view s) {
 struct DataArray {
   std::string section;  // Points, Cells, Polys, Verts, Lines, Strips, CellData, PointData, ...
   Attributes attr;
-  std::string_view text;  // element content (inline formats)
+  std::string_view text;  // element content (inline formats), child elements removed
+  std::shared_ptr<std::string> storage;  // holds `text` when child elements had to be cut out
 };
+
+// The element's own text: VTK puts <InformationKey> children (with <Value> numbers of their
+// own) inside a DataArray, which are not array data.
+void set_text(DataArray& a, std::string_view content) {
+  if (content.find('<') == std::string_view::npos) {
+    a.text = content;
+    return;
+  }
+  auto own = std::make_shared<std::string>();
+  int depth = 0;
+  for (std::size_t i = 0; i < content.size();) {
+    if (content[i] == '<') {
+      const std::size_t close = content.find('>', i);
+      if (close == std::string_view::npos) break;
+      const std::string_view tag = content.substr(i + 1, close - i - 1);
+      if (!tag.empty() && tag[0] == '/') {
+        --depth;
+      } else if (tag.empty() || tag.back() != '/') {
+        ++depth;
+      }
+      own->push_back(' ');
+      i = close + 1;
+      continue;
+    }
+    if (depth == 0) own->push_back(content[i]);
+    ++i;
+  }
+  a.storage = own;
+  a.text = *own;
+}
 
 int type_size(const std::string& t) {
   if (t == "Int8" || t == "UInt8" || t == "Char" || t == "UChar") return 1;
@@ -188,7 +220,7 @@ class Reader {
         if (!self_closing) {
           const std::size_t end = xml.find("</DataArray>", i);
           if (end == std::string_view::npos) return bad("DataArray '" + attr.get("Name") + "' is not closed");
-          a.text = xml.substr(i, end - i);
+          set_text(a, xml.substr(i, end - i));
           i = end + 12;
         }
         arrays_.push_back(a);

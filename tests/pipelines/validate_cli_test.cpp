@@ -1,5 +1,6 @@
 // `labelmesh validate` end to end: labelmesh's own meshes of the demo in every tet format and as
-// a surface, the same mesh rewritten by meshio (MSH 2.2, Medit, zlib-compressed base64 .vtu), a
+// a surface, the same mesh rewritten by meshio (MSH 2.2, Medit, zlib-compressed base64 .vtu), by
+// VTK (ascii, big-endian zlib binary, appended base64, appended zlib) and by gmsh (4.1, 2.2), a
 // mesh shifted by one voxel (Dice as computed here from the phantom), a mesh missing a label,
 // and bad files (exit 3, the file named, nothing written). Also the agreement section that
 // `labelmesh demo` writes by default.
@@ -150,8 +151,35 @@ TEST_F(ValidateCli, MeshesWrittenByMeshioAndAShiftedOne) {
                             "m2 = meshio.Mesh(original, [('tetra', m.cells[0].data[keep])], cell_data={'material': [mat[0][keep]]})\n"
                             "meshio.write('" + (d / "no9.vtu").string() + "', m2)\n");
   ASSERT_EQ(py.code, 0) << py.output;
+  // VTK's own writer in the modes its XML format allows.
+  const auto vtk = python(d, "import vtk\n"
+                             "r = vtk.vtkXMLUnstructuredGridReader()\n"
+                             "r.SetFileName('" + (dir_ / "demo" / "tets.vtu").string() + "')\n"
+                             "r.Update()\n"
+                             "def write(name, mode, header64, big, zlib, encode=False):\n"
+                             "    w = vtk.vtkXMLUnstructuredGridWriter()\n"
+                             "    w.SetInputData(r.GetOutput())\n"
+                             "    w.SetFileName('" + d.string() + "/' + name)\n"
+                             "    mode(w)\n"
+                             "    w.SetHeaderTypeToUInt64() if header64 else w.SetHeaderTypeToUInt32()\n"
+                             "    w.SetByteOrderToBigEndian() if big else w.SetByteOrderToLittleEndian()\n"
+                             "    w.SetCompressorTypeToZLib() if zlib else w.SetCompressorTypeToNone()\n"
+                             "    w.SetEncodeAppendedData(encode)\n"
+                             "    assert w.Write() == 1\n"
+                             "write('vtk_ascii.vtu', lambda w: w.SetDataModeToAscii(), False, False, False)\n"
+                             "write('vtk_binary_be32_zlib.vtu', lambda w: w.SetDataModeToBinary(), False, True, True)\n"
+                             "write('vtk_appended_b64.vtu', lambda w: w.SetDataModeToAppended(), True, False, False, True)\n"
+                             "write('vtk_appended_zlib.vtu', lambda w: w.SetDataModeToAppended(), True, False, True)\n");
+  ASSERT_EQ(vtk.code, 0) << vtk.output;
+  // Gmsh itself rewriting our .msh (its own 4.1 and 2.2 writers).
+  for (const char* f : {"msh41", "msh22"}) {
+    const auto g = run_cmd("gmsh " + (dir_ / "demo" / "tets.msh").string() + " -0 -format " + f + " -o " +
+                           (d / (std::string("gmsh_") + f + ".msh")).string());
+    ASSERT_EQ(g.code, 0) << g.output;
+  }
   const auto own = per_label(read_json(dir_ / "demo" / "report.json"));
-  for (const std::string f : {"m22.msh", "m.mesh", "m.vtu"}) {
+  for (const std::string f : {"m22.msh", "m.mesh", "m.vtu", "vtk_ascii.vtu", "vtk_binary_be32_zlib.vtu",
+                              "vtk_appended_b64.vtu", "vtk_appended_zlib.vtu", "gmsh_msh41.msh", "gmsh_msh22.msh"}) {
     SCOPED_TRACE(f);
     const json r = validate(d / f, f);
     const auto got = per_label(r);
