@@ -261,8 +261,19 @@ TEST(Agreement, RawSurfaceOfSplitBallReproducesTheVoxels) {
     EXPECT_LT(a.distance.mean, 0.3) << l;
     EXPECT_LE(a.distance.hd95, a.distance.max);
   }
-  // Thread count does not change the voxelisation.
+  // Thread count changes nothing in the report.
   EXPECT_EQ(meshing::voxelise_surface(v, *s, 1), meshing::voxelise_surface(v, *s, 2));
+  const auto r1 = agreement_with_surface(v, *s, {.threads = 1});
+  const auto r3 = agreement_with_surface(v, *s, {.threads = 3});
+  ASSERT_EQ(r1.per_label.size(), r3.per_label.size());
+  for (std::size_t i = 0; i < r1.per_label.size(); ++i) {
+    const auto &a = r1.per_label[i], &b = r3.per_label[i];
+    EXPECT_EQ(a.mesh_voxels, b.mesh_voxels);
+    EXPECT_EQ(a.distance.mean, b.distance.mean);
+    EXPECT_EQ(a.distance.hd95, b.distance.hd95);
+    EXPECT_EQ(a.distance.max, b.distance.max);
+    EXPECT_EQ(a.mesh_components, b.mesh_components);
+  }
 }
 
 TEST(Agreement, SurfacePiecesTouchingAlongAnEdgeStayApart) {

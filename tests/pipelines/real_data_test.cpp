@@ -1,6 +1,7 @@
 // The extraction and smoothing guarantees on every real segmentation in tests/data, read
 // through the io module: every label present and closed, raw volume = voxel count x voxel
-// volume, no self-intersection in the raw surface, smoothing keeps large labels' volumes.
+// volume, no self-intersection in the raw surface, smoothing keeps large labels' volumes, and
+// the raw surface voxelises back to the input exactly.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -9,6 +10,7 @@
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/io/read_label_image.h"
+#include "labelmesh/meshing/agreement.h"
 #include "labelmesh/meshing/validate.h"
 
 namespace labelmesh {
@@ -33,6 +35,17 @@ TEST_P(RealData, RawSurfaceIsClosedExactAndClean) {
   for (const auto& [l, n] : voxels) {
     EXPECT_EQ(open.at(l), 0) << "label " << l;
     EXPECT_NEAR(vol.at(l), n * v.voxel_volume(), 1e-9 * n * v.voxel_volume()) << "label " << l;
+  }
+  // Voxelised back by ray parity (meshing::voxelise_surface, the agreement report's rule for
+  // surfaces), the raw surface gives exactly the input labels: it separates every voxel centre.
+  {
+    std::int64_t overlaps = -1, odd = -1;
+    const auto back = meshing::voxelise_surface(v, m, 0, &overlaps, &odd);
+    EXPECT_EQ(overlaps, 0);
+    EXPECT_EQ(odd, 0);
+    std::int64_t differ = 0;
+    for (std::size_t i = 0; i < back.size(); ++i) differ += back[i] != v.labels[i];
+    EXPECT_EQ(differ, 0);
   }
   if (m.triangles.size() < 3000000) {  // CGAL check on the smaller files (keeps the suite short)
     const auto report = meshing::validate_surface(m);
