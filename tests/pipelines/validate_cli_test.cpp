@@ -107,6 +107,21 @@ TEST_F(ValidateCli, DemoReportHasAgreementByDefault) {
   }
 }
 
+TEST_F(ValidateCli, SurfaceOnlyRunMeasuresTheSurface) {
+  const fs::path out = dir_ / "no_tets";
+  const auto r = run("demo --size 32 --no-tets -q -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json a = read_json(out / "report.json")["agreement"];
+  EXPECT_EQ(a["source"], "surface");
+  EXPECT_EQ(a["per_label"].size(), 9u);
+  EXPECT_GT(a["summary"]["min_dice"].get<double>(), 0.8);
+  EXPECT_EQ(a["odd_crossing_lines"], 0);
+  // --no-agreement leaves the section out.
+  const auto r2 = run("demo --size 32 --no-tets --no-agreement -q -o " + out.string());
+  ASSERT_EQ(r2.code, 0) << r2.output;
+  EXPECT_FALSE(read_json(out / "report.json").contains("agreement"));
+}
+
 TEST_F(ValidateCli, OwnMeshesInEveryFormatAgree) {
   const json pipeline = read_json(dir_ / "demo" / "report.json");
   const auto expected = per_label(pipeline);
