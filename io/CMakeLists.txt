@@ -4,6 +4,7 @@ enable_language(C)
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta
              ITKIOGDCM ITKImageIntensity)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)  # libpng: PNG pictures in report.html (encode_png)
 file(GLOB LABELMESH_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(NOT LABELMESH_IO_SOURCES)  # module still empty: keep the build configurable
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp "")
@@ -13,7 +14,7 @@ add_library(labelmesh_io ${LABELMESH_IO_SOURCES})
 add_library(labelmesh::io ALIAS labelmesh_io)
 target_include_directories(labelmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(labelmesh_io PUBLIC labelmesh_core PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB)
+target_link_libraries(labelmesh_io PUBLIC labelmesh_core PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB PNG::PNG)
 
 # The io tests build their fixtures with ITK writers (every pixel type, a DICOM series) and zlib
 # (gzip-encoded .seg.nrrd). This interface target carries those dependencies to io_tests only;

@@ -3,7 +3,8 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
-file(GLOB LABELMESH_PIPELINES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB LABELMESH_PIPELINES_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/src/report/*.cpp)  # report/: report.html, one file per concern
 list(FILTER LABELMESH_PIPELINES_SOURCES EXCLUDE REGEX ".*/main\\.cpp$")
 if(NOT LABELMESH_PIPELINES_SOURCES)  # module still empty: keep the build configurable
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp "")

@@ -8,9 +8,11 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev  # CGAL 5.5: exact predicates, box intersection (meshing)
   libtet1.5-dev            # TetGen 1.5 (tetra), AGPL
   libeigen3-dev libtbb-dev zlib1g-dev
+  libpng-dev               # PNG pictures in report.html (io/encode_png)
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev  # CLI, JSON report, TOML config
   libgtest-dev libbenchmark-dev  # tests and benchmarks
   python3 python3-vtk9 python3-meshio gmsh  # independent readers used by the tests
+  chromium                 # headless browser test of report.html
 )
 missing=()
 for p in "${packages[@]}"; do

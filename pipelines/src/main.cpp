@@ -27,6 +27,7 @@
 #include "labelmesh/io/write_tets.h"
 #include "labelmesh/pipelines/config.h"
 #include "labelmesh/pipelines/pipeline.h"
+#include "labelmesh/pipelines/report_html.h"
 
 namespace {
 
@@ -82,6 +83,8 @@ struct CliSettings {
   std::vector<std::string> max_volume_label;
   std::string preset;
   std::string config;
+  bool no_html = false;
+  bool report_label_slices = false;
 };
 
 const std::set<std::string> kFormats = {"vtp", "vtk", "stl", "obj", "ply", "vtu", "msh", "mesh", "inp", "feb", "tetgen"};
@@ -134,6 +137,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_flag("--flatten-layers", s.flatten_layers, "Flatten an overlapping multi-layer .seg.nrrd (highest layer wins)");
   app->add_option("--formats", s.formats, "Comma-separated outputs: vtp,vtk,stl,obj,ply (surface); vtu,msh,mesh,inp,feb,tetgen (tets)")
       ->capture_default_str();
+  app->add_flag("--no-html", s.no_html, "Do not write report.html (default: written beside report.json)");
+  app->add_flag("--report-label-slices", s.report_label_slices,
+                "report.html: also three slices through each label's centroid (default: off)");
   app->add_option("--space", s.space, "Coordinate frame of the outputs: LPS (ITK, default) or RAS (3D Slicer models)")
       ->capture_default_str()->check(CLI::IsMember({"LPS", "RAS"}));
 }
@@ -377,9 +383,24 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
     }
   }
   for (const auto& n : outputs.staged_names()) written.push_back(n);
+  if (!s.no_html) written.push_back("report.html");
   written.push_back("report.json");
   report["outputs"] = {{"folder", s.output}, {"space", s.space}, {"files", written}};
   report["timing_seconds"]["write"] = std::chrono::duration<double>(Clock::now() - tw).count();
+  if (st.ok() && !s.no_html) {
+    // report.html shows the meshes in the input's frame (LPS), whatever --space the files use.
+    const auto th = Clock::now();
+    if (s.space == "RAS") {
+      to_ras(r.surface.points);
+      to_ras(r.tets.points);
+    }
+    report["timing_seconds"]["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
+    pipelines::ReportHtmlOptions ho;
+    ho.label_slices = s.report_label_slices;
+    check(pipelines::write_report_html(report.dump(), image.volume, r.surface, r.tets, table, ho,
+                                       outputs.stage("report.html")));
+    report["timing_seconds"]["report_html"] = std::chrono::duration<double>(Clock::now() - th).count();
+  }
   report["timing_seconds"]["total"] = std::chrono::duration<double>(Clock::now() - t0).count();
   report["peak_memory_mb"] = peak_rss_mb();
   if (st.ok()) {
