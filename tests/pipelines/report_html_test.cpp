@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -382,7 +383,7 @@ window.addEventListener('load',function(){
   const json px = json::parse(py.substr(py.find('{')));
   EXPECT_EQ(px["width"].get<int>(), 1280);
   for (auto& [c, n] : px["counts"].items()) EXPECT_GT(n.get<int>(), 1500) << "colour #" << c << " hardly in the screenshot";
-  fs::remove_all(d);
+  if (!std::getenv("LABELMESH_KEEP_TEST_OUTPUT")) fs::remove_all(d);  // keep to look at the page
 }
 
 }  // namespace

@@ -197,7 +197,7 @@ td.cell-warn{background:var(--warn-bg);color:var(--warn);font-weight:600}
 .legend .sw{width:22px;height:22px;vertical-align:-6px}
 .gallery{display:flex;flex-wrap:wrap;gap:16px;align-items:flex-start}
 figure{margin:0}figcaption{font-size:12px;color:var(--muted);margin-top:4px;max-width:420px}
-.slice{position:relative;display:inline-block;line-height:0;padding:14px;background:#202026;border-radius:6px}
+.slice{position:relative;display:inline-block;line-height:0;padding:13px;background:#202026;border-radius:6px}
 .slice img{image-rendering:pixelated;display:block}
 .ol{position:absolute;color:#e6e6e6;font:600 11px/1 system-ui,sans-serif}
 .ol.l{left:3px;top:50%}.ol.r{right:3px;top:50%}.ol.t{top:2px;left:50%}.ol.b{bottom:2px;left:50%}
@@ -211,9 +211,9 @@ svg .band-pass{fill:#e3f4e8}svg .band-warn{fill:#fff6dc}
 .note{background:var(--soft);border-left:3px solid #a0a8b2;padding:6px 10px;margin:8px 0;color:#39424d;font-size:13px}
 .small{font-size:12px;color:var(--muted)}
 details summary{cursor:pointer;color:#2d5d9a;margin:8px 0}
-.scroll{overflow-x:auto}
+.scroll{overflow-x:auto}table.narrow{width:auto;min-width:360px}
 table.labels{font-size:12.5px}table.labels td{white-space:nowrap}table.labels td.small{white-space:normal;min-width:160px}
-table.labels th{font-size:11.5px;padding:5px 6px}table.labels td{padding:4px 6px}
+table.labels th{font-size:11.5px;padding:5px 6px;white-space:normal;vertical-align:bottom}table.labels td{padding:4px 6px}
 code{font-family:ui-monospace,SFMono-Regular,Menlo,Consolas,monospace;font-size:12.5px}
 )CSS";
 
@@ -317,8 +317,13 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
       }
     }
   }
+  // Without a "quality" section the dihedral angles come from the tets (one pass).
   std::vector<std::pair<Label, double>> computed_min_dihedral;
-  if (!quality && !tets.tets.empty()) computed_min_dihedral = min_dihedral_per_label(tets);
+  const bool quality_histogram = quality && array(*quality, "dihedral_bins_deg");
+  AngleHistogram computed_dihedral;
+  if (!quality_histogram && !tets.tets.empty()) {
+    computed_dihedral = dihedral_histogram(tets, default_dihedral_edges(), quality ? nullptr : &computed_min_dihedral);
+  }
   std::string vol_diff_source;
   std::vector<Row> rows;
   for (const auto& [l, ext] : extents.per_label) {
@@ -403,7 +408,7 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   // ---------- angle histograms ----------
   AngleHistogram dihedral, tri_angles;
   std::string dihedral_source, tri_source;
-  if (quality && array(*quality, "dihedral_bins_deg")) {
+  if (quality_histogram) {
     for (const json& e : (*quality)["dihedral_bins_deg"]) dihedral.edges_deg.push_back(e.get<double>());
     dihedral.counts.assign(dihedral.edges_deg.size() > 1 ? dihedral.edges_deg.size() - 1 : 0, 0.0);
     for (const auto& [l, q] : quality_labels) {
@@ -414,7 +419,7 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
     }
     dihedral_source = "report.json quality";
   } else if (!tets.tets.empty()) {
-    dihedral = dihedral_histogram(tets, default_dihedral_edges());
+    dihedral = std::move(computed_dihedral);
     dihedral_source = "computed from the tets for this page";
   }
   const json* qsurf = quality ? object(*quality, "surface") : nullptr;
@@ -625,8 +630,8 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   // Per-label table.
   h += "<h2 id=\"labels\">Labels <span class=\"small\">(worst first; click a column to sort)</span></h2>\n";
   h += "<div class=\"scroll\"><table class=\"sortable labels\"><thead><tr><th>Status</th><th>Label</th><th>Name</th><th>Voxels</th><th>Volume mm&#179;</th>"
-       "<th>Dice</th><th>Vol. diff %</th><th>HD95 mm</th><th>HD95 vox</th><th>Mean dist mm</th><th>Max dist mm</th>"
-       "<th>Components in&#8594;out</th><th>Lost</th><th>Tets</th><th>Min dihedral &#176;</th><th>Problems</th></tr></thead><tbody>\n";
+       "<th>Dice</th><th>Volume diff. %</th><th>HD95 mm</th><th>HD95 voxels</th><th>Mean dist. mm</th><th>Max dist. mm</th>"
+       "<th>Components in&#8594;out</th><th>Lost comp.</th><th>Tets</th><th>Min dihedral &#176;</th><th>Problems</th></tr></thead><tbody>\n";
   for (const Row& r : rows) {
     h += "<tr>" + td(badge(r.verdict), std::to_string(static_cast<int>(r.verdict)), "") +
          td(std::to_string(r.label), std::to_string(r.label)) +
@@ -821,14 +826,14 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   // Details.
   h += "<h2 id=\"details\">Run details</h2>\n";
   if (const json* t = object(rep, "timing_seconds")) {
-    h += "<table><thead><tr><th>Stage</th><th>Seconds</th></tr></thead><tbody>";
+    h += "<table class=\"narrow\"><thead><tr><th>Stage</th><th>Seconds</th></tr></thead><tbody>";
     for (auto it = t->begin(); it != t->end(); ++it) {
       if (it.value().is_number()) h += "<tr><td>" + html_escape(it.key()) + "</td><td class=\"num\">" + fmt(it.value().get<double>(), "%.3f") + "</td></tr>";
     }
     h += "</tbody></table>\n";
   }
   if (const json* cfg = object(rep, "config")) {
-    h += "<details><summary>Configuration</summary><table><tbody>";
+    h += "<details><summary>Configuration</summary><table class=\"narrow\"><tbody>";
     for (auto it = cfg->begin(); it != cfg->end(); ++it) {
       h += "<tr><td><code>" + html_escape(it.key()) + "</code></td><td><code>" +
            html_escape(it.value().is_string() ? it.value().get<std::string>() : it.value().dump()) + "</code></td></tr>";

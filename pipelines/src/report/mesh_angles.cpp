@@ -62,27 +62,23 @@ std::vector<double> default_triangle_angle_edges() {
   return e;
 }
 
-AngleHistogram dihedral_histogram(const TetMesh& tets, const std::vector<double>& edges) {
+AngleHistogram dihedral_histogram(const TetMesh& tets, const std::vector<double>& edges,
+                                  std::vector<std::pair<Label, double>>* min_per_label) {
   AngleHistogram h = empty_histogram(edges);
-  double a[6];
-  for (const Tet& t : tets.tets) {
-    if (!tet_dihedrals(tets, t, a)) continue;
-    for (double d : a) add(h, d);
-  }
-  return h;
-}
-
-std::vector<std::pair<Label, double>> min_dihedral_per_label(const TetMesh& tets) {
   std::map<Label, double> m;
   double a[6];
   for (std::size_t i = 0; i < tets.tets.size(); ++i) {
     if (!tet_dihedrals(tets, tets.tets[i], a)) continue;
-    const double lo = *std::min_element(a, a + 6);
-    const Label l = i < tets.labels.size() ? tets.labels[i] : 0;
-    auto [it, fresh] = m.try_emplace(l, lo);
-    if (!fresh) it->second = std::min(it->second, lo);
+    for (double d : a) add(h, d);
+    if (min_per_label) {
+      const double lo = *std::min_element(a, a + 6);
+      const Label l = i < tets.labels.size() ? tets.labels[i] : 0;
+      auto [it, fresh] = m.try_emplace(l, lo);
+      if (!fresh) it->second = std::min(it->second, lo);
+    }
   }
-  return {m.begin(), m.end()};
+  if (min_per_label) min_per_label->assign(m.begin(), m.end());
+  return h;
 }
 
 AngleHistogram triangle_angle_histogram(const SurfaceMesh& surface, const std::vector<double>& edges) {

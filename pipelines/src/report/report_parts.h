@@ -88,10 +88,10 @@ struct AngleHistogram {
 // The "quality" section's dihedral bins, and 5-degree bins for triangle angles.
 std::vector<double> default_dihedral_edges();
 std::vector<double> default_triangle_angle_edges();
-// The 6 dihedral angles of every tet with positive volume.
-AngleHistogram dihedral_histogram(const TetMesh& tets, const std::vector<double>& edges);
-// Smallest dihedral angle per label (positive-volume tets).
-std::vector<std::pair<Label, double>> min_dihedral_per_label(const TetMesh& tets);
+// The 6 dihedral angles of every tet with positive volume; when `min_per_label` is given it
+// receives the smallest dihedral angle per label (ascending label).
+AngleHistogram dihedral_histogram(const TetMesh& tets, const std::vector<double>& edges,
+                                  std::vector<std::pair<Label, double>>* min_per_label = nullptr);
 // The 3 angles of every non-degenerate triangle.
 AngleHistogram triangle_angle_histogram(const SurfaceMesh& surface, const std::vector<double>& edges);
 

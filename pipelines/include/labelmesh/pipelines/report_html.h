@@ -38,9 +38,9 @@ struct ReportHtmlOptions {
   ReportThresholds thresholds;
   bool label_slices = false;  // also three slices through each label's centroid
   int max_label_slices = 24;  // at most this many labels get their own slices (largest first)
-  int slice_pixels = 360;     // longer side of the three main slices, px (square pixels in mm)
+  int slice_pixels = 340;     // longer side of the three main slices, px (square pixels in mm)
   int label_slice_pixels = 200;  // longer side of per-label slices, px
-  int view_pixels = 300;      // side of each rendered surface view, px (4 views)
+  int view_pixels = 264;      // side of each rendered surface view, px (4 views)
   std::string title;          // page title; empty: "labelmesh report: <input path>"
 };
 
