@@ -308,6 +308,21 @@ TEST(ReportHtmlCli, WrittenByDefaultOffWithNoHtml) {
   const int labels = static_cast<int>(rep["input"]["labels"].size()) - 1;  // without background
   EXPECT_EQ(count(html, "<img src=\"data:image/png;base64,"), 3 + 3 * labels + 4);
   EXPECT_NE(html.find("segment_1"), std::string::npos);
+  // --space RAS writes RAS meshes, but the page shows them over the image in its own frame:
+  // the same cut contours as the LPS run.
+  out = run(std::string(LABELMESH_CLI) + " demo --size 28 -q --space RAS -o " + (d / "ras").string(), &code);
+  ASSERT_EQ(code, 0) << out;
+  static const std::regex segments(R"re((\d+) contour segments)re");
+  auto segment_counts = [](const std::string& page) {
+    std::vector<std::string> n;
+    for (auto it = std::sregex_iterator(page.begin(), page.end(), segments); it != std::sregex_iterator(); ++it) n.push_back((*it)[1]);
+    return n;
+  };
+  const std::string ras_html = slurp(d / "ras" / "report.html");
+  const auto lps_counts = segment_counts(html.substr(0, html.find("<h3>")));  // the three main slices
+  ASSERT_EQ(lps_counts.size(), 3u);
+  EXPECT_EQ(segment_counts(ras_html), lps_counts);
+  for (const auto& n : lps_counts) EXPECT_GT(std::stoi(n), 10);
   out = run(std::string(LABELMESH_CLI) + " demo --size 28 -q --no-html -o " + (d / "b").string(), &code);
   ASSERT_EQ(code, 0) << out;
   EXPECT_TRUE(fs::exists(d / "b" / "report.json"));

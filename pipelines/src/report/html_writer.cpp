@@ -727,7 +727,7 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
         const std::int64_t idx = std::clamp<std::int64_t>(std::llround(at[axis]), 0, volume.dims[axis] - 1);
         const SlicePicture pic = render_slice(volume, surface, ip, axis, idx, lo, hi, pixel_mm, table);
         g += slice_figure(pic, pic.plane + " &#183; " + kAxisName[axis] + " = " + std::to_string(idx) + what + " &#183; " +
-                                   fmt(pic.pixel_mm, "%.3g") + " mm/px &#183; " + fmt_int(static_cast<double>(pic.contour_segments)) +
+                                   fmt(pic.pixel_mm, "%.3g") + " mm/px &#183; " + std::to_string(pic.contour_segments) +
                                    " contour segments");
       }
       return g + "</div>\n";
