@@ -28,7 +28,10 @@ std::string fmt(double v, const char* f = "%.3g") {
   if (!std::isfinite(v)) return "&#8212;";
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  std::string s = buf;
+  // "-0.00": a tiny negative value printed as zero reads as a sign error; show it unsigned.
+  if (s[0] == '-' && s.find_first_not_of("0.", 1) == std::string::npos) s = (std::string(f).find('+') != std::string::npos ? "+" : "") + s.substr(1);
+  return s;
 }
 std::string fmt_int(double v) {
   char buf[64];
@@ -496,7 +499,6 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
       c.verdict = grade_high(*w->dice, th.dice_pass, th.dice_warn);
       c.value = fmt(*w->dice, "%.4f") + " &#8212; " + label_ref(*w);
       c.source = "agreement";
-      if (const json* sm = object(*agreement, "voxelisation"); sm) {}
       if (agreement->contains("voxelisation") && (*agreement)["voxelisation"].is_string()) {
         c.source += ": " + html_escape((*agreement)["voxelisation"].get<std::string>());
       }
