@@ -494,6 +494,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::IsMember({6, 26}));
   validate->add_option("--threads", validate_request.threads, "Worker threads, 0 = all cores")->capture_default_str()->check(CLI::NonNegativeNumber);
   validate->add_flag("-q,--quiet", validate_quiet, "No summary on stderr");
+  bool validate_no_html = false;
+  validate->add_flag("--no-html", validate_no_html, "Write report.json only (default: report.html too)");
   validate->footer(kExitCodes);
   for (CLI::App* sub : {mesh, demo}) {
     for (CLI::Option* opt : sub->get_options()) {
@@ -510,7 +512,10 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitUsage;
   }
   try {
-    if (validate->parsed()) return pipelines::run_validate_command(validate_request, validate_quiet);
+    if (validate->parsed()) {
+      validate_request.html = !validate_no_html;
+      return pipelines::run_validate_command(validate_request, validate_quiet);
+    }
     if (mesh->parsed()) return execute("mesh", mesh, mesh_run, argv[0]);
     return execute("demo", demo, demo_run, argv[0]);
   } catch (const std::exception& e) {

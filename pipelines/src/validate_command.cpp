@@ -17,6 +17,7 @@
 #include "labelmesh/io/label_table.h"
 #include "labelmesh/io/output_set.h"
 #include "labelmesh/meshing/agreement.h"
+#include "labelmesh/pipelines/report_html.h"
 #include "labelmesh/pipelines/validate.h"
 #include "labelmesh/tetra/tet_quality.h"
 
@@ -218,6 +219,15 @@ int run_validate_command(const ValidateRequest& request, bool quiet) {
   out << result->report_json << "\n";
   out.close();
   if (!out) return fail(path + ": cannot write", 6);
+  if (request.html) {
+    // The same page as `labelmesh mesh` writes; a tet mesh is drawn by its interface surface.
+    const SurfaceMesh surface = result->mesh.has_tets ? meshing::tet_interface_surface(result->mesh.tets)
+                                                      : result->mesh.surface;
+    const Status st = write_report_html(result->report_json, result->reference.volume, surface,
+                                        result->mesh.has_tets ? result->mesh.tets : TetMesh{},
+                                        result->table, ReportHtmlOptions{}, outputs.stage("report.html"));
+    if (!st.ok()) return fail(st.message(), 1);
+  }
   if (Status st = outputs.commit(); !st.ok()) return fail(st.message(), 6);
   if (!quiet) {
     const auto j = json::parse(result->report_json);

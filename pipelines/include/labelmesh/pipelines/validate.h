@@ -20,6 +20,7 @@ struct ValidateRequest {
   int threads = 0;             // 0 = all cores
   int connectivity = 6;        // of the input's components: 6 or 26
   bool flatten_layers = false; // as ReadOptions::flatten_layers for a .seg.nrrd reference
+  bool html = true;            // also write report.html (pipelines/report_html.h)
 };
 
 struct ValidateResult {
