@@ -2,6 +2,7 @@
 //
 //   labelmesh mesh INPUT -o OUTDIR [options]
 //   labelmesh demo -o OUTDIR [--size N] [options]
+//   labelmesh batch INPUT... -o OUTDIR [--jobs N] [options]   (batch_command.cpp)
 //
 // This file only parses options, reads the input, calls pipelines::run_pipeline and writes the
 // outputs through io::OutputSet (all or nothing). Exit codes are listed in kExitCodes.
@@ -27,6 +28,7 @@
 #include "labelmesh/io/write_tets.h"
 #include "labelmesh/pipelines/config.h"
 #include "labelmesh/pipelines/pipeline.h"
+#include "batch_command.h"
 
 namespace {
 
@@ -408,10 +410,31 @@ std::string find_arg(const std::vector<std::string>& args, const std::string& na
   return {};
 }
 
+// `labelmesh batch` gives its mesh options to every case: check them once with the mesh parser.
+int check_mesh_options(const std::vector<std::string>& options) {
+  CLI::App app{"labelmesh batch"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  Run run;
+  app.add_option("input", run.s.input)->required();
+  add_pipeline_options(&app, run.s, run.o);
+  std::vector<std::string> args{"INPUT", "-o", "OUTDIR"};
+  args.insert(args.end(), options.begin(), options.end());
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return fail(std::string("batch: mesh options: ") + e.what(), kExitUsage);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "batch") {
+    return pipelines::run_batch_command({args.begin() + 1, args.end()}, argv[0], check_mesh_options);
+  }
   // Settings from --preset and --config go before the command-line arguments (the last value
   // of an option wins), right after the subcommand.
   if (!args.empty() && (args[0] == "mesh" || args[0] == "demo")) {
@@ -451,6 +474,7 @@ int main(int argc, char** argv) {
   demo->add_option("--size", demo_run.s.size, "Phantom size in voxels per axis")->capture_default_str()->check(CLI::Range(8, 1024));
   add_pipeline_options(demo, demo_run.s, demo_run.o);
   demo->footer(kExitCodes);
+  app.add_subcommand("batch", "Mesh a cohort through the Snakemake workflow (see labelmesh batch --help)");
   for (CLI::App* sub : {mesh, demo}) {
     for (CLI::Option* opt : sub->get_options()) {
       if (opt->get_lnames().size() && (opt->get_lnames()[0] == "merge" || opt->get_lnames()[0] == "max-volume-label")) {
