@@ -11,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev  # CLI, JSON report, TOML config
   libgtest-dev libbenchmark-dev  # tests and benchmarks
   python3 python3-vtk9 python3-meshio gmsh  # independent readers used by the tests
+  snakemake                # cohort workflow (pipelines/workflow) behind `labelmesh batch`
 )
 missing=()
 for p in "${packages[@]}"; do

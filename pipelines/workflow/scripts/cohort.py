@@ -162,8 +162,10 @@ def case_row(outdir, case, input_path):
         row["seconds"] = round(sec, 3) if isinstance(sec, (int, float)) else ""
         if os.path.exists(os.path.join(folder, "report.failed.json")):
             row["report"] = f"{case}/report.failed.json"
+    elif os.path.isdir(folder):
+        row["message"] = "the job ended without a status record (killed, out of memory or time?)"
     else:
-        row["message"] = "not run (no result in the case folder)"
+        row["message"] = "not run"
     return row
 
 
