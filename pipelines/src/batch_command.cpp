@@ -54,7 +54,8 @@ const char* kUsage =
     "Batch options:\n"
     "  -o,--output OUTDIR  output folder (required); nothing is written outside it\n"
     "  -j,--jobs N         cases run at once (default 1; with --profile: jobs submitted at once)\n"
-    "  --threads N         threads per case, declared to Snakemake (default: cores / jobs)\n"
+    "  --threads N         threads per case, declared to Snakemake (default: cores / jobs;\n"
+    "                      with --profile: 1)\n"
     "  --mem-mb MB         memory per case, a Snakemake resource (default 4096)\n"
     "  --runtime MIN       time limit per case in minutes, a resource (default 120)\n"
     "  --profile P         Snakemake profile: a folder, or a name shipped in the workflow's\n"
@@ -264,7 +265,10 @@ int run_batch_command(const std::vector<std::string>& args, const std::string& e
   }
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   const int jobs = b.jobs > 0 ? b.jobs : 1;
-  const int threads = b.threads > 0 ? b.threads : std::max(1, static_cast<int>(cores) / jobs);
+  // Locally the cores are shared among the jobs; on a cluster a case asks for 1 unless told.
+  const int threads = b.threads > 0      ? b.threads
+                      : profile.empty() ? std::max(1, static_cast<int>(cores) / jobs)
+                                        : 1;
   // No __pycache__ next to the workflow's scripts: nothing is written outside OUTDIR.
   setenv("PYTHONDONTWRITEBYTECODE", "1", 1);
   const char* python_env = std::getenv("LABELMESH_PYTHON");
