@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev  # tests and benchmarks
   python3 python3-vtk9 python3-meshio gmsh  # independent readers used by the tests
   chromium                 # headless browser test of report.html
+  snakemake                # cohort workflow (pipelines/workflow) behind `labelmesh batch`
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -3,6 +3,7 @@
 //   labelmesh mesh INPUT -o OUTDIR [options]
 //   labelmesh demo -o OUTDIR [--size N] [options]
 //   labelmesh validate MESH --reference SEG [-o OUTDIR]   (pipelines/src/validate_command.cpp)
+//   labelmesh batch INPUT... -o OUTDIR [--jobs N] [options]   (batch_command.cpp)
 //
 // This file only parses options, reads the input, calls pipelines::run_pipeline and writes the
 // outputs through io::OutputSet (all or nothing). Exit codes are listed in kExitCodes.
@@ -30,6 +31,7 @@
 #include "labelmesh/pipelines/pipeline.h"
 #include "labelmesh/pipelines/report_html.h"
 #include "labelmesh/pipelines/validate.h"
+#include "batch_command.h"
 
 namespace {
 
@@ -439,10 +441,31 @@ std::string find_arg(const std::vector<std::string>& args, const std::string& na
   return {};
 }
 
+// `labelmesh batch` gives its mesh options to every case: check them once with the mesh parser.
+int check_mesh_options(const std::vector<std::string>& options) {
+  CLI::App app{"labelmesh batch"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  Run run;
+  app.add_option("input", run.s.input)->required();
+  add_pipeline_options(&app, run.s, run.o);
+  std::vector<std::string> args{"INPUT", "-o", "OUTDIR"};
+  args.insert(args.end(), options.begin(), options.end());
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return fail(std::string("batch: mesh options: ") + e.what(), kExitUsage);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "batch") {
+    return pipelines::run_batch_command({args.begin() + 1, args.end()}, argv[0], check_mesh_options);
+  }
   // Settings from --preset and --config go before the command-line arguments (the last value
   // of an option wins), right after the subcommand.
   if (!args.empty() && (args[0] == "mesh" || args[0] == "demo")) {
@@ -497,6 +520,7 @@ int main(int argc, char** argv) {
   bool validate_no_html = false;
   validate->add_flag("--no-html", validate_no_html, "Write report.json only (default: report.html too)");
   validate->footer(kExitCodes);
+  app.add_subcommand("batch", "Mesh a cohort through the Snakemake workflow (see labelmesh batch --help)");
   for (CLI::App* sub : {mesh, demo}) {
     for (CLI::Option* opt : sub->get_options()) {
       if (opt->get_lnames().size() && (opt->get_lnames()[0] == "merge" || opt->get_lnames()[0] == "max-volume-label")) {
