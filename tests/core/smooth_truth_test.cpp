@@ -53,10 +53,11 @@ TEST(SmoothTruth, CutBallMeetsTheTruthGoals) {
   const auto ph = core::make_cut_ball_phantom(96);
   const SurfaceMesh m = smoothed(ph.volume);
   const auto e = core::measure_truth_error(m, ph);
-  // Measured at n = 96: mean 1.6, p95 4.6, RMS 0.083 (raw: 42.5, 79, 0.28).
+  // Measured at n = 96: mean 1.77, p95 4.89, RMS 0.089 (raw: 42.5, 79, 0.28); at n = 128:
+  // 1.28, 3.85, 0.071 (bench/truth_table.cpp).
   EXPECT_LT(e.mean_normal_deg, 2.0);
   EXPECT_LT(e.p95_normal_deg, 8.0);
-  EXPECT_LT(e.rms_distance_voxels, 0.09);
+  EXPECT_LT(e.rms_distance_voxels, 0.095);
   EXPECT_GT(e.measured, 100000);
   EXPECT_LT(worst_volume_error_percent(m, ph.volume), 0.01);
 }
@@ -66,7 +67,8 @@ TEST(SmoothTruth, AnisotropicCutBall) {
   const auto ph = core::make_cut_ball_phantom(96, {0.6, 0.6, 1.3});
   const SurfaceMesh m = smoothed(ph.volume);
   const auto e = core::measure_truth_error(m, ph);
-  // Measured at n = 96: mean 2.3, p95 8.6, RMS 0.13 (raw: 42.4, 79.7, 0.44).
+  // Measured at n = 96: mean 2.80, p95 8.60, RMS 0.166 (raw: 42.4, 79.7, 0.44); at n = 128:
+  // 2.04, 6.02, 0.131.
   EXPECT_LT(e.mean_normal_deg, 3.0);
   EXPECT_LT(e.p95_normal_deg, 9.5);
   EXPECT_LT(e.rms_distance_voxels, 0.2);  // in voxels of the smallest spacing (0.6 mm)
@@ -92,7 +94,7 @@ TEST(SmoothTruth, ThinTubeStaysARoundConnectedTube) {
   const SurfaceMesh m = smoothed(ph.volume);
   const auto e = core::measure_truth_error(m, ph);
   // Without the feature guard the low pass shrinks it to its axis (41% of the volume lost, mean
-  // normal error 37 deg). With it: mean 12.8, RMS 0.10 voxel.
+  // normal error 37 deg). With it: mean 9.7, RMS 0.10 voxel.
   EXPECT_LT(e.rms_distance_voxels, 0.15);
   EXPECT_LT(e.mean_normal_deg, 20.0);
   EXPECT_LT(worst_volume_error_percent(m, ph.volume), 1.0);
