@@ -29,19 +29,6 @@ void row(const char* phantom, const char* stage, const core::TruthError& e, doub
   std::printf("\n");
 }
 
-double worst_volume_error_percent(const SurfaceMesh& m, const LabelVolume& v) {
-  std::map<Label, std::int64_t> count;
-  for (Label l : v.labels)
-    if (l != 0) ++count[l];
-  const auto vol = core::enclosed_volume_per_label(m);
-  double worst = 0;
-  for (const auto& [l, c] : count) {
-    const double want = c * v.voxel_volume();
-    const double have = vol.count(l) ? vol.at(l) : 0.0;
-    worst = std::max(worst, std::abs(have - want) / want * 100);
-  }
-  return worst;
-}
 
 }  // namespace
 
@@ -82,7 +69,7 @@ int main(int argc, char** argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     row(name.c_str(), "smoothed", core::measure_truth_error(smoothed, ph), secs);
     std::printf("| %s | smoothed: worst label volume error %% | %.3f |\n", name.c_str(),
-                worst_volume_error_percent(smoothed, ph.volume));
+                core::worst_label_volume_error_percent(smoothed, ph.volume));
     pipelines::PipelineOptions po;
     po.smooth = o;
     po.tets = false;
@@ -92,7 +79,7 @@ int main(int argc, char** argv) {
       continue;
     }
     row(name.c_str(), "final", core::measure_truth_error(res->surface, ph),
-        worst_volume_error_percent(res->surface, ph.volume));
+        core::worst_label_volume_error_percent(res->surface, ph.volume));
   }
   return 0;
 }

@@ -39,6 +39,20 @@ Vec3 grid_centre(const LabelVolume& v) {
           0.5 * (v.dims[2] - 1) * v.spacing[2]};
 }
 
+// Label 1 where the signed distance eval(p) < 0; the truth is its zero set, the normal its gradient
+// (eval(p, &grad) returns the distance and, with grad, its unit gradient).
+template <class Eval>
+void set_single_label_shape(AnalyticPhantom& ph, Eval eval) {
+  fill(ph.volume, [&](const Vec3& p) -> Label { return eval(p, nullptr) < 0 ? 1 : 0; });
+  ph.truth = [=](Label a, Label b, const Vec3& p, double* distance, Vec3* normal) {
+    if (!((a == 1 && b == 0) || (a == 0 && b == 1))) return false;
+    Vec3 g;
+    *distance = std::abs(eval(p, &g));
+    *normal = a == 1 ? g : scaled(g, -1.0);
+    return dot(g, g) > 0;
+  };
+}
+
 }  // namespace
 
 AnalyticPhantom make_cut_ball_phantom(int n, const Vec3& spacing) {
@@ -133,14 +147,7 @@ AnalyticPhantom make_torus_phantom(int n, const Vec3& spacing) {
     if (grad) *grad = ql > 0 ? scaled(q, 1.0 / ql) : Vec3{0, 0, 0};
     return ql - small;
   };
-  fill(ph.volume, [&](const Vec3& p) -> Label { return eval(p, nullptr) < 0 ? 1 : 0; });
-  ph.truth = [=](Label a, Label b, const Vec3& p, double* distance, Vec3* normal) {
-    if (!((a == 1 && b == 0) || (a == 0 && b == 1))) return false;
-    Vec3 g;
-    *distance = std::abs(eval(p, &g));
-    *normal = a == 1 ? g : scaled(g, -1.0);
-    return dot(g, g) > 0;
-  };
+  set_single_label_shape(ph, eval);
   return ph;
 }
 
@@ -161,14 +168,7 @@ AnalyticPhantom make_tube_phantom(int n, double radius_voxels, const Vec3& spaci
     if (grad) *grad = ql > 0 ? scaled(q, 1.0 / ql) : Vec3{0, 0, 0};
     return ql - r;
   };
-  fill(ph.volume, [&](const Vec3& p) -> Label { return eval(p, nullptr) < 0 ? 1 : 0; });
-  ph.truth = [=](Label a, Label b, const Vec3& p, double* distance, Vec3* normal) {
-    if (!((a == 1 && b == 0) || (a == 0 && b == 1))) return false;
-    Vec3 g;
-    *distance = std::abs(eval(p, &g));
-    *normal = a == 1 ? g : scaled(g, -1.0);
-    return dot(g, g) > 0;
-  };
+  set_single_label_shape(ph, eval);
   return ph;
 }
 

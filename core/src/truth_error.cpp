@@ -2,7 +2,10 @@
 // distance, summarised as mean / 95th percentile / maximum and RMS.
 #include "labelmesh/core/truth_error.h"
 
+#include "labelmesh/core/mesh_measures.h"
+
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <vector>
 
@@ -62,6 +65,22 @@ TruthError measure_truth_error(const SurfaceMesh& mesh, const AnalyticPhantom& p
   e.p95_normal_deg = angles[k95];
   e.max_normal_deg = *std::max_element(angles.begin(), angles.end());
   return e;
+}
+
+double worst_label_volume_error_percent(const SurfaceMesh& mesh, const LabelVolume& volume,
+                                        std::int64_t min_voxels) {
+  std::map<Label, std::int64_t> count;
+  for (Label l : volume.labels)
+    if (l != 0) ++count[l];
+  const auto vol = enclosed_volume_per_label(mesh);
+  double worst = 0;
+  for (const auto& [l, c] : count) {
+    if (c < min_voxels) continue;
+    const double want = static_cast<double>(c) * volume.voxel_volume();
+    const double have = vol.count(l) ? vol.at(l) : 0.0;
+    worst = std::max(worst, 100.0 * std::abs(have - want) / want);
+  }
+  return worst;
 }
 
 }  // namespace labelmesh::core

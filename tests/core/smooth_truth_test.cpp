@@ -32,22 +32,6 @@ SurfaceMesh smoothed(const LabelVolume& v) {
   return m;
 }
 
-// Largest relative difference (percent) between a label's enclosed volume and its voxel volume,
-// over labels of at least min_voxels voxels.
-double worst_volume_error_percent(const SurfaceMesh& m, const LabelVolume& v, std::int64_t min_voxels = 1) {
-  std::map<Label, std::int64_t> count;
-  for (Label l : v.labels)
-    if (l != 0) ++count[l];
-  const auto vol = core::enclosed_volume_per_label(m);
-  double worst = 0;
-  for (const auto& [l, c] : count) {
-    if (c < min_voxels) continue;
-    const double want = static_cast<double>(c) * v.voxel_volume();
-    const double have = vol.count(l) ? vol.at(l) : 0.0;
-    worst = std::max(worst, 100.0 * std::abs(have - want) / want);
-  }
-  return worst;
-}
 
 TEST(SmoothTruth, CutBallMeetsTheTruthGoals) {
   const auto ph = core::make_cut_ball_phantom(96);
@@ -59,7 +43,7 @@ TEST(SmoothTruth, CutBallMeetsTheTruthGoals) {
   EXPECT_LT(e.p95_normal_deg, 8.0);
   EXPECT_LT(e.rms_distance_voxels, 0.095);
   EXPECT_GT(e.measured, 100000);
-  EXPECT_LT(worst_volume_error_percent(m, ph.volume), 0.01);
+  EXPECT_LT(core::worst_label_volume_error_percent(m, ph.volume), 0.01);
 }
 
 TEST(SmoothTruth, AnisotropicCutBall) {
@@ -72,7 +56,7 @@ TEST(SmoothTruth, AnisotropicCutBall) {
   EXPECT_LT(e.mean_normal_deg, 3.0);
   EXPECT_LT(e.p95_normal_deg, 9.5);
   EXPECT_LT(e.rms_distance_voxels, 0.2);  // in voxels of the smallest spacing (0.6 mm)
-  EXPECT_LT(worst_volume_error_percent(m, ph.volume), 0.01);
+  EXPECT_LT(core::worst_label_volume_error_percent(m, ph.volume), 0.01);
 }
 
 TEST(SmoothTruth, NestedSpheresAndTorus) {
@@ -85,7 +69,7 @@ TEST(SmoothTruth, NestedSpheresAndTorus) {
     EXPECT_LT(e.rms_distance_voxels, 0.08);
     // No junctions here: smoothing creates no poor triangle (the raw ones have 45 degrees).
     EXPECT_GT(e.min_triangle_angle_deg, 15.0);
-    EXPECT_LT(worst_volume_error_percent(m, ph.volume), 0.01);
+    EXPECT_LT(core::worst_label_volume_error_percent(m, ph.volume), 0.01);
   }
 }
 
@@ -97,7 +81,7 @@ TEST(SmoothTruth, ThinTubeStaysARoundConnectedTube) {
   // normal error 37 deg). With it: mean 9.7, RMS 0.10 voxel.
   EXPECT_LT(e.rms_distance_voxels, 0.15);
   EXPECT_LT(e.mean_normal_deg, 20.0);
-  EXPECT_LT(worst_volume_error_percent(m, ph.volume), 1.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(m, ph.volume), 1.0);
   // One piece of label 1 (plus the background's side of it).
   const auto pieces = core::side_components(m);
   int label1 = 0;
@@ -123,12 +107,12 @@ TEST(SmoothTruth, SmallStructuresKeepTheirVolume) {
   const LabelVolume lone = make_volume(5, 5, 5, [](auto i, auto j, auto k) -> Label {
     return i == 2 && j == 2 && k == 2 ? 1 : 0;
   });
-  EXPECT_LT(worst_volume_error_percent(smoothed(lone), lone), 1.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(lone), lone), 1.0);
   const LabelVolume embedded = make_volume(7, 7, 7, [](auto i, auto j, auto k) -> Label {
     if (i == 3 && j == 3 && k == 3) return 2;
     return i > 0 && j > 0 && k > 0 && i < 6 && j < 6 && k < 6 ? 1 : 0;
   });
-  EXPECT_LT(worst_volume_error_percent(smoothed(embedded), embedded), 1.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(embedded), embedded), 1.0);
   // A lattice whose labels touch only along edges and corners (a 3D checkerboard of 2x2x2 blocks
   // of 8 labels, each block's neighbours diagonal): every label within 1%.
   const LabelVolume lattice = make_volume(24, 24, 24, [](auto i, auto j, auto k) -> Label {
@@ -136,18 +120,18 @@ TEST(SmoothTruth, SmallStructuresKeepTheirVolume) {
     if ((bi + bj + bk) % 2) return 0;
     return static_cast<Label>(1 + (bi % 2) + 2 * (bj % 2) + 4 * (bk % 2) + 8 * ((bi / 2 + bj / 2 + bk / 2) % 2));
   });
-  EXPECT_LT(worst_volume_error_percent(smoothed(lattice), lattice, 27), 1.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(lattice), lattice, 27), 1.0);
   // Nested one-voxel shells (labels 1..4 from the outside in) and a one-voxel sheet: within 2%.
   const LabelVolume shells = make_volume(16, 16, 16, [](auto i, auto j, auto k) -> Label {
     const auto d = std::max({std::abs(i - 7.5), std::abs(j - 7.5), std::abs(k - 7.5)});
     return d > 6.6 ? 0 : static_cast<Label>(std::min<double>(4, 1 + std::floor(6.6 - d)));
   });
-  EXPECT_LT(worst_volume_error_percent(smoothed(shells), shells), 2.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(shells), shells), 2.0);
   const LabelVolume sheet = make_volume(20, 20, 9, [](auto i, auto j, auto k) -> Label {
     if (i < 2 || j < 2 || i > 17 || j > 17 || k < 2 || k > 6) return 0;
     return k == 4 ? 2 : 1;
   });
-  EXPECT_LT(worst_volume_error_percent(smoothed(sheet), sheet), 2.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(sheet), sheet), 2.0);
 }
 
 }  // namespace

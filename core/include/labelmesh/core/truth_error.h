@@ -21,4 +21,10 @@ struct TruthError {
 
 TruthError measure_truth_error(const SurfaceMesh& mesh, const AnalyticPhantom& phantom);
 
+// Largest relative difference (percent) between a label's enclosed volume in `mesh` and its voxel
+// volume in `volume`, over the labels of at least min_voxels voxels (a label missing from the
+// mesh counts as 100%).
+double worst_label_volume_error_percent(const SurfaceMesh& mesh, const LabelVolume& volume,
+                                        std::int64_t min_voxels = 1);
+
 }  // namespace labelmesh::core
