@@ -12,3 +12,6 @@ target_include_directories(labelmesh_tetra PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
                                            PRIVATE ${TETGEN_INCLUDE_DIR})
 target_compile_definitions(labelmesh_tetra PRIVATE TETLIBRARY)
 target_link_libraries(labelmesh_tetra PUBLIC labelmesh_core PRIVATE ${TETGEN_LIBRARY})
+# CGAL (header-only here) for the sliver pass (tetrahedral remeshing), PRIVATE like TetGen.
+find_package(CGAL REQUIRED)
+target_link_libraries(labelmesh_tetra PRIVATE CGAL::CGAL)

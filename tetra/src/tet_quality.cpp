@@ -2,12 +2,18 @@
 // the outward normals of the four faces (dihedral at the edge shared by faces a and b is
 // pi - angle(n_a, n_b)), and the radius-edge ratio, circumradius / shortest edge, with the
 // circumradius |l_a^2 (b x c) + l_b^2 (c x a) + l_c^2 (a x b)| / (12 V) for the edge vectors
-// a, b, c from vertex 0 (Shewchuk, "What is a good linear finite element?", 2002).
+// a, b, c from vertex 0 (Shewchuk, "What is a good linear finite element?", 2002). Aspect ratio
+// and scaled Jacobian follow Verdict (Stimpson et al., "The Verdict geometric quality library",
+// 2007): l_max / (2 sqrt(6) r_in) and 6 V sqrt(2) / max over corners of the edge-length product.
+// measure_quality gathers them per label for the report, with histograms and the bad tets.
 #include "labelmesh/tetra/tet_quality.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <unordered_map>
 
 namespace labelmesh::tetra {
 
@@ -79,6 +85,214 @@ TetMeasures measure_tets(const TetMesh& mesh) {
     m.max_radius_edge = max_ratio;
   }
   return m;
+}
+
+TetShape tet_shape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
+  TetShape s;
+  const Vec3 p[4] = {p0, p1, p2, p3};
+  const Vec3 a = sub(p1, p0), b = sub(p2, p0), c = sub(p3, p0);
+  const double det = dot(a, cross(b, c));
+  s.volume = det / 6.0;
+  double l[4][4] = {};
+  double lmin = std::numeric_limits<double>::infinity(), lmax = 0;
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) {
+      const Vec3 e = sub(p[i], p[j]);
+      l[i][j] = l[j][i] = std::sqrt(dot(e, e));
+      lmin = std::min(lmin, l[i][j]);
+      lmax = std::max(lmax, l[i][j]);
+    }
+  s.min_edge = lmin;
+  s.max_edge = lmax;
+  double corner = 0;
+  for (int i = 0; i < 4; ++i) {
+    double prod = 1;
+    for (int j = 0; j < 4; ++j)
+      if (j != i) prod *= l[i][j];
+    corner = std::max(corner, prod);
+  }
+  s.scaled_jacobian = corner > 0 ? std::clamp(det * std::sqrt(2.0) / corner, -1.0, 1.0) : 0.0;
+  if (!(det > 0)) {
+    s.min_dihedral_deg = 0;
+    s.max_dihedral_deg = 180;
+    s.radius_edge = s.aspect_ratio = std::numeric_limits<double>::infinity();
+    return s;
+  }
+  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  Vec3 n[4];
+  double area_sum = 0;
+  for (int f = 0; f < 4; ++f) {
+    n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
+    const double len = std::sqrt(dot(n[f], n[f]));
+    area_sum += 0.5 * len;
+    for (double& x : n[f]) x /= len;
+  }
+  s.min_dihedral_deg = 180;
+  s.max_dihedral_deg = 0;
+  for (int f = 0; f < 4; ++f)
+    for (int g = f + 1; g < 4; ++g) {
+      const double d = 180.0 - std::acos(std::clamp(dot(n[f], n[g]), -1.0, 1.0)) * 180.0 / kPi;
+      s.min_dihedral_deg = std::min(s.min_dihedral_deg, d);
+      s.max_dihedral_deg = std::max(s.max_dihedral_deg, d);
+    }
+  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
+  const Vec3 bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
+  const Vec3 r{la * bc[0] + lb * ca[0] + lc * ab[0], la * bc[1] + lb * ca[1] + lc * ab[1],
+               la * bc[2] + lb * ca[2] + lc * ab[2]};
+  s.radius_edge = std::sqrt(dot(r, r)) / (2.0 * det) / lmin;
+  const double inradius = 3.0 * s.volume / area_sum;
+  s.aspect_ratio = lmax / (2.0 * std::sqrt(6.0) * inradius);
+  return s;
+}
+
+std::vector<double> dihedral_bins_deg() {
+  return {0, 5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150, 160, 165, 170, 175, 180};
+}
+
+namespace {
+
+std::size_t bin_of(const std::vector<double>& edges, double v) {
+  auto it = std::upper_bound(edges.begin(), edges.end(), v);
+  std::size_t i = it == edges.begin() ? 0 : static_cast<std::size_t>(it - edges.begin()) - 1;
+  return std::min(i, edges.size() - 2);  // 180 goes to the last bin
+}
+
+struct KeyHash {
+  std::size_t operator()(const std::array<std::int32_t, 3>& k) const {
+    std::size_t h = static_cast<std::uint32_t>(k[0]);
+    h = h * 1000003u ^ static_cast<std::uint32_t>(k[1]);
+    return h * 1000003u ^ static_cast<std::uint32_t>(k[2]);
+  }
+};
+
+}  // namespace
+
+QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, const QualityOptions& options) {
+  QualityReport q;
+  q.dihedral_bins_deg = dihedral_bins_deg();
+  for (int e = 0; e <= 180; e += 5) q.triangle_angle_bins_deg.push_back(e);
+  q.triangle_angle_histogram.assign(q.triangle_angle_bins_deg.size() - 1, 0);
+  // Surface triangle angles.
+  q.min_triangle_angle_deg = surface.triangles.empty() ? 0 : 180;
+  for (const auto& t : surface.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 u = sub(surface.points[t[(k + 1) % 3]], surface.points[t[k]]);
+      const Vec3 v = sub(surface.points[t[(k + 2) % 3]], surface.points[t[k]]);
+      const double nu = std::sqrt(dot(u, u)), nv = std::sqrt(dot(v, v));
+      const double angle = nu > 0 && nv > 0 ? std::acos(std::clamp(dot(u, v) / (nu * nv), -1.0, 1.0)) * 180.0 / kPi : 0.0;
+      q.min_triangle_angle_deg = std::min(q.min_triangle_angle_deg, angle);
+      ++q.triangle_angle_histogram[bin_of(q.triangle_angle_bins_deg, angle)];
+    }
+  }
+  // Surface points and faces in tet point ids (matched by position).
+  std::map<Vec3, std::int32_t> surface_point;
+  for (const auto& t : surface.triangles)
+    for (std::int32_t v : t) surface_point.emplace(surface.points[v], v);
+  std::vector<char> on_surface(mesh.points.size(), 0);
+  std::vector<std::int32_t> tet_id_of(surface.points.size(), -1);
+  for (std::size_t i = 0; i < mesh.points.size(); ++i) {
+    auto it = surface_point.find(mesh.points[i]);
+    if (it != surface_point.end()) {
+      on_surface[i] = 1;
+      tet_id_of[it->second] = static_cast<std::int32_t>(i);
+    }
+  }
+  std::unordered_map<std::array<std::int32_t, 3>, char, KeyHash> surface_faces;
+  for (const auto& t : surface.triangles) {
+    std::array<std::int32_t, 3> k{tet_id_of[t[0]], tet_id_of[t[1]], tet_id_of[t[2]]};
+    if (k[0] < 0 || k[1] < 0 || k[2] < 0) continue;
+    std::sort(k.begin(), k.end());
+    surface_faces.emplace(k, 1);
+  }
+  // Per label.
+  std::map<Label, LabelQuality> per;
+  std::map<Label, std::vector<std::array<std::int32_t, 2>>> edges;
+  const std::size_t nbins = q.dihedral_bins_deg.size() - 1;
+  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  std::vector<BadTet> bad;
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const Tet& v = mesh.tets[t];
+    const Label label = t < mesh.labels.size() ? mesh.labels[t] : 0;
+    const Vec3 p[4] = {mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]};
+    const TetShape s = tet_shape(p[0], p[1], p[2], p[3]);
+    auto [it, fresh] = per.try_emplace(label);
+    LabelQuality& lq = it->second;
+    if (fresh) {
+      lq.label = label;
+      lq.dihedral_histogram.assign(nbins, 0);
+      lq.min_dihedral_deg = 180;
+      lq.min_scaled_jacobian = 1;
+    }
+    ++lq.tets;
+    lq.min_dihedral_deg = std::min(lq.min_dihedral_deg, s.min_dihedral_deg);
+    lq.max_dihedral_deg = std::max(lq.max_dihedral_deg, s.max_dihedral_deg);
+    lq.max_radius_edge = std::max(lq.max_radius_edge, s.radius_edge);
+    lq.max_aspect_ratio = std::max(lq.max_aspect_ratio, s.aspect_ratio);
+    lq.min_scaled_jacobian = std::min(lq.min_scaled_jacobian, s.scaled_jacobian);
+    // All six dihedral angles into the histogram.
+    if (s.volume > 0) {
+      Vec3 n[4];
+      for (int f = 0; f < 4; ++f) {
+        n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
+        const double len = std::sqrt(dot(n[f], n[f]));
+        for (double& x : n[f]) x /= len;
+      }
+      for (int f = 0; f < 4; ++f)
+        for (int g = f + 1; g < 4; ++g)
+          ++lq.dihedral_histogram[bin_of(q.dihedral_bins_deg, 180.0 - std::acos(std::clamp(dot(n[f], n[g]), -1.0, 1.0)) * 180.0 / kPi)];
+    } else {
+      lq.dihedral_histogram[0] += 6;
+    }
+    auto& el = edges[label];
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) el.push_back({std::min(v[i], v[j]), std::max(v[i], v[j])});
+    if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
+      BadTet b;
+      b.tet = static_cast<std::int64_t>(t);
+      b.label = label;
+      b.min_dihedral_deg = s.min_dihedral_deg;
+      b.max_dihedral_deg = s.max_dihedral_deg;
+      for (int k = 0; k < 4; ++k) b.surface_vertices += on_surface[v[k]];
+      for (int f = 0; f < 4; ++f) {
+        std::array<std::int32_t, 3> k{v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]};
+        std::sort(k.begin(), k.end());
+        b.surface_faces += static_cast<int>(surface_faces.count(k));
+      }
+      if (b.surface_faces >= 2)
+        b.reason = "wedge: " + std::to_string(b.surface_faces) +
+                   " of its faces are surface triangles, so its angles are fixed by the surface; needs surface remeshing";
+      else if (b.surface_vertices == 4)
+        b.reason = "all 4 vertices on the surface (a flat tet across neighbouring surface triangles); the sliver "
+                   "pass keeps the surface and found no better local configuration";
+      else
+        b.reason = "interior sliver the optimisation and the sliver pass did not remove";
+      bad.push_back(std::move(b));
+    }
+  }
+  for (auto& [label, el] : edges) {
+    std::sort(el.begin(), el.end());
+    el.erase(std::unique(el.begin(), el.end()), el.end());
+    std::vector<double> len;
+    len.reserve(el.size());
+    for (const auto& e : el) {
+      const Vec3 d = sub(mesh.points[e[0]], mesh.points[e[1]]);
+      len.push_back(std::sqrt(dot(d, d)));
+    }
+    LabelQuality& lq = per[label];
+    if (!len.empty()) {
+      std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+      lq.edge_median_mm = len[len.size() / 2];
+      lq.edge_min_mm = *std::min_element(len.begin(), len.end());
+      lq.edge_max_mm = *std::max_element(len.begin(), len.end());
+    }
+  }
+  for (auto& [label, lq] : per) q.per_label.push_back(std::move(lq));
+  q.bad_tets_total = static_cast<std::int64_t>(bad.size());
+  auto worst = [](const BadTet& b) { return std::min(b.min_dihedral_deg, 180.0 - b.max_dihedral_deg); };
+  std::stable_sort(bad.begin(), bad.end(), [&](const BadTet& x, const BadTet& y) { return worst(x) < worst(y); });
+  if (bad.size() > options.max_listed) bad.resize(options.max_listed);
+  q.bad_tets = std::move(bad);
+  return q;
 }
 
 }  // namespace labelmesh::tetra

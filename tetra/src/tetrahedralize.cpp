@@ -31,6 +31,7 @@
 
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/region_seeds.h"
+#include "tetgen_driver.h"
 
 namespace labelmesh::tetra {
 
@@ -79,43 +80,6 @@ std::string format(double v) {
   return buffer;
 }
 
-// Runs TetGen's stages for the switches this adapter uses (-p, -q, -a, -A, -Y, -Q, -z), like
-// the library's own tetrahedralize(tetgenbehavior*, ...). Its own driver cannot be used: when a
-// stage fails, terminatetetgen() frees the mesh's pools without resetting the pointers and throws,
-// and the driver's local tetgenmesh then frees them again while unwinding (a crash in TetGen
-// 1.5.0). Here the mesh lives on the heap and is deliberately not destroyed after a failure;
-// what leaks is the tetgenmesh object itself (its pools were freed), or, after an out-of-memory
-// failure raised without a mesh, its pools.
-void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
-  auto* m = new tetgenmesh();
-  m->b = &b;
-  m->in = &in;
-  m->addin = nullptr;
-  // A throw from here on leaves m allocated on purpose (see above).
-  m->initializepools();
-  m->transfernodes();
-  exactinit(b.verbose, b.noexact, b.nostaticfilter, m->xmax - m->xmin, m->ymax - m->ymin,
-            m->zmax - m->zmin);
-  clock_t stage_time;
-  m->incrementaldelaunay(stage_time);
-  m->meshsurface();
-  if (b.nobisect)
-    m->recoverboundary(stage_time);
-  else
-    m->constraineddelaunay(stage_time);
-  m->carveholes();
-  if (b.nobisect && m->subvertstack->objects > 0l) m->suppresssteinerpoints();
-  if (b.nobisect) m->recoverdelaunay();
-  if (b.quality) m->delaunayrefinement();
-  if (b.optlevel > 0) m->optimizemesh();
-  if (!b.nojettison && (m->dupverts > 0 || m->unuverts > 0)) m->jettisonnodes();
-  out.firstnumber = in.firstnumber;
-  out.mesh_dim = in.mesh_dim;
-  m->outnodes(&out);
-  if (m->tetrahedrons->items > 0l) m->outelements(&out);
-  delete m;
-}
-
 double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const double bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
   const double cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
@@ -140,6 +104,9 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
     return InvalidArgument("tetrahedralize: max_volume must be >= 0");
   if (options.optimize_level < 0 || options.optimize_level > 9)  // TetGen reads one digit
     return InvalidArgument("tetrahedralize: optimize_level must be in 0..9");
+  if (options.optimize_max_dihedral_deg != 0 &&
+      !(options.optimize_max_dihedral_deg > 90 && options.optimize_max_dihedral_deg < 180))
+    return InvalidArgument("tetrahedralize: optimize_max_dihedral_deg must be 0 or in (90, 180)");
   if (options.extra_switches.find_first_of("QzAp") != std::string::npos)
     return InvalidArgument("tetrahedralize: extra_switches may not change p, z, A or Q");
   if (!(options.volume_tolerance >= 0))
@@ -188,6 +155,7 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   if (regional_volume) switches += "a";
   if (options.preserve_surface) switches += "Y";
   switches += "O" + std::to_string(options.optimize_level) + "/7";
+  if (options.optimize_max_dihedral_deg > 0) switches += "o/" + number(options.optimize_max_dihedral_deg);
   switches += options.extra_switches;
 
   if (report) {
@@ -243,12 +211,11 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
     std::vector<char> buffer(switches.begin(), switches.end());
     buffer.push_back('\0');
     // TetGen keeps global state (exactinit's predicate constants): one call at a time.
-    static std::mutex tetgen_mutex;
-    std::lock_guard<std::mutex> lock(tetgen_mutex);
+    std::lock_guard<std::mutex> lock(internal::tetgen_mutex());
     tetgenbehavior behavior;
     if (!behavior.parse_commandline(buffer.data()))
       return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");
-    run_tetgen(behavior, in, out);
+    internal::run_tetgen(behavior, in, out);
     if (progress) progress(0.9);
 
     if (out.numberoftetrahedra <= 0 || out.tetrahedronlist == nullptr)

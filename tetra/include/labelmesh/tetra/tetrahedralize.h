@@ -33,6 +33,9 @@ struct TetrahedralizeOptions {
   // Mesh optimisation (TetGen -O<level>/7: flips, smoothing, vertex insertion/deletion), 0..9;
   // higher removes more slivers at more cost. TetGen's own default is 2.
   int optimize_level = 2;
+  // Target of the optimiser (TetGen -o/<deg>): it works on tets whose largest dihedral angle
+  // exceeds this, degrees in (90, 180); 0 = TetGen's default (165).
+  double optimize_max_dihedral_deg = 0;
   // Expert use: further TetGen switches appended as given (e.g. "o/150" for the optimiser's
   // dihedral target). Empty by default.
   std::string extra_switches;

@@ -1,0 +1,70 @@
+// A sliver pass over a labelled tet mesh that leaves its surface untouched. Two methods:
+// Steiner point insertion into small cavities around each bad tet (our own, the default), or
+// CGAL 5.5's tetrahedral_isotropic_remeshing with remesh_boundaries(false) (Faraj, Thiery,
+// Boubekeur 2016, "Multi-material adaptive volume remesher") over the cells near bad tets.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::tetra {
+
+enum class SliverMethod {
+  kInsertion,      // one new interior point per cavity (tet + 1 or 2 rings), placed by search
+  kCgalRemeshing,  // CGAL tetrahedral_isotropic_remeshing, boundaries protected
+};
+
+struct SliverPassOptions {
+  // Measured on the phantom (64): insertion 0.75 -> see README; CGAL left the worst tets as
+  // they were (they span neighbouring surface triangles) and took 16 s (simplify: 3.5 s).
+  SliverMethod method = SliverMethod::kInsertion;
+  // Insertion: passes over the bad tets, >= 1.
+  int rounds = 3;
+  // CGAL: rounds of split, collapse, flip and smoothing (number_of_iterations); CGAL adds 3
+  // rounds of flips and smoothing. >= 1.
+  int iterations = 3;
+  // CGAL: target edge length, mm; 0 = the median edge length of the input tets.
+  double target_edge_length = 0;
+  // A tet is bad when its smallest dihedral angle is below min_dihedral_deg or its largest above
+  // max_dihedral_deg (degrees). CGAL: only cells whose centroid lies within `radius_edges`
+  // target edge lengths of a bad tet's centroid are remeshed (the rest is kept as is);
+  // radius_edges <= 0 remeshes every cell.
+  double min_dihedral_deg = 15;
+  double max_dihedral_deg = 160;
+  double radius_edges = 3;
+};
+
+struct SliverPassReport {
+  std::int64_t tets_before = 0, tets_after = 0;
+  std::int64_t bad_before = 0;       // bad tets (per the options) in the input
+  std::int64_t background_tets = 0;  // CGAL: tets filling the convex hull around the regions
+  std::int64_t points_added = 0;     // insertion: cavities replaced (one new point each)
+  double min_dihedral_before = 0, max_dihedral_before = 0;  // degrees
+  double min_dihedral_after = 0, max_dihedral_after = 0;    // degrees (of the returned mesh)
+  // True when the remeshed result failed a check (a surface triangle lost, a label's volume
+  // changed, an inverted tet) or was not better; the input is then returned unchanged.
+  bool kept_input = false;
+  std::string note;  // why the input was kept, or empty
+};
+
+// Improves the worst dihedral angles of `tets`, the tetrahedralization of the regions bounded by
+// `surface` (tetrahedralize with preserve_surface: every surface triangle is a face of `tets`).
+// Every surface point stays where it is and every surface triangle stays a face between the
+// same labels; interior points move, appear or go. Labels keep their volume (to rounding).
+//
+// The background (outside and cavities) is filled by a second TetGen run so that CGAL gets a
+// triangulation of a convex box (background = subdomain 0). The result is checked: positive
+// tets, each surface triangle a face with its two labels, per-label volume within 1e-9
+// (relative); when a check fails, or the worst angles got worse, the input is returned and
+// report->kept_input says why.
+//
+// Errors: kInvalidArgument for bad options; kInvalidInput when `tets` does not contain every
+// surface triangle as a face; kTetgenFailed when the background fill fails.
+StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets,
+                                 const SliverPassOptions& options,
+                                 SliverPassReport* report = nullptr);
+
+}  // namespace labelmesh::tetra

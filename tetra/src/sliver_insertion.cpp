@@ -1,0 +1,266 @@
+// The sliver pass's own method: Steiner point insertion into small cavities, written by hand
+// because no library available here does it with the boundary fixed (TetGen's -O does vertex
+// insertion, but leaves the flat tets that span neighbouring surface triangles under -Y; CGAL's
+// tetrahedral remeshing, measured in sliver_pass.cpp, did not remove them either).
+//
+// Why a star works: a cavity is a union of tets, so its boundary is a closed surface. If a point
+// p sees every boundary face from the inside (each tet face+p positively oriented), the tets
+// face+p cover each point of the cavity exactly winding-number (= 1) times: a valid
+// tetrahedralization of the same polyhedron, with the same boundary faces.
+// Position of p: a compass (pattern) search from a few start points (cavity centroid, the bad
+// tet's centroid, the mean of the boundary vertices), maximizing min(smallest dihedral,
+// 180 - largest dihedral) over the new tets.
+#include "sliver_insertion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "labelmesh/tetra/tet_quality.h"
+
+namespace labelmesh::tetra::internal {
+
+namespace {
+
+using FaceKey = std::array<std::int32_t, 3>;
+struct KeyHash {
+  std::size_t operator()(const FaceKey& k) const {
+    std::size_t h = static_cast<std::uint32_t>(k[0]);
+    h = h * 1000003u ^ static_cast<std::uint32_t>(k[1]);
+    return h * 1000003u ^ static_cast<std::uint32_t>(k[2]);
+  }
+};
+FaceKey sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
+  FaceKey k{a, b, c};
+  std::sort(k.begin(), k.end());
+  return k;
+}
+// Faces opposite vertex f, ordered so that their normal points out of a positive tet.
+constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+double score(const TetShape& s) {
+  if (!(s.volume > 0)) return -1;
+  return std::min(s.min_dihedral_deg, 180.0 - s.max_dihedral_deg);
+}
+
+}  // namespace
+
+InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::array<std::int32_t, 3>>& surface_faces,
+                                      const InsertionOptions& options) {
+  InsertionReport report;
+  std::unordered_set<FaceKey, KeyHash> on_surface;
+  std::vector<char> surface_point(mesh.points.size(), 0);
+  for (const auto& f : surface_faces) {
+    on_surface.insert(sorted(f[0], f[1], f[2]));
+    for (std::int32_t v : f) surface_point[v] = 1;
+  }
+  std::vector<std::vector<std::int64_t>> vertex_tets(mesh.points.size());
+  std::vector<char> alive(mesh.tets.size(), 1);
+  std::unordered_map<FaceKey, std::array<std::int64_t, 2>, KeyHash> faces;
+  faces.reserve(mesh.tets.size() * 3);
+  auto add_tet = [&](std::int64_t t) {
+    const Tet& v = mesh.tets[t];
+    for (std::int32_t x : v) vertex_tets[x].push_back(t);
+    for (const auto& f : kFace) {
+      auto [it, fresh] = faces.try_emplace(sorted(v[f[0]], v[f[1]], v[f[2]]), std::array<std::int64_t, 2>{-1, -1});
+      (it->second[0] < 0 ? it->second[0] : it->second[1]) = t;
+    }
+  };
+  auto remove_tet = [&](std::int64_t t) {
+    const Tet& v = mesh.tets[t];
+    for (const auto& f : kFace) {
+      auto it = faces.find(sorted(v[f[0]], v[f[1]], v[f[2]]));
+      if (it == faces.end()) continue;
+      if (it->second[0] == t) it->second[0] = it->second[1];
+      it->second[1] = -1;
+      if (it->second[0] < 0) faces.erase(it);
+    }
+    alive[t] = 0;
+  };
+  for (std::int64_t t = 0; t < static_cast<std::int64_t>(mesh.tets.size()); ++t) add_tet(t);
+  auto shape = [&](const Tet& v) {
+    return tet_shape(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]);
+  };
+  auto is_bad = [&](const TetShape& s) {
+    return !(s.volume > 0) || s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg;
+  };
+
+  for (int round = 0; round < options.rounds; ++round) {
+    std::vector<std::pair<double, std::int64_t>> bad;
+    for (std::int64_t t = 0; t < static_cast<std::int64_t>(mesh.tets.size()); ++t) {
+      if (!alive[t]) continue;
+      const TetShape s = shape(mesh.tets[t]);
+      if (is_bad(s)) bad.push_back({score(s), t});
+    }
+    if (bad.empty()) break;
+    std::sort(bad.begin(), bad.end());
+    std::int64_t replaced_this_round = 0;
+    for (const auto& [old_score, t] : bad) {
+      if (!alive[t]) continue;
+      ++report.attempts;
+      bool done = false;
+      // Cavities tried in turn: the star of each interior vertex of the tet (re-placing the
+      // vertex), then the tet with 1 and 2 rings of neighbours (a new vertex).
+      std::vector<std::int32_t> interior;
+      for (std::int32_t x : mesh.tets[t])
+        if (!surface_point[x]) interior.push_back(x);
+      const int attempts = static_cast<int>(interior.size()) + 2;
+      for (int attempt = 0; attempt < attempts && !done; ++attempt) {
+        std::vector<std::int64_t> cavity;
+        std::unordered_set<std::int64_t> in_cavity;
+        const int rings = attempt < static_cast<int>(interior.size()) ? 0 : attempt - static_cast<int>(interior.size()) + 1;
+        if (rings == 0) {
+          auto& star = vertex_tets[interior[attempt]];
+          star.erase(std::remove_if(star.begin(), star.end(), [&](std::int64_t c) { return !alive[c]; }), star.end());
+          for (std::int64_t c : star)
+            if (in_cavity.insert(c).second) cavity.push_back(c);
+        } else {
+          cavity.push_back(t);
+          in_cavity.insert(t);
+        }
+        std::size_t layer_begin = 0;
+        for (int r = 0; r < rings; ++r) {
+          const std::size_t layer_end = cavity.size();
+          for (std::size_t i = layer_begin; i < layer_end; ++i) {
+            const Tet& v = mesh.tets[cavity[i]];
+            for (const auto& f : kFace) {
+              const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
+              if (on_surface.count(k)) continue;
+              auto it = faces.find(k);
+              if (it == faces.end()) continue;
+              for (std::int64_t n : it->second)
+                if (n >= 0 && mesh.labels[n] == mesh.labels[t] && in_cavity.insert(n).second) cavity.push_back(n);
+            }
+          }
+          layer_begin = layer_end;
+        }
+        // Its boundary faces, oriented outward.
+        std::unordered_map<FaceKey, std::array<std::int32_t, 3>, KeyHash> boundary;
+        double worst_old = 1e300;
+        int bad_old = 0;
+        Vec3 centroid{0, 0, 0};
+        double volume = 0;
+        for (std::int64_t c : cavity) {
+          const Tet& v = mesh.tets[c];
+          const TetShape s = shape(v);
+          worst_old = std::min(worst_old, score(s));
+          bad_old += is_bad(s) ? 1 : 0;
+          for (int a = 0; a < 3; ++a)
+            centroid[a] += s.volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
+          volume += s.volume;
+          for (const auto& f : kFace) {
+            const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
+            auto it = boundary.find(k);
+            if (it != boundary.end()) {
+              boundary.erase(it);
+            } else {
+              boundary.emplace(k, std::array<std::int32_t, 3>{v[f[0]], v[f[1]], v[f[2]]});
+            }
+          }
+        }
+        if (!(volume > 0)) continue;
+        for (double& x : centroid) x /= volume;
+        std::vector<std::array<std::int32_t, 3>> bfaces;
+        bfaces.reserve(boundary.size());
+        Vec3 vertex_mean{0, 0, 0};
+        double edge = 0;
+        for (const auto& [k, f] : boundary) {
+          bfaces.push_back(f);
+          for (int a = 0; a < 3; ++a) vertex_mean[a] += (mesh.points[f[0]][a] + mesh.points[f[1]][a] + mesh.points[f[2]][a]) / 3;
+          const Vec3 &p = mesh.points[f[0]], &q = mesh.points[f[1]];
+          edge += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+        }
+        for (double& x : vertex_mean) x /= static_cast<double>(bfaces.size());
+        edge /= static_cast<double>(bfaces.size());
+        // The worst score of the star from p, or any value <= `floor` once it is known to be there.
+        auto quality_at = [&](const Vec3& p, double floor) {
+          double q = 1e300;
+          for (const auto& f : bfaces) {
+            // f is outward: (f0, f2, f1, p) is positive when p is inside.
+            const TetShape s = tet_shape(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p);
+            q = std::min(q, score(s));
+            if (q <= floor) return q;  // cannot win any more
+          }
+          return q;
+        };
+        Vec3 tet_centroid{0, 0, 0};
+        for (int k = 0; k < 4; ++k)
+          for (int a = 0; a < 3; ++a) tet_centroid[a] += mesh.points[mesh.tets[t][k]][a] / 4;
+        Vec3 best_p = centroid;
+        double best = -1e300;
+        std::vector<Vec3> starts{centroid, vertex_mean, tet_centroid};
+        if (rings == 0) starts.push_back(mesh.points[interior[attempt]]);
+        for (const Vec3& start : starts) {
+          Vec3 p = start;
+          double q = quality_at(p, std::max(worst_old, best));
+          double step = 0.25 * edge;
+          for (int it = 0; it < 40 && step > 1e-3 * edge; ++it) {
+            bool moved = false;
+            for (int a = 0; a < 3 && !moved; ++a)
+              for (double sgn : {1.0, -1.0}) {
+                Vec3 c = p;
+                c[a] += sgn * step;
+                const double qc = quality_at(c, q);
+                if (qc > q) {
+                  p = c;
+                  q = qc;
+                  moved = true;
+                  break;
+                }
+              }
+            if (!moved) step *= 0.5;
+          }
+          if (q > best) {
+            best = q;
+            best_p = p;
+          }
+        }
+        if (!(best > worst_old + 1e-9)) continue;
+        // Not more bad tets than before either (a better worst angle could spread badness).
+        int bad_new = 0;
+        for (const auto& f : bfaces)
+          bad_new += is_bad(tet_shape(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p)) ? 1 : 0;
+        if (bad_new > bad_old) continue;
+        // Replace the cavity by the star.
+        const auto pid = static_cast<std::int32_t>(mesh.points.size());
+        mesh.points.push_back(best_p);
+        surface_point.push_back(0);
+        vertex_tets.emplace_back();
+        const Label label = mesh.labels[t];
+        for (std::int64_t c : cavity) remove_tet(c);
+        for (const auto& f : bfaces) {
+          mesh.tets.push_back({f[0], f[2], f[1], pid});
+          mesh.labels.push_back(label);
+          alive.push_back(1);
+          add_tet(static_cast<std::int64_t>(mesh.tets.size()) - 1);
+        }
+        ++report.replaced;
+        ++replaced_this_round;
+        done = true;
+      }
+    }
+    if (replaced_this_round == 0) break;
+  }
+
+  // Compact: drop removed tets and unused points.
+  TetMesh out;
+  std::vector<std::int32_t> id(mesh.points.size(), -1);
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    if (!alive[t]) continue;
+    Tet v = mesh.tets[t];
+    for (auto& x : v) {
+      if (id[x] < 0) {
+        id[x] = static_cast<std::int32_t>(out.points.size());
+        out.points.push_back(mesh.points[x]);
+      }
+      x = id[x];
+    }
+    out.tets.push_back(v);
+    out.labels.push_back(mesh.labels[t]);
+  }
+  mesh = std::move(out);
+  return report;
+}
+
+}  // namespace labelmesh::tetra::internal

@@ -1,0 +1,310 @@
+// The sliver pass. Overview:
+// 1. The background around the regions (outside and cavities) is filled with tets up to a box
+//    (background_fill.cpp), so that region tets + background tets triangulate a convex domain:
+//    CGAL's Triangulation_3 needs all cells of the convex hull, and the infinite cells built on
+//    the box's boundary are then geometrically valid.
+// 2. CGAL::build_triangulation (Mesh_3/tet_soup_to_c3t3.h, what CGAL's own .mesh reader uses)
+//    makes a Tetrahedral_remeshing::Remeshing_triangulation_3 from points and cells, with the
+//    label as subdomain index and 0 for the background.
+// 3. CGAL::tetrahedral_isotropic_remeshing with remesh_boundaries(false): facets between cells
+//    of different subdomains (every surface triangle) and their vertices are not modified; only
+//    selected cells (near bad tets, decided by position so that cells made by splits inherit it)
+//    are split, collapsed, flipped and smoothed.
+// 4. The result is read back and checked independently of CGAL (orientation, every surface
+//    triangle a face between its two labels, per-label volume); the input is kept otherwise.
+#include "labelmesh/tetra/sliver_pass.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Mesh_3/tet_soup_to_c3t3.h>
+#include <CGAL/Tetrahedral_remeshing/Remeshing_triangulation_3.h>
+#include <CGAL/tetrahedral_remeshing.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <exception>
+#include <map>
+#include <memory>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "background_fill.h"
+#include "sliver_insertion.h"
+#include "labelmesh/tetra/tet_quality.h"
+
+namespace labelmesh::tetra {
+
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Tr = CGAL::Tetrahedral_remeshing::Remeshing_triangulation_3<K>;
+
+struct KeyHash {
+  std::size_t operator()(const std::array<std::int32_t, 3>& k) const {
+    std::size_t h = static_cast<std::uint32_t>(k[0]);
+    h = h * 1000003u ^ static_cast<std::uint32_t>(k[1]);
+    h = h * 1000003u ^ static_cast<std::uint32_t>(k[2]);
+    return h;
+  }
+};
+using FaceKey = std::array<std::int32_t, 3>;
+FaceKey sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
+  FaceKey k{a, b, c};
+  std::sort(k.begin(), k.end());
+  return k;
+}
+
+double det(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const double bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
+  const double cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
+  const double dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
+  return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+}
+
+// Checks that every surface triangle is a face of `mesh` with labels[0] behind and labels[1] in
+// front (background = no tet), that tets are positive, and returns "" or what is wrong.
+std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh) {
+  std::map<Vec3, std::int32_t> by_position;
+  for (std::size_t i = 0; i < mesh.points.size(); ++i) by_position.emplace(mesh.points[i], static_cast<std::int32_t>(i));
+  std::unordered_map<FaceKey, std::vector<std::pair<std::int32_t, int>>, KeyHash> faces;
+  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    const Tet& v = mesh.tets[t];
+    if (!(det(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) > 0))
+      return "tet " + std::to_string(t) + " is not positively oriented";
+    for (int f = 0; f < 4; ++f)
+      faces[sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]])].push_back({static_cast<std::int32_t>(t), f});
+  }
+  for (std::size_t s = 0; s < surface.triangles.size(); ++s) {
+    std::array<std::int32_t, 3> id{};
+    for (int k = 0; k < 3; ++k) {
+      auto it = by_position.find(surface.points[surface.triangles[s][k]]);
+      if (it == by_position.end()) return "surface point of triangle " + std::to_string(s) + " is not a tet vertex";
+      id[k] = it->second;
+    }
+    auto it = faces.find(sorted(id[0], id[1], id[2]));
+    if (it == faces.end()) return "surface triangle " + std::to_string(s) + " is not a tet face";
+    const LabelPair lp = surface.labels[s];
+    const std::size_t expected = lp[1] == 0 ? 1 : 2;
+    if (it->second.size() != expected)
+      return "surface triangle " + std::to_string(s) + " has " + std::to_string(it->second.size()) + " tets, expected " +
+             std::to_string(expected);
+    const Vec3 &A = mesh.points[id[0]], &B = mesh.points[id[1]], &C = mesh.points[id[2]];
+    for (const auto& [t, f] : it->second) {
+      const Vec3& D = mesh.points[mesh.tets[t][f]];
+      const Label want = det(A, B, C, D) > 0 ? lp[1] : lp[0];
+      if (mesh.labels[t] != want)
+        return "the tet behind/in front of surface triangle " + std::to_string(s) + " has label " +
+               std::to_string(mesh.labels[t]) + ", expected " + std::to_string(want);
+    }
+  }
+  return "";
+}
+
+// Grid cells (size h) within r of the centroid of a bad tet.
+struct Selection {
+  double h = 1;
+  std::shared_ptr<std::unordered_set<std::uint64_t>> marked;  // empty pointer: all selected
+  static std::uint64_t key(std::int64_t i, std::int64_t j, std::int64_t k) {
+    auto u = [](std::int64_t x) { return static_cast<std::uint64_t>(x + (1 << 20)) & 0x1FFFFF; };
+    return u(i) | (u(j) << 21) | (u(k) << 42);
+  }
+  bool contains(double x, double y, double z) const {
+    if (!marked) return true;
+    return marked->count(key(static_cast<std::int64_t>(std::floor(x / h)), static_cast<std::int64_t>(std::floor(y / h)),
+                             static_cast<std::int64_t>(std::floor(z / h)))) > 0;
+  }
+};
+
+// CGAL 5.5 calls the selector as a functor on cells, also on cells made by its own operations.
+struct CellSelector {
+  typedef Tr::Cell_handle argument_type;
+  typedef bool result_type;
+  Selection selection;
+  bool operator()(const Tr::Cell_handle c) const {
+    if (c->subdomain_index() == 0) return false;
+    double x = 0, y = 0, z = 0;
+    for (int i = 0; i < 4; ++i) {
+      const auto& p = c->vertex(i)->point();
+      x += p.x();
+      y += p.y();
+      z += p.z();
+    }
+    return selection.contains(x / 4, y / 4, z / 4);
+  }
+};
+
+double score(double min_dihedral, double max_dihedral) { return std::min(min_dihedral, 180.0 - max_dihedral); }
+
+}  // namespace
+
+StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets, const SliverPassOptions& options,
+                                 SliverPassReport* report) {
+  if (options.rounds < 1) return InvalidArgument("remove_slivers: rounds must be >= 1");
+  if (options.iterations < 1) return InvalidArgument("remove_slivers: iterations must be >= 1");
+  if (!(options.target_edge_length >= 0)) return InvalidArgument("remove_slivers: target_edge_length must be >= 0");
+  if (tets.tets.empty()) return InvalidInput("remove_slivers: no tets");
+  SliverPassReport local;
+  SliverPassReport& r = report ? *report : local;
+  r = SliverPassReport{};
+  r.tets_before = static_cast<std::int64_t>(tets.tets.size());
+  if (std::string bad = check_conformity(surface, tets); !bad.empty())
+    return InvalidInput("remove_slivers: the input tets do not conform to the surface: " + bad);
+
+  // Bad tets and the target edge length.
+  std::vector<double> lengths;
+  lengths.reserve(tets.tets.size() * 6);
+  std::vector<Vec3> bad_centroids;
+  double min_before = 180, max_before = 0;
+  for (const Tet& t : tets.tets) {
+    const TetShape s = tet_shape(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
+    min_before = std::min(min_before, s.min_dihedral_deg);
+    max_before = std::max(max_before, s.max_dihedral_deg);
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j) {
+        const Vec3 &a = tets.points[t[i]], &b = tets.points[t[j]];
+        lengths.push_back(std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])));
+      }
+    if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
+      Vec3 c{0, 0, 0};
+      for (int k = 0; k < 4; ++k)
+        for (int a = 0; a < 3; ++a) c[a] += tets.points[t[k]][a] / 4;
+      bad_centroids.push_back(c);
+    }
+  }
+  r.min_dihedral_before = r.min_dihedral_after = min_before;
+  r.max_dihedral_before = r.max_dihedral_after = max_before;
+  r.bad_before = static_cast<std::int64_t>(bad_centroids.size());
+  r.tets_after = r.tets_before;
+  if (bad_centroids.empty()) {
+    r.kept_input = true;
+    r.note = "no bad tets";
+    return tets;
+  }
+  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+  const double target = options.target_edge_length > 0 ? options.target_edge_length : lengths[lengths.size() / 2];
+  lengths.clear();
+  lengths.shrink_to_fit();
+
+  TetMesh result;
+  if (options.method == SliverMethod::kInsertion) {
+    std::map<Vec3, std::int32_t> by_position;
+    for (std::size_t i = 0; i < tets.points.size(); ++i) by_position.emplace(tets.points[i], static_cast<std::int32_t>(i));
+    std::vector<std::array<std::int32_t, 3>> surface_faces;
+    surface_faces.reserve(surface.triangles.size());
+    for (const auto& tri : surface.triangles)  // conformity was checked above: all are found
+      surface_faces.push_back({by_position.at(surface.points[tri[0]]), by_position.at(surface.points[tri[1]]),
+                               by_position.at(surface.points[tri[2]])});
+    result = tets;
+    internal::InsertionOptions io;
+    io.min_dihedral_deg = options.min_dihedral_deg;
+    io.max_dihedral_deg = options.max_dihedral_deg;
+    io.rounds = options.rounds;
+    const internal::InsertionReport ir = internal::insert_steiner_points(result, surface_faces, io);
+    r.points_added = ir.replaced;
+  } else {
+  Selection selection;
+  selection.h = target;
+  if (options.radius_edges > 0) {
+    selection.marked = std::make_shared<std::unordered_set<std::uint64_t>>();
+    const int reach = static_cast<int>(std::ceil(options.radius_edges));
+    for (const Vec3& c : bad_centroids) {
+      const std::int64_t i0 = static_cast<std::int64_t>(std::floor(c[0] / target)),
+                         j0 = static_cast<std::int64_t>(std::floor(c[1] / target)),
+                         k0 = static_cast<std::int64_t>(std::floor(c[2] / target));
+      for (int di = -reach; di <= reach; ++di)
+        for (int dj = -reach; dj <= reach; ++dj)
+          for (int dk = -reach; dk <= reach; ++dk)
+            if (di * di + dj * dj + dk * dk <= reach * reach) selection.marked->insert(Selection::key(i0 + di, j0 + dj, k0 + dk));
+    }
+  }
+
+  // Background fill, merged with the region tets by position (-Y keeps surface points bit-exact).
+  LABELMESH_ASSIGN_OR_RETURN(TetMesh fill, internal::fill_background(surface));
+  r.background_tets = static_cast<std::int64_t>(fill.tets.size());
+  std::vector<Vec3> points = tets.points;
+  std::map<Vec3, std::int32_t> by_position;
+  for (std::size_t i = 0; i < points.size(); ++i) by_position.emplace(points[i], static_cast<std::int32_t>(i));
+  std::vector<std::int32_t> fill_id(fill.points.size());
+  for (std::size_t i = 0; i < fill.points.size(); ++i) {
+    auto [it, inserted] = by_position.emplace(fill.points[i], static_cast<std::int32_t>(points.size()));
+    if (inserted) points.push_back(fill.points[i]);
+    fill_id[i] = it->second;
+  }
+
+  try {
+    std::vector<Tr::Point> cgal_points;
+    cgal_points.reserve(points.size());
+    for (const Vec3& p : points) cgal_points.emplace_back(p[0], p[1], p[2]);
+    std::vector<std::array<int, 5>> cells;
+    cells.reserve(tets.tets.size() + fill.tets.size());
+    for (std::size_t t = 0; t < tets.tets.size(); ++t) {
+      const Tet& v = tets.tets[t];
+      if (tets.labels[t] <= 0) return InvalidInput("remove_slivers: tets must have labels > 0");
+      cells.push_back({v[0], v[1], v[2], v[3], tets.labels[t]});
+    }
+    for (const Tet& v : fill.tets) cells.push_back({fill_id[v[0]], fill_id[v[1]], fill_id[v[2]], fill_id[v[3]], 0});
+    Tr tr;
+    std::vector<Tr::Vertex_handle> handles;
+    const std::map<std::array<int, 3>, Tr::Cell::Surface_patch_index> no_patches;
+    if (!CGAL::build_triangulation<Tr, false>(tr, cgal_points, cells, no_patches, handles, false, false))
+      return InternalError("remove_slivers: the region and background tets do not form a valid triangulation");
+    cgal_points.clear();
+    cells.clear();
+
+    CellSelector selector{selection};
+    CGAL::tetrahedral_isotropic_remeshing(tr, target,
+                                          CGAL::parameters::remesh_boundaries(false)
+                                              .number_of_iterations(static_cast<unsigned>(options.iterations))
+                                              .cell_is_selected_map(selector));
+
+    std::map<Tr::Vertex_handle, std::int32_t> ids;
+    for (auto c : tr.finite_cell_handles()) {
+      if (c->subdomain_index() == 0) continue;
+      Tet tet;
+      for (int k = 0; k < 4; ++k) {
+        auto [it, inserted] = ids.emplace(c->vertex(k), static_cast<std::int32_t>(result.points.size()));
+        if (inserted) {
+          const auto& p = c->vertex(k)->point();
+          result.points.push_back({p.x(), p.y(), p.z()});
+        }
+        tet[k] = it->second;
+      }
+      result.tets.push_back(tet);
+      result.labels.push_back(c->subdomain_index());
+    }
+  } catch (const std::bad_alloc&) {
+    return Status(StatusCode::kTetgenFailed, "out of memory in the sliver pass");
+  } catch (const std::exception& e) {
+    return InternalError(std::string("remove_slivers: CGAL failed: ") + e.what());
+  }
+  }  // CGAL
+
+  // Independent checks, and keep the result only when its worst angle is better.
+  auto keep_input = [&](std::string why) -> StatusOr<TetMesh> {
+    r.kept_input = true;
+    r.note = std::move(why);
+    r.tets_after = r.tets_before;
+    r.min_dihedral_after = min_before;
+    r.max_dihedral_after = max_before;
+    return tets;
+  };
+  if (std::string bad = check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
+  const TetMeasures before = measure_tets(tets), after = measure_tets(result);
+  for (const auto& [l, v] : before.volume_per_label) {
+    const double w = after.volume_per_label.count(l) ? after.volume_per_label.at(l) : 0.0;
+    if (std::abs(w - v) > 1e-9 * std::abs(v))
+      return keep_input("remeshed tets rejected: label " + std::to_string(l) + " volume changed from " +
+                        std::to_string(v) + " to " + std::to_string(w) + " mm^3");
+  }
+  if (score(after.min_dihedral_deg, after.max_dihedral_deg) < score(min_before, max_before))
+    return keep_input("remeshed tets rejected: the worst dihedral angles got worse (" + std::to_string(after.min_dihedral_deg) +
+                      "/" + std::to_string(after.max_dihedral_deg) + " deg, " + std::to_string(result.tets.size()) + " tets)");
+  r.tets_after = static_cast<std::int64_t>(result.tets.size());
+  r.min_dihedral_after = after.min_dihedral_deg;
+  r.max_dihedral_after = after.max_dihedral_deg;
+  return result;
+}
+
+}  // namespace labelmesh::tetra

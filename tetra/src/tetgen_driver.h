@@ -1,0 +1,17 @@
+// Internal to tetra/: the TetGen driver and the lock around TetGen's global state.
+#pragma once
+
+#include <tetgen.h>
+
+#include <mutex>
+
+namespace labelmesh::tetra::internal {
+
+// TetGen keeps global state (exactinit's predicate constants): hold this lock around a call.
+std::mutex& tetgen_mutex();
+
+// Runs TetGen's stages for the switches in `b` (-p, -q, -a, -A, -Y, -O, -Q, -z) on `in`.
+// Throws TetGen's int codes; see tetgen_driver.cpp for why TetGen's own driver is not used.
+void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out);
+
+}  // namespace labelmesh::tetra::internal
