@@ -57,6 +57,13 @@ void FileWriter::put_double(double v) {
   used_ = static_cast<std::size_t>(r.ptr - buffer_.data());
 }
 
+void FileWriter::put_double_digits(double v, int digits) {
+  if (buffer_.size() - used_ < 40) flush_buffer();
+  auto r = std::to_chars(buffer_.data() + used_, buffer_.data() + buffer_.size(), v, std::chars_format::general,
+                         digits);
+  used_ = static_cast<std::size_t>(r.ptr - buffer_.data());
+}
+
 Status FileWriter::close() {
   if (file_ == nullptr) return IoError(path_ + ": not open");
   flush_buffer();

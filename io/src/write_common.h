@@ -51,6 +51,9 @@ class FileWriter {
   void put_int(std::int64_t v);
   // Shortest decimal that reads back to the same double.
   void put_double(double v);
+  // At most `digits` significant digits (general format, e.g. 1.42108547152e-14): for readers
+  // with fixed field widths (CalculiX: 20 characters per number).
+  void put_double_digits(double v, int digits);
   // Raw bytes (host = little-endian order).
   void put_raw(const void* data, std::size_t n) {
     put(std::string_view(static_cast<const char*>(data), n));
