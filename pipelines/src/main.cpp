@@ -50,7 +50,7 @@ const char* kExitCodes =
     "  2  bad command line, config file or preset\n"
     "  3  bad input (unreadable, corrupt, 2D/4D, non-integral or negative labels, no labelled voxel)\n"
     "  4  surface validation failed (self-intersections that could not be repaired)\n"
-    "  5  TetGen failed\n"
+    "  5  TetGen failed, or the tets miss --require-min-dihedral\n"
     "  6  the output folder cannot be written\n";
 
 int exit_code_for(const Status& s) {
@@ -82,6 +82,7 @@ struct CliSettings {
   std::vector<std::string> max_volume_label;
   std::string preset;
   std::string config;
+  std::string sliver_method = "insert";
 };
 
 const std::set<std::string> kFormats = {"vtp", "vtk", "stl", "obj", "ply", "vtu", "msh", "mesh", "inp", "feb", "tetgen"};
@@ -126,6 +127,28 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
                 "Keep the surface unchanged: no Steiner points on it, TetGen -Y (default: on)")->capture_default_str();
   app->add_option("--optimize-level", o.tetra_options.optimize_level, "TetGen mesh optimisation level -O, 0..9")
       ->capture_default_str()->check(CLI::Range(0, 9));
+  app->add_option("--optimize-max-dihedral", o.tetra_options.optimize_max_dihedral_deg,
+                  "TetGen optimiser target -o/DEG: largest dihedral angle it works towards, degrees (0 = TetGen's 165)")
+      ->capture_default_str();
+  app->add_flag("--sliver-pass,!--no-sliver-pass", o.sliver_pass,
+                "After TetGen, remesh the cells near bad tets with CGAL, the surface kept (default: on)")->capture_default_str();
+  app->add_option("--sliver-method", s.sliver_method,
+                  "Sliver pass: insert (a new interior point per cavity around a bad tet) or cgal (CGAL tetrahedral remeshing)")
+      ->capture_default_str()->check(CLI::IsMember({"insert", "cgal"}));
+  app->add_option("--sliver-rounds", o.sliver_options.rounds, "Sliver pass (insert): passes over the bad tets")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  app->add_option("--sliver-iterations", o.sliver_options.iterations, "Sliver pass (cgal): CGAL remeshing iterations")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  app->add_option("--sliver-radius", o.sliver_options.radius_edges,
+                  "Sliver pass (cgal): remesh cells within this many edge lengths of a bad tet (0 = all cells)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--quality-min-dihedral", o.quality_options.min_dihedral_deg,
+                  "Report: tets with a dihedral angle below this are listed as bad, degrees")->capture_default_str();
+  app->add_option("--quality-max-dihedral", o.quality_options.max_dihedral_deg,
+                  "Report: tets with a dihedral angle above this are listed as bad, degrees")->capture_default_str();
+  app->add_option("--require-min-dihedral", o.require_min_dihedral_deg,
+                  "Fail (exit 5) when the smallest dihedral angle is below DEG; 0 = off (the report lists bad tets)")
+      ->capture_default_str()->check(CLI::Range(0.0, 70.0));
   app->add_option("--tetgen-switches", o.tetra_options.extra_switches, "Expert: extra TetGen switches appended (e.g. o/150)");
   // Labels and formats.
   app->add_option("--labels", s.labels_file, "Label names/colours: ITK-SNAP, 3D Slicer or FreeSurfer table");
@@ -227,6 +250,7 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
   CliSettings& s = run.s;
   pipelines::PipelineOptions& o = run.o;
   o.tets = !s.no_tets;
+  o.sliver_options.method = s.sliver_method == "cgal" ? tetra::SliverMethod::kCgalRemeshing : tetra::SliverMethod::kInsertion;
   o.smooth.method = s.smooth_method == "none"        ? core::SmoothMethod::kNone
                     : s.smooth_method == "laplacian" ? core::SmoothMethod::kLaplacian
                                                      : core::SmoothMethod::kTaubin;

@@ -6,6 +6,9 @@
 //             made triangles intersect (smoothing is undone locally, towards the raw surface)
 //   simplify  meshing::simplify_surface (section 5: QEM), then validated again
 //   tets      tetra::tetrahedralize (TetGen), measured by tetra::measure_tets
+//   slivers   tetra::remove_slivers (CGAL tetrahedral remeshing, the surface kept)
+//   quality   tetra::measure_quality: the report's "quality" section; the hard bound
+//             require_min_dihedral_deg is checked after it
 #include "labelmesh/pipelines/pipeline.h"
 
 #include <algorithm>
@@ -273,6 +276,25 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
     });
     if (!tets.ok()) return fail(tets.status());
     result.tets = std::move(tets).value();
+    json slivers = json::object();
+    if (options.sliver_pass && options.tetra_options.preserve_surface) {
+      tetra::SliverPassReport sr;
+      auto improved = stages.run("slivers", [&](auto) {
+        return tetra::remove_slivers(surface, result.tets, options.sliver_options, &sr);
+      });
+      if (!improved.ok()) return fail(improved.status());
+      result.tets = std::move(improved).value();
+      slivers = {{"tets_before", sr.tets_before},
+                 {"tets_after", sr.tets_after},
+                 {"bad_tets_before", sr.bad_before},
+                 {"background_tets", sr.background_tets},
+                 {"min_dihedral_before_deg", sr.min_dihedral_before},
+                 {"max_dihedral_before_deg", sr.max_dihedral_before},
+                 {"min_dihedral_after_deg", sr.min_dihedral_after},
+                 {"max_dihedral_after_deg", sr.max_dihedral_after},
+                 {"kept_input", sr.kept_input},
+                 {"note", sr.note}};
+    }
     const auto m = tetra::measure_tets(result.tets);
     json per = json::array();
     for (const auto& [l, n] : m.count_per_label) {
@@ -296,6 +318,47 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
                       {"regions", tr.regions},
                       {"holes", tr.holes},
                       {"relabelled_tets", tr.relabelled_tets}};
+    if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
+
+    const auto q = stages.run("quality", [&](auto) {
+      return tetra::measure_quality(surface, result.tets, options.quality_options);
+    });
+    json per_label = json::array();
+    for (const auto& lq : q.per_label)
+      per_label.push_back({{"label", lq.label},
+                           {"tets", lq.tets},
+                           {"min_dihedral_deg", lq.min_dihedral_deg},
+                           {"max_dihedral_deg", lq.max_dihedral_deg},
+                           {"dihedral_histogram", lq.dihedral_histogram},
+                           {"max_radius_edge", lq.max_radius_edge},
+                           {"max_aspect_ratio", lq.max_aspect_ratio},
+                           {"min_scaled_jacobian", lq.min_scaled_jacobian},
+                           {"edge_length_mm", {{"median", lq.edge_median_mm}, {"min", lq.edge_min_mm}, {"max", lq.edge_max_mm}}}});
+    json bad = json::array();
+    for (const auto& b : q.bad_tets)
+      bad.push_back({{"tet", b.tet},
+                     {"label", b.label},
+                     {"min_dihedral_deg", b.min_dihedral_deg},
+                     {"max_dihedral_deg", b.max_dihedral_deg},
+                     {"surface_vertices", b.surface_vertices},
+                     {"reason", b.reason}});
+    report["quality"] = {{"dihedral_bins_deg", q.dihedral_bins_deg},
+                         {"per_label", per_label},
+                         {"surface", {{"triangle_angle_bins_deg", q.triangle_angle_bins_deg},
+                                      {"triangle_angle_histogram", q.triangle_angle_histogram},
+                                      {"min_triangle_angle_deg", q.min_triangle_angle_deg}}},
+                         {"bad_tets", bad},
+                         {"bad_tets_total", q.bad_tets_total},
+                         {"targets", {{"min_dihedral_deg", options.quality_options.min_dihedral_deg},
+                                      {"max_dihedral_deg", options.quality_options.max_dihedral_deg}}}};
+    double min_dihedral = 180;
+    for (const auto& lq : q.per_label) min_dihedral = std::min(min_dihedral, lq.min_dihedral_deg);
+    if (options.require_min_dihedral_deg > 0 && min_dihedral < options.require_min_dihedral_deg) {
+      return fail(Status(StatusCode::kTetgenFailed,
+                         "the smallest dihedral angle of the tets is " + std::to_string(min_dihedral) +
+                             " degrees, below the required " + std::to_string(options.require_min_dihedral_deg) +
+                             " (report.failed.json lists the bad tets under quality.bad_tets)"));
+    }
   }
   report["timing_seconds"] = timing;
   result.surface = std::move(surface);

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Independent reader for the tet-mesh files labelmesh writes; prints JSON for the C++ tests.
 
-Usage: check_tets.py <kind> <path>
-kinds: vtu (vtkXMLUnstructuredGridReader), vtu-meshio, msh (meshio), gmsh (the gmsh binary:
+Usage: check_tets.py <kind> <path> (dihedral: [LO_DEG HI_DEG], the "outside" count's bounds)
+kinds: vtu (vtkXMLUnstructuredGridReader), vtu-meshio, dihedral (meshio + numpy: dihedral angles), msh (meshio), gmsh (the gmsh binary:
 -check, then re-save with -0 and read that with meshio), medit (meshio), inp (meshio), feb
 (xml.etree), tetgen (meshio for .node/.ele, a plain parse of .face; path = base name).
 Common output: points, tets, volume_per_label {label: volume}, min_tet_volume (signed, > 0 for
@@ -225,13 +225,48 @@ def check_tetgen(base):
     return out
 
 
+def dihedral_angles(p, t):
+    """(n, 6) interior dihedral angles (degrees) of the tets t over points p, from the inward
+    normals of the faces; independent of labelmesh's own code."""
+    a, b, c, d = (p[t[:, k]] for k in range(4))
+    sign = np.sign(np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a))[:, None]
+    def unit(n):
+        return n / np.linalg.norm(n, axis=1)[:, None]
+    # outward normals of the faces opposite a, b, c, d for a positive tet
+    ns = [unit(np.cross(c - b, d - b)) * sign, unit(np.cross(d - a, c - a)) * sign,
+          unit(np.cross(b - a, d - a)) * sign, unit(np.cross(c - a, b - a)) * sign]
+    out = [180.0 - np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", ns[i], ns[j]), -1, 1)))
+           for i in range(4) for j in range(i + 1, 4)]
+    return np.stack(out, axis=1)
+
+
+def check_dihedral(path, lo_deg=10.0, hi_deg=165.0):
+    """Quality of a tets.vtu read with meshio: min/max dihedral overall and per label, counts of
+    tets with a dihedral angle under 5/10 degrees or over 165/170 degrees."""
+    import meshio
+    m = meshio.read(path, file_format="vtu")
+    p = np.asarray(m.points, dtype=float)
+    idx = [i for i, c in enumerate(m.cells) if c.type == "tetra"]
+    t = np.concatenate([np.asarray(m.cells[i].data) for i in idx]).astype(np.int64)
+    mat = np.concatenate([np.asarray(m.cell_data["material"][i]).reshape(-1) for i in idx])
+    dh = dihedral_angles(p, t)
+    lo, hi = dh.min(axis=1), dh.max(axis=1)
+    per = {str(int(l)): {"min": float(lo[mat == l].min()), "max": float(hi[mat == l].max()),
+                         "tets": int((mat == l).sum())} for l in np.unique(mat)}
+    return {"tets": int(len(t)), "min_dihedral_deg": float(lo.min()), "max_dihedral_deg": float(hi.max()),
+            "under_5": int((lo < 5).sum()), "under_10": int((lo < 10).sum()),
+            "over_165": int((hi > 165).sum()), "over_170": int((hi > 170).sum()),
+            "outside_10_165": int(((lo < 10) | (hi > 165)).sum()),
+            "outside": int(((lo < lo_deg) | (hi > hi_deg)).sum()), "per_label": per}
+
+
 def main():
     kind, path = sys.argv[1], sys.argv[2]
     fn = {"vtu": check_vtu, "vtu-meshio": check_vtu_meshio, "msh": check_msh,
           "gmsh": check_gmsh, "medit": check_medit, "inp": check_inp, "feb": check_feb,
-          "tetgen": check_tetgen}[kind]
+          "tetgen": check_tetgen, "dihedral": check_dihedral}[kind]
     try:
-        out = fn(path)
+        out = fn(path, *[float(x) for x in sys.argv[3:5]]) if kind == "dihedral" else fn(path)
         out["ok"] = True
     except BaseException as e:  # meshio may sys.exit; report, the test fails on ok == false
         out = {"ok": False, "error": "%s: %s" % (type(e).__name__, e)}

@@ -12,6 +12,8 @@
 #include "labelmesh/core/types.h"
 #include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/simplify.h"
+#include "labelmesh/tetra/sliver_pass.h"
+#include "labelmesh/tetra/tet_quality.h"
 #include "labelmesh/tetra/tetrahedralize.h"
 
 namespace labelmesh::pipelines {
@@ -33,6 +35,15 @@ struct PipelineOptions {
   // ~10x more tets (measured on the phantom: 258k vs 25k tets, 2.2 s vs 0.1 s) and more slivers
   // by count (under 5 degrees: 390 vs 68; as a share 0.15% vs 0.27%).
   tetra::TetrahedralizeOptions tetra_options = default_tetra_options();
+  // Sliver pass after TetGen (tetra::remove_slivers): CGAL tetrahedral remeshing with the
+  // surface kept, over the cells near bad tets. Only with tetra_options.preserve_surface.
+  bool sliver_pass = true;
+  tetra::SliverPassOptions sliver_options;
+  // Quality targets for the report's "quality" section (bad_tets lists what misses them).
+  tetra::QualityOptions quality_options;
+  // Hard bound: when > 0 and the smallest dihedral angle of the final tets is below it, the run
+  // fails (kTetgenFailed, CLI exit 5) after the report is made. Degrees; 0 = off.
+  double require_min_dihedral_deg = 0;
 
   static tetra::TetrahedralizeOptions default_tetra_options() {
     tetra::TetrahedralizeOptions t;
@@ -43,6 +54,11 @@ struct PipelineOptions {
     // on itk_KmeansT1PrelimSeg (10k pieces) that leaves 11 mm^3 of 8.76e6 (1.2e-6) with a
     // neighbouring label. Both volumes are in report.json per label.
     t.volume_tolerance = 1e-4;
+    // Full optimisation (flips, smoothing, insertion/deletion at level 9) towards a 150 degree
+    // largest dihedral angle. Measured on the phantom (96): slivers under 5 degrees 125 -> 62,
+    // min dihedral 0.41 -> 1.53 degrees, at no extra time (2.6 s vs 3.8 s, noisy machine).
+    t.optimize_level = 9;
+    t.optimize_max_dihedral_deg = 150;
     return t;
   }
 };

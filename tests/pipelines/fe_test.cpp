@@ -1,0 +1,192 @@
+// FE-grade tets end to end: the report's "quality" section against an independent computation
+// from tets.vtu (numpy, tests/io/check_tets.py dihedral), the sliver pass's effect, the hard
+// bound --require-min-dihedral (exit 5), and CalculiX solving a static case on the tets.inp of
+// the demo and of the liver-fe preset (tests/pipelines/ccx_static.py).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string output;
+};
+
+RunResult run_command(const std::string& cmd) {
+  RunResult r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+RunResult cli(const std::string& args) { return run_command(std::string(LABELMESH_CLI) + " " + args); }
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("labelmesh_fe_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return json::parse(in);
+}
+
+// The last line of a script's output, as JSON.
+json script(const std::string& name, const std::string& args) {
+  const std::string path = std::string(LABELMESH_TEST_DATA_DIR) + "/../" + name;
+  const RunResult r = run_command(std::string(LABELMESH_SYSTEM_PYTHON) + " " + path + " " + args);
+  EXPECT_EQ(r.code, 0) << r.output;
+  const auto end = r.output.find_last_not_of("\n");
+  const auto start = r.output.rfind('\n', end);
+  return json::parse(r.output.substr(start == std::string::npos ? 0 : start + 1, end + 1));
+}
+
+json dihedrals(const fs::path& vtu) {
+  json j = script("io/check_tets.py", "dihedral " + vtu.string());
+  EXPECT_TRUE(j["ok"].get<bool>()) << j.dump();
+  return j;
+}
+
+void expect_quality_section(const json& rep, const json& independent) {
+  ASSERT_TRUE(rep.contains("quality"));
+  const json& q = rep["quality"];
+  const std::vector<double> bins{0, 5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 130, 140, 150, 160, 165, 170, 175, 180};
+  EXPECT_EQ(q["dihedral_bins_deg"].get<std::vector<double>>(), bins);
+  std::int64_t tets = 0;
+  double lo = 180, hi = 0;
+  for (const json& l : q["per_label"]) {
+    const std::string key = std::to_string(l["label"].get<int>());
+    ASSERT_TRUE(independent["per_label"].contains(key)) << key;
+    const json& ind = independent["per_label"][key];
+    EXPECT_EQ(l["tets"], ind["tets"]);
+    EXPECT_NEAR(l["min_dihedral_deg"].get<double>(), ind["min"].get<double>(), 1e-6) << key;
+    EXPECT_NEAR(l["max_dihedral_deg"].get<double>(), ind["max"].get<double>(), 1e-6) << key;
+    std::int64_t angles = 0;
+    for (const json& c : l["dihedral_histogram"]) angles += c.get<std::int64_t>();
+    EXPECT_EQ(l["dihedral_histogram"].size(), bins.size() - 1);
+    EXPECT_EQ(angles, 6 * l["tets"].get<std::int64_t>());
+    EXPECT_GE(l["max_radius_edge"].get<double>(), std::sqrt(6.0) / 4 - 1e-9);
+    EXPECT_GE(l["max_aspect_ratio"].get<double>(), 1 - 1e-9);
+    EXPECT_GT(l["min_scaled_jacobian"].get<double>(), 0);
+    EXPECT_LE(l["min_scaled_jacobian"].get<double>(), 1);
+    const json& e = l["edge_length_mm"];
+    EXPECT_LE(e["min"].get<double>(), e["median"].get<double>());
+    EXPECT_LE(e["median"].get<double>(), e["max"].get<double>());
+    tets += l["tets"].get<std::int64_t>();
+    lo = std::min(lo, l["min_dihedral_deg"].get<double>());
+    hi = std::max(hi, l["max_dihedral_deg"].get<double>());
+  }
+  EXPECT_EQ(tets, independent["tets"].get<std::int64_t>());
+  const json& s = q["surface"];
+  EXPECT_EQ(s["triangle_angle_bins_deg"].size(), 37u);
+  std::int64_t angles = 0;
+  for (const json& c : s["triangle_angle_histogram"]) angles += c.get<std::int64_t>();
+  EXPECT_EQ(angles, 3 * rep["surface"]["triangles"].get<std::int64_t>());
+  EXPECT_GT(s["min_triangle_angle_deg"].get<double>(), 0);
+  for (const json& b : q["bad_tets"]) {
+    EXPECT_TRUE(b["min_dihedral_deg"].get<double>() < q["targets"]["min_dihedral_deg"].get<double>() ||
+                b["max_dihedral_deg"].get<double>() > q["targets"]["max_dihedral_deg"].get<double>());
+    EXPECT_FALSE(b["reason"].get<std::string>().empty());
+    EXPECT_GE(b["surface_vertices"].get<int>(), 0);
+    EXPECT_LE(b["surface_vertices"].get<int>(), 4);
+  }
+}
+
+// Runs ccx on a tets.inp; the displaced set must move by 0.1 mm along z, the fixed one not at all.
+void expect_ccx_solves(const fs::path& inp, const fs::path& work) {
+  const json j = script("pipelines/ccx_static.py", inp.string() + " " + work.string());
+  ASSERT_EQ(j["ccx_rc"], 0) << j["log_tail"].get<std::string>();
+  ASSERT_TRUE(j.contains("displaced_u")) << j.dump();
+  EXPECT_EQ(j["fixed_u"]["nodes"], j["fixed_nodes"]);
+  EXPECT_EQ(j["displaced_u"]["nodes"], j["displaced_nodes"]);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(j["fixed_u"]["min"][k].get<double>(), 0, 1e-12);
+    EXPECT_NEAR(j["fixed_u"]["max"][k].get<double>(), 0, 1e-12);
+  }
+  EXPECT_NEAR(j["displaced_u"]["min"][2].get<double>(), 0.1, 1e-9);
+  EXPECT_NEAR(j["displaced_u"]["max"][2].get<double>(), 0.1, 1e-9);
+  // The displaced set is not held in x and y: the solution moves it a little there too.
+  EXPECT_GT(std::abs(j["displaced_u"]["max"][0].get<double>()) + std::abs(j["displaced_u"]["min"][0].get<double>()), 0);
+}
+
+TEST(FeQuality, ReportMatchesTheVtuAndCalculixSolvesTheDemo) {
+  const fs::path out = temp_dir("demo");
+  const RunResult r = cli("demo --size 32 -q -o " + out.string() + " --formats vtu,inp");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json rep = read_json(out / "report.json");
+  const json ind = dihedrals(out / "tets.vtu");
+  expect_quality_section(rep, ind);
+  EXPECT_EQ(rep["quality"]["bad_tets_total"], ind["outside_10_165"]);
+  // Volumes: each label's tets fill the volume its surface encloses.
+  for (const json& l : rep["tets"]["per_label"])
+    EXPECT_NEAR(l["volume_mm3"].get<double>(), l["surface_volume_mm3"].get<double>(),
+                1e-9 * l["surface_volume_mm3"].get<double>());
+  expect_ccx_solves(out / "tets.inp", out / "ccx");
+  fs::remove_all(out);
+}
+
+TEST(FeQuality, SliverPassReducesBadTets) {
+  const fs::path out = temp_dir("slivers");
+  ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --no-sliver-pass -o " + (out / "off").string()).code, 0);
+  const json on = dihedrals(out / "on" / "tets.vtu"), off = dihedrals(out / "off" / "tets.vtu");
+  EXPECT_LT(on["under_10"].get<int>(), off["under_10"].get<int>());
+  EXPECT_LE(on["under_5"].get<int>(), off["under_5"].get<int>());
+  EXPECT_GE(on["min_dihedral_deg"].get<double>(), off["min_dihedral_deg"].get<double>());
+  const json rep = read_json(out / "on" / "report.json");
+  EXPECT_FALSE(rep["tets"]["sliver_pass"]["kept_input"].get<bool>());
+  EXPECT_FALSE(read_json(out / "off" / "report.json")["tets"].contains("sliver_pass"));
+  fs::remove_all(out);
+}
+
+TEST(FeQuality, RequireMinDihedralFailsWithExit5AndListsBadTets) {
+  const fs::path out = temp_dir("require");
+  const RunResult r = cli("demo --size 24 -q -o " + out.string() + " --require-min-dihedral 60");
+  EXPECT_EQ(r.code, 5) << r.output;
+  EXPECT_NE(r.output.find("required"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "tets.vtu"));
+  EXPECT_FALSE(fs::exists(out / "report.json"));
+  ASSERT_TRUE(fs::exists(out / "report.failed.json"));
+  const json f = read_json(out / "report.failed.json");
+  ASSERT_TRUE(f.contains("quality"));
+  EXPECT_GT(f["quality"]["bad_tets"].size(), 0u);
+  // A bound the mesh meets passes.
+  const RunResult ok = cli("demo --size 24 -q -o " + (out / "ok").string() + " --require-min-dihedral 0.01");
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  fs::remove_all(out);
+}
+
+TEST(FeQuality, LiverFePresetOnThePhantomReportsItsTargetAndSolves) {
+  const fs::path out = temp_dir("liverfe");
+  const RunResult r = cli("demo --size 32 -q -o " + out.string() + " --preset liver-fe");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json rep = read_json(out / "report.json");
+  const json ind = dihedrals(out / "tets.vtu");
+  expect_quality_section(rep, ind);
+  // The preset's promise (dihedral angles >= 12 degrees) is the report's target: every tet that
+  // misses it is counted, as the independent computation finds them.
+  EXPECT_EQ(rep["quality"]["targets"]["min_dihedral_deg"].get<double>(), 12.0);
+  const json ind12 = script("io/check_tets.py", "dihedral " + (out / "tets.vtu").string() + " 12 165");
+  EXPECT_EQ(rep["quality"]["bad_tets_total"], ind12["outside"]);
+  expect_ccx_solves(out / "tets.inp", out / "ccx");
+  fs::remove_all(out);
+}
+
+}  // namespace
