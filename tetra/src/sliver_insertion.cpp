@@ -39,9 +39,41 @@ FaceKey sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
 // Faces opposite vertex f, ordered so that their normal points out of a positive tet.
 constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-double score(const TetShape& s) {
-  if (!(s.volume > 0)) return -1;
-  return std::min(s.min_dihedral_deg, 180.0 - s.max_dihedral_deg);
+// Smallest and largest dihedral angle (degrees) of tet abcd, and 6 x its signed volume: the
+// only measures the search needs, without the rest of tet_shape (called millions of times).
+struct Range {
+  double min_deg = 0, max_deg = 180, det = 0;
+};
+Range dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  auto sub = [](const Vec3& x, const Vec3& y) { return Vec3{x[0] - y[0], x[1] - y[1], x[2] - y[2]}; };
+  auto cross = [](const Vec3& x, const Vec3& y) {
+    return Vec3{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]};
+  };
+  auto dot = [](const Vec3& x, const Vec3& y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
+  Range r;
+  const Vec3 ab = sub(b, a), ac = sub(c, a), ad = sub(d, a);
+  r.det = dot(ab, cross(ac, ad));
+  if (!(r.det > 0)) return r;
+  // Outward normals of the faces opposite a, b, c, d.
+  const Vec3 n[4] = {cross(sub(c, b), sub(d, b)), cross(ad, ac), cross(ab, ad), cross(ac, ab)};
+  double len[4];
+  for (int f = 0; f < 4; ++f) len[f] = std::sqrt(dot(n[f], n[f]));
+  double cmin = 1, cmax = -1;  // cosines of the dihedral angles
+  for (int f = 0; f < 4; ++f)
+    for (int g = f + 1; g < 4; ++g) {
+      const double cosine = -dot(n[f], n[g]) / (len[f] * len[g]);
+      cmin = std::min(cmin, cosine);
+      cmax = std::max(cmax, cosine);
+    }
+  constexpr double kDeg = 57.29577951308232;
+  r.min_deg = std::acos(std::clamp(cmax, -1.0, 1.0)) * kDeg;
+  r.max_deg = std::acos(std::clamp(cmin, -1.0, 1.0)) * kDeg;
+  return r;
+}
+
+double score(const Range& r) {
+  if (!(r.det > 0)) return -1;
+  return std::min(r.min_deg, 180.0 - r.max_deg);
 }
 
 }  // namespace
@@ -80,17 +112,17 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
   };
   for (std::int64_t t = 0; t < static_cast<std::int64_t>(mesh.tets.size()); ++t) add_tet(t);
   auto shape = [&](const Tet& v) {
-    return tet_shape(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]);
+    return dihedral_range(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]);
   };
-  auto is_bad = [&](const TetShape& s) {
-    return !(s.volume > 0) || s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg;
+  auto is_bad = [&](const Range& s) {
+    return !(s.det > 0) || s.min_deg < options.min_dihedral_deg || s.max_deg > options.max_dihedral_deg;
   };
 
   for (int round = 0; round < options.rounds; ++round) {
     std::vector<std::pair<double, std::int64_t>> bad;
     for (std::int64_t t = 0; t < static_cast<std::int64_t>(mesh.tets.size()); ++t) {
       if (!alive[t]) continue;
-      const TetShape s = shape(mesh.tets[t]);
+      const Range s = shape(mesh.tets[t]);
       if (is_bad(s)) bad.push_back({score(s), t});
     }
     if (bad.empty()) break;
@@ -143,12 +175,13 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         double volume = 0;
         for (std::int64_t c : cavity) {
           const Tet& v = mesh.tets[c];
-          const TetShape s = shape(v);
+          const Range s = shape(v);
           worst_old = std::min(worst_old, score(s));
           bad_old += is_bad(s) ? 1 : 0;
+          const double tet_volume = s.det / 6;
           for (int a = 0; a < 3; ++a)
-            centroid[a] += s.volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
-          volume += s.volume;
+            centroid[a] += tet_volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
+          volume += tet_volume;
           for (const auto& f : kFace) {
             const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
             auto it = boundary.find(k);
@@ -178,8 +211,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
           double q = 1e300;
           for (const auto& f : bfaces) {
             // f is outward: (f0, f2, f1, p) is positive when p is inside.
-            const TetShape s = tet_shape(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p);
-            q = std::min(q, score(s));
+            q = std::min(q, score(dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p)));
             if (q <= floor) return q;  // cannot win any more
           }
           return q;
@@ -217,11 +249,12 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
           }
         }
         if (!(best > worst_old + 1e-9)) continue;
-        // Not more bad tets than before either (a better worst angle could spread badness).
+        // Not more bad tets than before either (a better worst angle could spread badness) ...
         int bad_new = 0;
         for (const auto& f : bfaces)
-          bad_new += is_bad(tet_shape(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p)) ? 1 : 0;
-        if (bad_new > bad_old) continue;
+          bad_new += is_bad(dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p)) ? 1 : 0;
+        // ... except for a tet under 5 degrees, the worst kind for a solver: removing it wins.
+        if (bad_new > bad_old && worst_old >= 5) continue;
         // Replace the cavity by the star.
         const auto pid = static_cast<std::int32_t>(mesh.points.size());
         mesh.points.push_back(best_p);
