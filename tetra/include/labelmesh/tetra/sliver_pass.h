@@ -18,8 +18,10 @@ enum class SliverMethod {
 };
 
 struct SliverPassOptions {
-  // Measured on the phantom (64): insertion 0.75 -> see README; CGAL left the worst tets as
-  // they were (they span neighbouring surface triangles) and took 16 s (simplify: 3.5 s).
+  // Measured on the phantom (96, after TetGen -O9/7 -o/150): insertion took tets under 5 degrees
+  // from 62 to 29 and under 10 from 561 to 459, in 5.7 s (simplification 8.4 s in the same run).
+  // CGAL (phantom 64) left the worst tets as they were (0.75/178.4 degrees: they span surface
+  // triangles), grew 24k tets to 38k and took 16 s (simplification 3.5 s).
   SliverMethod method = SliverMethod::kInsertion;
   // Insertion: passes over the bad tets, >= 1.
   int rounds = 3;
