@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
+#include <string>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -253,19 +255,46 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
       b.min_dihedral_deg = s.min_dihedral_deg;
       b.max_dihedral_deg = s.max_dihedral_deg;
       for (int k = 0; k < 4; ++k) b.surface_vertices += on_surface[v[k]];
+      int on[4] = {};
       for (int f = 0; f < 4; ++f) {
         std::array<std::int32_t, 3> k{v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]};
         std::sort(k.begin(), k.end());
-        b.surface_faces += static_cast<int>(surface_faces.count(k));
+        on[f] = static_cast<int>(surface_faces.count(k));
+        b.surface_faces += on[f];
       }
-      if (b.surface_faces >= 2)
-        b.reason = "wedge: " + std::to_string(b.surface_faces) +
-                   " of its faces are surface triangles, so its angles are fixed by the surface; needs surface remeshing";
-      else if (b.surface_vertices == 4)
-        b.reason = "all 4 vertices on the surface (a flat tet across neighbouring surface triangles); the sliver "
-                   "pass keeps the surface and found no better local configuration";
-      else
-        b.reason = "interior sliver the optimisation and the sliver pass did not remove";
+      auto fmt = [](double x) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%.1f", x);
+        return std::string(buf);
+      };
+      const std::string none = "no better local re-tetrahedralization was found (sliver pass)";
+      if (b.surface_faces >= 3) {
+        b.reason = "3 faces on the surface: its shape is fixed by the surface triangles (needs surface remeshing)";
+      } else if (b.surface_faces == 2) {
+        // The dihedral angle at the edge of its two surface faces is the surface's angle there.
+        int f = -1, g = -1;
+        for (int i = 0; i < 4; ++i)
+          if (on[i]) (f < 0 ? f : g) = i;
+        auto normal = [&](int face) {
+          Vec3 n = cross(sub(p[kFace[face][1]], p[kFace[face][0]]), sub(p[kFace[face][2]], p[kFace[face][0]]));
+          const double len = std::sqrt(dot(n, n));
+          for (double& x : n) x /= len;
+          return n;
+        };
+        const double wedge = 180.0 - std::acos(std::clamp(dot(normal(f), normal(g)), -1.0, 1.0)) * 180.0 / kPi;
+        if (wedge < options.min_dihedral_deg || wedge > options.max_dihedral_deg)
+          b.reason = "2 faces on the surface meeting at " + fmt(wedge) +
+                     " deg: that angle is fixed by the surface (needs surface remeshing)";
+        else
+          b.reason = "2 faces on the surface (meeting at " + fmt(wedge) + " deg); " + none;
+      } else if (b.surface_vertices == 4) {
+        b.reason = "all 4 vertices on the surface (" + std::to_string(b.surface_faces) + " face on it); " + none;
+      } else if (b.surface_vertices > 0) {
+        b.reason = std::to_string(b.surface_vertices) + " vertices on the surface (" + std::to_string(b.surface_faces) +
+                   " faces on it); " + none;
+      } else {
+        b.reason = "interior tet; " + none;
+      }
       bad.push_back(std::move(b));
     }
   }
