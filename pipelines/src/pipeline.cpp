@@ -287,6 +287,8 @@ StatusOr<PipelineResult> run_pipeline(const LabelVolume& volume, const LabelTabl
       slivers = {{"tets_before", sr.tets_before},
                  {"tets_after", sr.tets_after},
                  {"bad_tets_before", sr.bad_before},
+                 {"bad_tets_after", sr.bad_after},
+                 {"bad_tets_bounds_deg", {options.sliver_options.min_dihedral_deg, options.sliver_options.max_dihedral_deg}},
                  {"background_tets", sr.background_tets},
                  {"min_dihedral_before_deg", sr.min_dihedral_before},
                  {"max_dihedral_before_deg", sr.max_dihedral_before},

@@ -138,6 +138,7 @@ TEST(SliverPass, InsertionRemovesBadTetsOnThePhantom) {
   expect_volumes(s, *after);
   const std::int64_t bad_before = count_bad(before, 15, 160), bad_after = count_bad(*after, 15, 160);
   EXPECT_EQ(r.bad_before, bad_before);
+  EXPECT_EQ(r.bad_after, bad_after);
   EXPECT_FALSE(r.kept_input) << r.note;
   EXPECT_LT(bad_after, bad_before * 3 / 4) << bad_before << " -> " << bad_after;
   EXPECT_GT(r.points_added, 0);

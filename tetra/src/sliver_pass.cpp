@@ -177,6 +177,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   r.max_dihedral_before = r.max_dihedral_after = max_before;
   r.bad_before = static_cast<std::int64_t>(bad_centroids.size());
   r.tets_after = r.tets_before;
+  r.bad_after = r.bad_before;
   if (bad_centroids.empty()) {
     r.kept_input = true;
     r.note = "no bad tets";
@@ -286,6 +287,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
     r.kept_input = true;
     r.note = std::move(why);
     r.tets_after = r.tets_before;
+    r.bad_after = r.bad_before;
     r.min_dihedral_after = min_before;
     r.max_dihedral_after = max_before;
     return tets;
@@ -302,6 +304,11 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
     return keep_input("remeshed tets rejected: the worst dihedral angles got worse (" + std::to_string(after.min_dihedral_deg) +
                       "/" + std::to_string(after.max_dihedral_deg) + " deg, " + std::to_string(result.tets.size()) + " tets)");
   r.tets_after = static_cast<std::int64_t>(result.tets.size());
+  r.bad_after = 0;
+  for (const Tet& t : result.tets) {
+    const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
+    if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) ++r.bad_after;
+  }
   r.min_dihedral_after = after.min_dihedral_deg;
   r.max_dihedral_after = after.max_dihedral_deg;
   return result;

@@ -42,6 +42,7 @@ struct SliverPassOptions {
 struct SliverPassReport {
   std::int64_t tets_before = 0, tets_after = 0;
   std::int64_t bad_before = 0;       // bad tets (per the options) in the input
+  std::int64_t bad_after = 0;        // bad tets in the returned mesh
   std::int64_t background_tets = 0;  // CGAL: tets filling the convex hull around the regions
   std::int64_t points_added = 0;     // insertion: cavities replaced (one new point each)
   double min_dihedral_before = 0, max_dihedral_before = 0;  // degrees
