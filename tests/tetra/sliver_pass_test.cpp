@@ -147,15 +147,20 @@ TEST(SliverPass, InsertionRemovesBadTetsOnThePhantom) {
             std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
 }
 
-TEST(SliverPass, RejectsTetsThatDoNotConform) {
+TEST(SliverPass, LeavesTetsThatDoNotConformAsTheyAre) {
   const SurfaceMesh s = smoothed_surface(testing::eight_labels_in_a_cell());
   TetMesh t = tetgen(s);
   ASSERT_FALSE(t.tets.empty());
   t.labels[0] = t.labels[0] == 1 ? 2 : 1;  // a tet with the wrong label next to the surface...
   t.tets.pop_back();                       // ... and a missing one
   t.labels.pop_back();
-  auto r = remove_slivers(s, t, {});
-  EXPECT_FALSE(r.ok());
+  SliverPassReport report;
+  auto r = remove_slivers(s, t, {}, &report);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(report.kept_input);
+  EXPECT_NE(report.note.find("do not conform"), std::string::npos) << report.note;
+  EXPECT_EQ(r->tets, t.tets);  // left as it was
+  EXPECT_EQ(r->labels, t.labels);
 }
 
 TEST(TetShape, RegularAndFlatTets) {

@@ -149,8 +149,14 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   SliverPassReport& r = report ? *report : local;
   r = SliverPassReport{};
   r.tets_before = static_cast<std::int64_t>(tets.tets.size());
-  if (std::string bad = check_conformity(surface, tets); !bad.empty())
-    return InvalidInput("remove_slivers: the input tets do not conform to the surface: " + bad);
+  if (std::string bad = check_conformity(surface, tets); !bad.empty()) {
+    // TetGen does not always keep every surface triangle as a face (itk_KmeansT1PrelimSeg, 10k
+    // pieces): the pass then has no surface to keep, and leaves the tets as they are.
+    r.kept_input = true;
+    r.note = "skipped: the input tets do not conform to the surface (" + bad + ")";
+    r.tets_after = r.tets_before;
+    return tets;
+  }
 
   // Bad tets and the target edge length.
   std::vector<double> lengths;

@@ -64,8 +64,12 @@ struct SliverPassReport {
 // (relative); when a check fails, or the worst angles got worse, the input is returned and
 // report->kept_input says why.
 //
-// Errors: kInvalidArgument for bad options; kInvalidInput when `tets` does not contain every
-// surface triangle as a face; kTetgenFailed when the background fill fails.
+// When `tets` does not contain every surface triangle as a face between its labels (TetGen may
+// drop one on inputs of many tiny pieces), the pass does nothing: the input is returned with
+// kept_input and a note saying so.
+//
+// Errors: kInvalidArgument for bad options; kTetgenFailed when the background fill (CGAL method)
+// fails.
 StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets,
                                  const SliverPassOptions& options,
                                  SliverPassReport* report = nullptr);
