@@ -14,6 +14,7 @@ packages=(
   python3 python3-vtk9 python3-meshio gmsh  # independent readers used by the tests
   chromium                 # headless browser test of report.html
   snakemake                # cohort workflow (pipelines/workflow) behind `labelmesh batch`
+  calculix-ccx  # the FE solver the tests run on tets.inp (tests/pipelines/ccx_static.py)
 )
 missing=()
 for p in "${packages[@]}"; do
