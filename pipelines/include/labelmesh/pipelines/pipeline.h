@@ -40,8 +40,9 @@ struct PipelineOptions {
   // ~10x more tets (measured on the phantom: 258k vs 25k tets, 2.2 s vs 0.1 s) and more slivers
   // by count (under 5 degrees: 390 vs 68; as a share 0.15% vs 0.27%).
   tetra::TetrahedralizeOptions tetra_options = default_tetra_options();
-  // Sliver pass after TetGen (tetra::remove_slivers): CGAL tetrahedral remeshing with the
-  // surface kept, over the cells near bad tets. Only with tetra_options.preserve_surface.
+  // Sliver pass after TetGen (tetra::remove_slivers): bad tets' cavities re-tetrahedralised from
+  // one new point (or, as an option, CGAL tetrahedral remeshing), the surface kept. Only with
+  // tetra_options.preserve_surface.
   bool sliver_pass = true;
   tetra::SliverPassOptions sliver_options;
   // Quality targets for the report's "quality" section (bad_tets lists what misses them).
