@@ -29,6 +29,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -42,6 +43,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "nifti_header.h"
 #include "seg_nrrd.h"
 
 namespace labelmesh::io {
@@ -121,6 +123,8 @@ struct RawImage {
   std::vector<std::vector<double>> direction;  // direction[axis] = axis direction cosines
   std::vector<unsigned char> bytes;            // the voxel buffer, components interleaved
   std::map<std::string, std::string> dict;     // string-valued metadata (NRRD key/value pairs)
+  NiftiTransformInfo nifti;                    // NIfTI files only
+  std::vector<std::string> warnings;
 };
 
 std::string voxel_text(std::size_t voxel, const std::array<std::int64_t, 3>& dims) {
@@ -216,7 +220,7 @@ void copy_dictionary(const itk::MetaDataDictionary& dict, RawImage& raw) {
 // zeros). So every gzip file is inflated once up front (the stream must reach its end with a
 // matching CRC), and for single-file NIfTI (.nii, .nii.gz) the (inflated) length must cover
 // vox_offset + the voxel data the header announces. Plain NRRD and MetaImage are not affected.
-Status check_stream(const std::string& path) {
+Status check_stream(const std::string& path, std::vector<unsigned char>& header) {
   bool gzip = false;
   {
     std::ifstream f(path, std::ios::binary);
@@ -228,14 +232,15 @@ Status check_stream(const std::string& path) {
     return path.size() >= suffix.size() &&
            path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
-  const bool maybe_nifti = ends_with(".nii") || ends_with(".nii.gz");
+  const bool maybe_nifti = ends_with(".nii") || ends_with(".nii.gz") || ends_with(".hdr") ||
+                           ends_with(".hdr.gz");
   if (!gzip && !maybe_nifti) return Status::Ok();
 
   gzFile gz = gzopen(path.c_str(), "rb");  // reads plain files transparently
   if (!gz) return IoError(path + ": cannot open for reading");
   std::vector<unsigned char> buffer(1 << 20);
   std::uint64_t total = 0;
-  std::vector<unsigned char> header;
+  header.clear();
   int n = 0;
   while ((n = gzread(gz, buffer.data(), static_cast<unsigned>(buffer.size()))) > 0) {
     if (header.size() < 540)
@@ -270,6 +275,7 @@ Status check_stream(const std::string& path) {
           std::max<std::int16_t>(1, get(40 + 2 * d, std::int16_t{0}, swap)));
     const auto bitpix = get(72, std::int16_t{0}, swap);
     const auto vox_offset = get(108, float{0}, swap);
+    if (!(vox_offset >= 0 && vox_offset < 1e18f) || bitpix <= 0) return Status::Ok();  // ITK reports it
     expected =
         static_cast<std::uint64_t>(vox_offset) + voxels * static_cast<std::uint64_t>(bitpix) / 8;
   } else if (header.size() >= 540 && std::memcmp(header.data() + 4, "n+2", 3) == 0) {
@@ -282,6 +288,7 @@ Status check_stream(const std::string& path) {
           std::max<std::int64_t>(1, get(16 + 8 * d, std::int64_t{0}, swap)));
     const auto bitpix = get(14, std::int16_t{0}, swap);
     const auto vox_offset = get(168, std::int64_t{0}, swap);
+    if (vox_offset < 0 || bitpix <= 0) return Status::Ok();  // let ITK report it
     expected =
         static_cast<std::uint64_t>(vox_offset) + voxels * static_cast<std::uint64_t>(bitpix) / 8;
   } else {
@@ -293,15 +300,58 @@ Status check_stream(const std::string& path) {
   return Status::Ok();
 }
 
-// ITK's MetaImage reader also accepts short uncompressed voxel data, so the data length is checked
-// against DimSize x ElementNumberOfChannels x the ElementType size (.mha: after the header; .mhd:
-// the ElementDataFile), or against CompressedDataSize for compressed data.
-Status check_metaimage_length(const std::string& path) {
+// MetaImage voxel data, checked against the header (ITK's MetaImage reader zero-fills what is
+// missing without a word):
+//  - uncompressed: the data length (.mha: after the header; .mhd: the ElementDataFile) must cover
+//    DimSize x ElementNumberOfChannels x the ElementType size;
+//  - compressed: the whole stream is inflated here. It must yield the full image. ITK inflates
+//    only CompressedDataSize bytes; when that key is smaller than the stream and the first
+//    CompressedDataSize bytes do not hold the image, the voxels inflated here replace ITK's read
+//    (with a warning). zlib's inflate does the work; only the header keys are parsed by hand.
+struct MetaImageData {
+  bool replace = false;             // use `voxels` instead of ITK's Read()
+  std::vector<unsigned char> voxels;  // inflated, in the machine's byte order
+  std::vector<std::string> warnings;
+};
+
+// Inflates `data` (zlib or gzip stream, as MetaIO writes) into at most `limit` bytes.
+// Returns the number of bytes obtained.
+std::uint64_t inflate_bytes(const unsigned char* data, std::size_t size, std::uint64_t limit,
+                            std::vector<unsigned char>* out) {
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) return 0;  // 15 + 32: zlib or gzip header
+  std::vector<unsigned char> chunk(1 << 16);
+  std::uint64_t total = 0;
+  std::size_t consumed = 0;
+  int rc = Z_OK;
+  while (rc == Z_OK && total < limit) {
+    if (zs.avail_in == 0) {
+      const std::size_t step = std::min<std::size_t>(size - consumed, 1u << 30);
+      if (step == 0) break;
+      zs.next_in = const_cast<unsigned char*>(data + consumed);
+      zs.avail_in = static_cast<uInt>(step);
+      consumed += step;
+    }
+    const std::uint64_t want = std::min<std::uint64_t>(chunk.size(), limit - total);
+    zs.next_out = chunk.data();
+    zs.avail_out = static_cast<uInt>(want);
+    rc = inflate(&zs, Z_NO_FLUSH);
+    const std::uint64_t got = want - zs.avail_out;
+    if (out) out->insert(out->end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(got));
+    total += got;
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && consumed < size) rc = Z_OK;  // feed more input
+  }
+  inflateEnd(&zs);
+  return total;
+}
+
+StatusOr<MetaImageData> check_metaimage(const std::string& path) {
+  MetaImageData result;
   auto ends_with = [&](const std::string& suffix) {
     return path.size() >= suffix.size() &&
            path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
-  if (!ends_with(".mha") && !ends_with(".mhd")) return Status::Ok();
+  if (!ends_with(".mha") && !ends_with(".mhd")) return result;
   std::ifstream f(path, std::ios::binary);
   std::map<std::string, std::string> keys;
   std::string line;
@@ -318,56 +368,131 @@ Status check_metaimage_length(const std::string& path) {
     if (key == "ElementDataFile") break;
   }
   if (!keys.count("ElementDataFile") || !keys.count("DimSize") || !keys.count("ElementType"))
-    return Status::Ok();  // let ITK report it
-  const std::string compressed = keys["CompressedData"];
-  const bool is_compressed = compressed == "True" || compressed == "true";
-  if (keys.count("HeaderSize") || (is_compressed && !keys.count("CompressedDataSize")))
-    return Status::Ok();
+    return result;  // let ITK report it
+  auto is_true = [&](const char* key) {
+    const std::string v = keys.count(key) ? keys[key] : "";
+    return v == "True" || v == "true" || v == "TRUE" || v == "1";
+  };
+  const bool is_compressed = is_true("CompressedData");
+  if (keys.count("HeaderSize")) return result;
   static const std::map<std::string, std::uint64_t> kSize = {
       {"MET_CHAR", 1},      {"MET_UCHAR", 1},      {"MET_SHORT", 2}, {"MET_USHORT", 2},
       {"MET_INT", 4},       {"MET_UINT", 4},       {"MET_LONG", 4},  {"MET_ULONG", 4},
       {"MET_LONG_LONG", 8}, {"MET_ULONG_LONG", 8}, {"MET_FLOAT", 4}, {"MET_DOUBLE", 8}};
   auto it = kSize.find(keys["ElementType"]);
-  if (it == kSize.end()) return Status::Ok();
-  std::uint64_t expected = it->second;
+  if (it == kSize.end()) return result;
+  const std::uint64_t element = it->second;
+  std::uint64_t expected = element;  // uncompressed voxel bytes
   {
     std::istringstream is(keys["DimSize"]);
-    for (std::uint64_t d; is >> d;) expected *= d;
+    for (std::uint64_t d; is >> d;) {
+      if (d != 0 && expected > std::numeric_limits<std::uint64_t>::max() / d)
+        return IoError(path + ": DimSize '" + keys["DimSize"] + "' is too large");
+      expected *= d;
+    }
   }
+  std::uint64_t declared = 0;  // CompressedDataSize, 0 if absent
   try {
     if (keys.count("ElementNumberOfChannels"))
       expected *= std::max<std::uint64_t>(1, std::stoull(keys["ElementNumberOfChannels"]));
-    if (is_compressed) expected = std::stoull(keys["CompressedDataSize"]);
+    if (is_compressed && keys.count("CompressedDataSize"))
+      declared = std::stoull(keys["CompressedDataSize"]);
   } catch (const std::exception&) {
-    return Status::Ok();  // malformed numbers: let ITK report them
+    return result;  // malformed numbers: let ITK report them
   }
-  std::uint64_t available = 0;
   const std::string data_file = keys["ElementDataFile"];
   std::error_code ec;
+  std::string data_path = path;
+  std::uint64_t offset = 0;
   if (data_file == "LOCAL") {
-    const auto offset = static_cast<std::uint64_t>(f.tellg());
-    const auto size = static_cast<std::uint64_t>(fs::file_size(path, ec));
-    if (ec || !f) return Status::Ok();
-    available = size > offset ? size - offset : 0;
+    if (!f) return result;
+    offset = static_cast<std::uint64_t>(f.tellg());
   } else if (data_file.find_first_of("% ") == std::string::npos && data_file != "LIST") {
     const fs::path data = fs::path(path).parent_path() / data_file;
     if (!fs::exists(data, ec))
       return IoError(path + ": data file '" + data.string() + "' is missing");
-    available = static_cast<std::uint64_t>(fs::file_size(data, ec));
-    if (ec) return Status::Ok();
+    data_path = data.string();
   } else {
-    return Status::Ok();
+    return result;
   }
-  if (available < expected)
+  const auto file_size = static_cast<std::uint64_t>(fs::file_size(data_path, ec));
+  if (ec) return result;
+  const std::uint64_t available = file_size > offset ? file_size - offset : 0;
+  if (!is_compressed) {
+    if (available < expected)
+      return IoError(path + ": truncated MetaImage voxel data (" + std::to_string(available) +
+                     " bytes of " + std::to_string(expected) + " expected)");
+    return result;
+  }
+  if (declared > available)
     return IoError(path + ": truncated MetaImage voxel data (" + std::to_string(available) +
-                   " bytes of " + std::to_string(expected) + " expected)");
-  return Status::Ok();
+                   " compressed bytes of " + std::to_string(declared) +
+                   " expected by CompressedDataSize)");
+  std::vector<unsigned char> compressed(static_cast<std::size_t>(available));
+  {
+    std::ifstream d(data_path, std::ios::binary);
+    d.seekg(static_cast<std::streamoff>(offset));
+    d.read(reinterpret_cast<char*>(compressed.data()), static_cast<std::streamsize>(available));
+    if (static_cast<std::uint64_t>(d.gcount()) != available)
+      return IoError(path + ": cannot read the compressed voxel data");
+  }
+  // What ITK would obtain: the first CompressedDataSize bytes (or all, without that key).
+  const std::size_t itk_bytes = declared > 0 ? static_cast<std::size_t>(declared) : compressed.size();
+  if (inflate_bytes(compressed.data(), itk_bytes, expected, nullptr) >= expected) return result;
+  std::vector<unsigned char> voxels;
+  const std::uint64_t full = inflate_bytes(compressed.data(), compressed.size(), expected, &voxels);
+  if (full < expected)
+    return IoError(path + ": truncated or corrupt compressed MetaImage voxel data (" +
+                   std::to_string(full) + " bytes of " + std::to_string(expected) +
+                   " expected after decompression)");
+  // Only reached when CompressedDataSize undercounts the stream.
+  result.warnings.push_back(path + ": CompressedDataSize " + std::to_string(declared) +
+                            " is smaller than the compressed voxel data (" +
+                            std::to_string(available) + " bytes); read the whole stream (" +
+                            std::to_string(expected) + " voxel bytes), as ITK would have left " +
+                            "the voxels past CompressedDataSize at 0");
+  if ((is_true("BinaryDataByteOrderMSB") || is_true("ElementByteOrderMSB")) != (std::endian::native == std::endian::big) &&
+      element > 1) {
+    for (std::size_t i = 0; i + element <= voxels.size(); i += element)
+      std::reverse(voxels.begin() + static_cast<std::ptrdiff_t>(i),
+                   voxels.begin() + static_cast<std::ptrdiff_t>(i + element));
+  }
+  result.replace = true;
+  result.voxels = std::move(voxels);
+  return result;
+}
+
+// .nhdr, .mhd and .hdr keep their voxels in another file; so may a .nrrd ("data file:" key) or a
+// .mha (ElementDataFile other than LOCAL).
+bool is_detached_header(const std::string& path) {
+  for (const char* suffix : {".nhdr", ".mhd", ".hdr", ".hdr.gz"}) {
+    const std::string s(suffix);
+    if (path.size() >= s.size() && path.compare(path.size() - s.size(), s.size(), s) == 0)
+      return true;
+  }
+  std::ifstream f(path, std::ios::binary);
+  std::string head(8192, '\0');
+  f.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(f.gcount()));
+  if (head.rfind("NRRD", 0) == 0) {
+    head = head.substr(0, head.find("\n\n"));
+    return head.find("\ndata file:") != std::string::npos ||
+           head.find("\ndatafile:") != std::string::npos;
+  }
+  const auto key = head.find("ElementDataFile");
+  if (key != std::string::npos) {
+    const auto eol = head.find('\n', key);
+    const std::string line = head.substr(key, eol == std::string::npos ? std::string::npos : eol - key);
+    return line.find("LOCAL") == std::string::npos;
+  }
+  return false;
 }
 
 // Reads a file with the ImageIO ITK chooses for it. Throws ITK exceptions.
-StatusOr<RawImage> read_file(const std::string& path) {
-  LABELMESH_RETURN_IF_ERROR(check_stream(path));
-  LABELMESH_RETURN_IF_ERROR(check_metaimage_length(path));
+StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options) {
+  std::vector<unsigned char> header;
+  LABELMESH_RETURN_IF_ERROR(check_stream(path, header));
+  LABELMESH_ASSIGN_OR_RETURN(MetaImageData meta, check_metaimage(path));
   itk::ImageIOBase::Pointer io =
       itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
   if (!io)
@@ -377,6 +502,7 @@ StatusOr<RawImage> read_file(const std::string& path) {
   io->SetFileName(path);
   io->ReadImageInformation();
   RawImage raw;
+  raw.warnings = std::move(meta.warnings);
   const unsigned n = io->GetNumberOfDimensions();
   itk::ImageIORegion region(n);
   for (unsigned d = 0; d < n; ++d) {
@@ -387,12 +513,45 @@ StatusOr<RawImage> read_file(const std::string& path) {
     region.SetIndex(d, 0);
     region.SetSize(d, io->GetDimensions(d));
   }
+  // NIfTI: the frame by our rule (nifti_header.cpp), not ITK's qform-first one.
+  if (std::string(io->GetNameOfClass()) == "NiftiImageIO" && n >= 3) {
+    if (auto h = detail::parse_nifti_header(header.data(), header.size())) {
+      LABELMESH_ASSIGN_OR_RETURN(auto frame, detail::choose_nifti_frame(path, *h, options.nifti_transform,
+                                                                        raw.nifti));
+      if (frame) {
+        for (unsigned d = 0; d < 3; ++d) {
+          raw.spacing[d] = frame->spacing[d];
+          raw.origin[d] = frame->origin[d];
+          for (unsigned r = 0; r < 3; ++r) raw.direction[d][r] = frame->direction[r * 3 + d];
+        }
+      }
+      if (raw.nifti.disagree) raw.warnings.push_back(detail::nifti_disagreement_warning(path, raw.nifti));
+    }
+  }
   raw.components = io->GetNumberOfComponents();
   raw.component_type = io->GetComponentType();
   copy_dictionary(io->GetMetaDataDictionary(), raw);
   io->SetIORegion(region);
-  raw.bytes.resize(io->GetImageSizeInBytes());
-  io->Read(raw.bytes.data());
+  const std::size_t bytes = io->GetImageSizeInBytes();
+  // A single file cannot hold more voxel bytes than deflate's largest ratio (1032:1) allows;
+  // refusing such headers up front avoids allocating what a corrupt header claims.
+  if (!is_detached_header(path)) {
+    std::error_code ec;
+    const auto size = static_cast<std::uint64_t>(fs::file_size(path, ec));
+    if (!ec && static_cast<double>(bytes) > 1032.0 * static_cast<double>(size) + 65536.0)
+      return IoError(path + ": header announces " + std::to_string(bytes) +
+                     " bytes of voxel data, more than a file of " + std::to_string(size) +
+                     " bytes can hold (corrupt header or truncated file)");
+  }
+  if (meta.replace) {
+    if (meta.voxels.size() != bytes)
+      return IoError(path + ": MetaImage voxel data of " + std::to_string(meta.voxels.size()) +
+                     " bytes where ITK expects " + std::to_string(bytes));
+    raw.bytes = std::move(meta.voxels);
+  } else {
+    raw.bytes.resize(bytes);
+    io->Read(raw.bytes.data());
+  }
   return raw;
 }
 
@@ -443,6 +602,8 @@ StatusOr<LabelImage> to_label_image(const std::string& path, RawImage raw, bool 
                                     const ReadOptions& options) {
   LabelImage result;
   result.pixel_type = component_name(raw.component_type);
+  result.nifti = raw.nifti;
+  result.warnings = raw.warnings;
   // DICOM voxels were read as double (see read_dicom_series); convert them as such.
   if (is_dicom) raw.component_type = itk::IOComponentEnum::DOUBLE;
 
@@ -543,7 +704,7 @@ StatusOr<LabelImage> read_label_image(const std::string& path, const ReadOptions
     if (!probe) return IoError(path + ": cannot open for reading");
   }
   try {
-    StatusOr<RawImage> raw = is_dir ? read_dicom_series(path) : read_file(path);
+    StatusOr<RawImage> raw = is_dir ? read_dicom_series(path) : read_file(path, options);
     if (!raw.ok()) return raw.status();
     return to_label_image(path, std::move(raw).value(), is_dir, options);
   } catch (const itk::ExceptionObject& e) {
