@@ -3,6 +3,7 @@
 // sees either the old or the new file, never a partial one.
 #include "labelmesh/io/output_set.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <regex>
 #include <system_error>
 
 namespace labelmesh::io {
@@ -19,6 +21,32 @@ namespace fs = std::filesystem;
 namespace {
 // Shared by all sets of the process, so two sets staging the same name never collide.
 std::atomic<long> g_temp_counter{0};
+
+// The pid in a temporary name of ours, or -1: ".<name>.labelmesh-tmp-<pid>-<n>[...]" (stage(),
+// including TetGen's "<temp>.base.node") or ".labelmesh-write-test-<pid>" (prepare()).
+long temp_owner(const std::string& filename) {
+  static const std::regex kStaged(R"(\..*\.labelmesh-tmp-(\d{1,9})-\d+.*)");
+  static const std::regex kProbe(R"(\.labelmesh-write-test-(\d{1,9}))");
+  std::smatch m;
+  if (std::regex_match(filename, m, kStaged) || std::regex_match(filename, m, kProbe))
+    return std::stol(m[1].str());
+  return -1;
+}
+
+bool process_alive(long pid) { return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM; }
+
+// Removes the temporaries of runs that were killed (their process is gone) from `folder`.
+void remove_stale_temporaries(const fs::path& folder) {
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.empty() || name[0] != '.') continue;
+    const long pid = temp_owner(name);
+    if (pid <= 0 || pid == ::getpid() || process_alive(pid)) continue;
+    std::error_code rm;
+    if (it->is_regular_file(rm)) fs::remove(it->path(), rm);
+  }
+}
 }  // namespace
 
 OutputSet::OutputSet(std::string dir) : dir_(std::move(dir)) {}
@@ -36,6 +64,13 @@ Status OutputSet::prepare() {
   fs::create_directories(dir_, ec);
   if (ec) return IoError(dir_ + ": cannot create folder: " + ec.message());
   if (!fs::is_directory(dir_, ec)) return IoError(dir_ + ": cannot create folder: not a folder");
+  // A run killed by SIGKILL cannot clean up: its temporaries (named after its pid) are removed
+  // here, in the folder and its direct sub-folders (such as labels/), once that pid is gone.
+  remove_stale_temporaries(dir_);
+  for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+    std::error_code sub;
+    if (it->is_directory(sub) && !it->is_symlink(sub)) remove_stale_temporaries(it->path());
+  }
   const std::string probe =
       (fs::path(dir_) / (".labelmesh-write-test-" + std::to_string(::getpid()))).string();
   errno = 0;

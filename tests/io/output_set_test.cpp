@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 
@@ -136,6 +139,37 @@ TEST(OutputSet, PrepareOnAnExistingFileIsAnError) {
   const Status s = out.prepare();
   EXPECT_EQ(s.code(), StatusCode::kIoError);
   EXPECT_EQ(s.message().rfind(dir.file("file.txt") + ": cannot create", 0), 0u) << s.message();
+}
+
+TEST(OutputSet, PrepareRemovesTemporariesOfDeadRunsOnly) {
+  ScratchDir dir;
+  // A pid that is certainly gone: a child that exited and was reaped.
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  ASSERT_GT(child, 0);
+  waitpid(child, nullptr, 0);
+  const std::string dead = std::to_string(child);
+  const std::string alive = std::to_string(::getppid());  // our parent runs
+  fs::create_directories(dir.file("labels"));
+  const std::vector<std::string> stale = {
+      "." "surface.vtp.labelmesh-tmp-" + dead + "-0",
+      "labels/.liver.stl.labelmesh-tmp-" + dead + "-7",
+      ".tets.node.labelmesh-tmp-" + dead + "-3.base.ele",
+      ".labelmesh-write-test-" + dead,
+  };
+  const std::vector<std::string> kept = {
+      ".surface.vtp.labelmesh-tmp-" + alive + "-0",  // a run still going
+      ".hidden-user-file",
+      "surface.vtp",
+      "labels/liver.stl",
+      ".notes.labelmesh-tmp-x-1",  // not a pid
+  };
+  for (const auto& n : stale) spit(dir.file(n), "partial");
+  for (const auto& n : kept) spit(dir.file(n), "keep");
+  OutputSet out(dir.path().string());
+  ASSERT_TRUE(out.prepare().ok());
+  for (const auto& n : stale) EXPECT_FALSE(fs::exists(dir.file(n))) << n << " left behind";
+  for (const auto& n : kept) EXPECT_EQ(slurp(dir.file(n)), "keep") << n << " touched";
 }
 
 }  // namespace

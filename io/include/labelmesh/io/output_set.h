@@ -24,7 +24,9 @@ class OutputSet {
   OutputSet(const OutputSet&) = delete;
   OutputSet& operator=(const OutputSet&) = delete;
 
-  // Creates the folder (and its parents) and checks that a file can be written in it.
+  // Creates the folder (and its parents) and checks that a file can be written in it. Removes
+  // the temporaries a killed run left behind (ours by name, whose process id no longer runs) from
+  // the folder and its direct sub-folders.
   // IoError "<dir>: cannot create folder: <reason>" or "<dir>: cannot write: <reason>".
   Status prepare();
 
