@@ -79,6 +79,7 @@ struct CliSettings {
   std::string labels_only;
   std::vector<std::string> merges;
   bool flatten_layers = false;
+  std::string nifti_transform = "auto";
   std::vector<std::string> max_volume_label;
   std::string preset;
   std::string config;
@@ -132,6 +133,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--labels-only", s.labels_only, "Mesh only these labels, e.g. 3,5,7 (the rest becomes background)");
   app->add_option("--merge", s.merges, "Merge label A into label B, A:B (repeatable)");
   app->add_flag("--flatten-layers", s.flatten_layers, "Flatten an overlapping multi-layer .seg.nrrd (highest layer wins)");
+  app->add_option("--nifti-transform", s.nifti_transform,
+                  "NIfTI frame: auto (sform if sform_code > 0, else qform, else pixdim: nibabel's and FSL's rule), qform or sform")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "qform", "sform"}));
   app->add_option("--formats", s.formats, "Comma-separated outputs: vtp,vtk,stl,obj,ply (surface); vtu,msh,mesh,inp,feb,tetgen (tets)")
       ->capture_default_str();
   app->add_option("--space", s.space, "Coordinate frame of the outputs: LPS (ITK, default) or RAS (3D Slicer models)")
@@ -176,14 +180,30 @@ json input_json(const std::string& path, const io::LabelImage& image, const Labe
     }
     labels.push_back(e);
   }
-  return json{{"path", path},
-              {"pixel_type", image.pixel_type},
-              {"dimensions", v.dims},
-              {"spacing", v.spacing},
-              {"origin", v.origin},
-              {"direction", v.direction},
-              {"voxel_volume_mm3", v.voxel_volume()},
-              {"labels", labels}};
+  json j{{"path", path},
+         {"pixel_type", image.pixel_type},
+         {"dimensions", v.dims},
+         {"spacing", v.spacing},
+         {"origin", v.origin},
+         {"direction", v.direction},
+         {"voxel_volume_mm3", v.voxel_volume()},
+         {"labels", labels}};
+  if (image.nifti.present) {
+    auto rows = [](const std::array<double, 16>& m) {
+      json r = json::array();
+      for (int i = 0; i < 4; ++i) r.push_back({m[i * 4], m[i * 4 + 1], m[i * 4 + 2], m[i * 4 + 3]});
+      return r;
+    };
+    j["nifti"] = {{"transform_used", image.nifti.used},
+                  {"qform_code", image.nifti.qform_code},
+                  {"sform_code", image.nifti.sform_code},
+                  {"qform_ras", rows(image.nifti.qform)},
+                  {"sform_ras", rows(image.nifti.sform)},
+                  {"qform_sform_disagree", image.nifti.disagree},
+                  {"qform_sform_distance_mm", image.nifti.disagreement_mm}};
+  }
+  j["warnings"] = image.warnings;
+  return j;
 }
 
 json effective_config(const CLI::App* app) {
@@ -274,9 +294,14 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
   } else {
     io::ReadOptions ro;
     ro.flatten_layers = s.flatten_layers;
+    ro.nifti_transform = s.nifti_transform == "qform"   ? io::NiftiTransform::kQform
+                         : s.nifti_transform == "sform" ? io::NiftiTransform::kSform
+                                                        : io::NiftiTransform::kAuto;
     auto read = io::read_label_image(s.input, ro);
     if (!read.ok()) return fail(read.status().message(), kExitBadInput);
     image = std::move(read).value();
+    // Warnings go to stderr even with --quiet: they say the file is not what it seems.
+    for (const auto& w : image.warnings) std::fprintf(stderr, "labelmesh: warning: %s\n", w.c_str());
     input_name = s.input;
   }
   const double read_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
