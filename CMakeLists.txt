@@ -11,6 +11,21 @@ endif()
 
 option(LABELMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LABELMESH_BUILD_BENCH "Build the benchmarks" ON)
+# ASan + UBSan build of everything (the sanitizer stage of .ci/run uses build-asan). gcc or clang.
+option(LABELMESH_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer harnesses in fuzz/ (clang only); implies the ASan + UBSan instrumentation.
+option(LABELMESH_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+
+if(LABELMESH_SANITIZE OR LABELMESH_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(LABELMESH_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LABELMESH_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Threads REQUIRED)
 
@@ -26,4 +41,7 @@ if(LABELMESH_BUILD_TESTS)
 endif()
 if(LABELMESH_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(LABELMESH_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtomlplusplus-dev  # CLI, JSON report, TOML config
   libgtest-dev libbenchmark-dev  # tests and benchmarks
   python3 python3-vtk9 python3-meshio gmsh  # independent readers used by the tests
+  clang-14 libclang-rt-14-dev  # libFuzzer harnesses (scripts/run-fuzzers.sh)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -60,7 +60,9 @@ StatusOr<std::vector<SegmentInfo>> parse_segments(const std::map<std::string, st
     if (std::regex_match(key, m, kSegmentKey)) fields[std::stoi(m[1].str())][m[2].str()] = value;
   }
   std::vector<SegmentInfo> segments;
-  for (const auto& [n, f] : fields) {
+  for (const auto& entry : fields) {
+    const int n = entry.first;
+    const auto& f = entry.second;  // not a structured binding: clang 14 cannot capture those
     SegmentInfo s;
     s.index = n;
     auto get = [&f](const char* k) -> const std::string* {
