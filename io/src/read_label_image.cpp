@@ -238,7 +238,7 @@ Status check_stream(const std::string& path, std::vector<unsigned char>& header)
 
   gzFile gz = gzopen(path.c_str(), "rb");  // reads plain files transparently
   if (!gz) return IoError(path + ": cannot open for reading");
-  std::vector<unsigned char> buffer(1 << 20);
+  std::vector<unsigned char> buffer(1 << 16);
   std::uint64_t total = 0;
   header.clear();
   int n = 0;
