@@ -61,13 +61,16 @@ TEST(ShortRead, MetaImageCompressedDataSizeSmallerThanTheStream) {
   const std::string undercount = dir.file("undercount.mha");
   testing::write_bytes(undercount, edit_header(bytes, R"(CompressedDataSize = \d+)",
                                                "CompressedDataSize = " + std::to_string(size / 3)));
-  {  // The fixture reproduces the bug: ITK alone zero-fills the end of the image.
+  {  // The fixture reproduces the bug: ITK alone loses the end of the image (zeros in a Release
+     // build; whatever the allocator left there under ASan).
     testing::register_itk_writers();
     auto reader = itk::ImageFileReader<itk::Image<std::uint16_t, 3>>::New();
     reader->SetFileName(undercount);
     reader->Update();
     const std::uint16_t* p = reader->GetOutput()->GetBufferPointer();
-    EXPECT_EQ(p[values.size() - 1], 0) << "ITK no longer zero-fills: the fixture tests nothing";
+    std::size_t wrong = 0;
+    for (std::size_t n = values.size() - kDims[0] * kDims[1]; n < values.size(); ++n) wrong += p[n] != values[n];
+    EXPECT_GT(wrong, 0u) << "ITK now reads the whole stream: the fixture tests nothing";
   }
   auto img = read_label_image(undercount);
   ASSERT_TRUE(img.ok()) << img.status().message();
