@@ -15,6 +15,7 @@ packages=(
   chromium                 # headless browser test of report.html
   snakemake                # cohort workflow (pipelines/workflow) behind `labelmesh batch`
   calculix-ccx  # the FE solver the tests run on tets.inp (tests/pipelines/ccx_static.py)
+  clang-14 libclang-rt-14-dev  # libFuzzer harnesses (scripts/run-fuzzers.sh)
 )
 missing=()
 for p in "${packages[@]}"; do
