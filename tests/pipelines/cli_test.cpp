@@ -129,8 +129,19 @@ std::string file_bytes(const fs::path& p) {
 
 // report.json without what legitimately differs between runs: timings, memory, the command line,
 // the thread count and the output folder.
+// Removes every "seconds" and "seconds_per_part" member (stage timings), at any depth.
+void erase_timings(json& j) {
+  if (!j.is_object() && !j.is_array()) return;
+  if (j.is_object()) {
+    j.erase("seconds");
+    j.erase("seconds_per_part");
+  }
+  for (auto& v : j) erase_timings(v);
+}
+
 json report_without_run_fields(const fs::path& p) {
   json r = read_json(p);
+  erase_timings(r);
   r.erase("timing_seconds");
   r.erase("peak_memory_mb");
   r["program"].erase("command");
@@ -170,7 +181,14 @@ TEST(Cli, OutputsAreIdenticalForAnyThreadCount) {
           const json a = report_without_run_fields(outs[0] / n), b = report_without_run_fields(outs[i] / n);
           EXPECT_TRUE(a == b) << c.name << " " << n << ": " << json::diff(a, b).dump();
         } else {
-          const std::string a = file_bytes(outs[0] / n), b = file_bytes(outs[i] / n);
+          std::string a = file_bytes(outs[0] / n), b = file_bytes(outs[i] / n);
+          if (n == "report.html") {
+            // The page's run details (stage times, the configuration with --threads and -o).
+            for (std::string* h : {&a, &b}) {
+              const auto from = h->find("<h2 id=\"details\">"), to = h->find("</details>");
+              if (from != std::string::npos && to != std::string::npos && to > from) h->erase(from, to - from);
+            }
+          }
           EXPECT_FALSE(a.empty()) << n;
           EXPECT_TRUE(a == b) << c.name << ": " << n << " differs between 1 and " << (i == 1 ? 2 : 5) << " threads";
         }

@@ -110,7 +110,10 @@ TEST(InterruptedRun, SigkillAtAnyPointKeepsTheEarlierOutputAndLeavesNoTemporarie
       }
       ASSERT_TRUE(old_files.count(name)) << "unexpected file " << name;
       const bool is_old = bytes == old_files.at(name);
-      const bool is_new = new_files.count(name) && (name == "report.json" || bytes == new_files.at(name));
+      // report.json and report.html hold the run's timings: any complete one is a new one.
+      const bool complete_html = name == "report.html" && bytes.size() > 8 &&
+                                 bytes.compare(bytes.size() - 8, 8, "</html>\n") == 0;
+      const bool is_new = new_files.count(name) && (name == "report.json" || complete_html || bytes == new_files.at(name));
       if (name == "report.json" && !is_old)
         EXPECT_NO_THROW((void)nlohmann::json::parse(bytes)) << "half-written report.json";
       EXPECT_TRUE(is_old || is_new) << name << " is neither the earlier output nor a complete new one";
@@ -130,7 +133,9 @@ TEST(InterruptedRun, SigkillAtAnyPointKeepsTheEarlierOutputAndLeavesNoTemporarie
   for (const auto& [name, bytes] : after) EXPECT_FALSE(is_temporary(name)) << "stray temporary " << name;
   for (const auto& [name, bytes] : old_files) {
     ASSERT_TRUE(after.count(name)) << name;
-    if (name != "report.json") EXPECT_EQ(after.at(name), bytes) << name << " differs from the same run before";
+    // report.json and report.html hold the run's timings.
+    if (name != "report.json" && name != "report.html")
+      EXPECT_EQ(after.at(name), bytes) << name << " differs from the same run before";
   }
   fs::remove_all(root);
 }

@@ -70,6 +70,10 @@ const Meshed& meshed() {
 // report.json of the run, as the CLI would write it (input section with the labels).
 json base_report(const Meshed& m) {
   json rep = json::parse(m.result.report_json);
+  // The pipeline computes these sections itself now; the tests add their own (add_sections) or
+  // none (to see "not computed").
+  rep.erase("agreement");
+  rep.erase("quality");
   rep["program"] = {{"name", "labelmesh"}, {"version", "test"}, {"command", "mesh"}};
   rep["input"] = {{"path", "rotated_boxes"}, {"dimensions", m.volume.dims}};
   return rep;
@@ -319,9 +323,13 @@ TEST(ReportHtmlCli, WrittenByDefaultOffWithNoHtml) {
     return n;
   };
   const std::string ras_html = slurp(d / "ras" / "report.html");
-  const auto lps_counts = segment_counts(html.substr(0, html.find("<h3>")));  // the three main slices
+  const auto main_slices = [](const std::string& page) {  // the three main slices
+    const auto from = page.find("<h2 id=\"slices\">");
+    return page.substr(from, page.find("<h3>", from) - from);
+  };
+  const auto lps_counts = segment_counts(main_slices(html));
   ASSERT_EQ(lps_counts.size(), 3u);
-  EXPECT_EQ(segment_counts(ras_html), lps_counts);
+  EXPECT_EQ(segment_counts(main_slices(ras_html)), lps_counts);
   for (const auto& n : lps_counts) EXPECT_GT(std::stoi(n), 10);
   out = run(std::string(LABELMESH_CLI) + " demo --size 28 -q --no-html -o " + (d / "b").string(), &code);
   ASSERT_EQ(code, 0) << out;

@@ -202,7 +202,8 @@ TEST_F(ValidateCli, MeshesWrittenByMeshioAndAShiftedOne) {
     for (const auto& [l, e] : got) EXPECT_EQ(e["mesh_voxels"], own.at(l)["mesh_voxels"]) << l;
   }
   // Shifted by one voxel along x: the expected Dice is that of each label with itself moved by
-  // one voxel (the unshifted mesh reproduces the voxels to better than 1e-3).
+  // one voxel, up to how far the unshifted mesh itself is from the voxels (1 - its own Dice: the
+  // smoothed thin vessel differs most).
   const labelmesh::LabelVolume v = labelmesh::core::make_liver_phantom(kSize);
   std::map<int, long> count, overlap;
   for (std::int64_t k = 0; k < v.dims[2]; ++k)
@@ -216,7 +217,8 @@ TEST_F(ValidateCli, MeshesWrittenByMeshioAndAShiftedOne) {
   const auto shifted = per_label(validate(d / "shifted.vtu", "shifted"));
   for (const auto& [l, n] : count) {
     const double dice = 2.0 * overlap[l] / (2.0 * n);
-    EXPECT_NEAR(shifted.at(l)["dice"].get<double>(), dice, 0.01) << l;
+    const double own_error = 1.0 - own.at(l)["dice"].get<double>();
+    EXPECT_NEAR(shifted.at(l)["dice"].get<double>(), dice, 0.01 + own_error) << l;
     EXPECT_LT(shifted.at(l)["dice"].get<double>(), 0.97) << l;
   }
   // A label missing from the mesh is reported, with its component as lost.

@@ -16,6 +16,7 @@
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
 #include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/repair.h"
 #include "labelmesh/tetra/tet_quality.h"
 #include "labelmesh/tetra/tetrahedralize.h"
 #include "synthetic_volumes.h"
@@ -29,7 +30,11 @@ SurfaceMesh smoothed_surface(const LabelVolume& v) {
   SurfaceMesh m = std::move(s).value();
   core::SmoothOptions so;
   so.iterations = 10;
+  const std::vector<Vec3> raw = m.points;
   EXPECT_TRUE(core::smooth_surface(m, so).ok());
+  // Repaired as the pipeline does (a strong low pass can fold a junction fan on so coarse a
+  // phantom).
+  EXPECT_TRUE(meshing::repair_self_intersections(m, raw).ok());
   return m;
 }
 

@@ -114,6 +114,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
   auto shape = [&](const Tet& v) {
     return dihedral_range(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]);
   };
+  auto is_very_bad = [](const Range& s) { return !(s.det > 0) || s.min_deg < 5.0; };
   auto is_bad = [&](const Range& s) {
     return !(s.det > 0) || s.min_deg < options.min_dihedral_deg || s.max_deg > options.max_dihedral_deg;
   };
@@ -170,7 +171,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         // Its boundary faces, oriented outward.
         std::unordered_map<FaceKey, std::array<std::int32_t, 3>, KeyHash> boundary;
         double worst_old = 1e300;
-        int bad_old = 0;
+        int bad_old = 0, very_bad_old = 0;
         Vec3 centroid{0, 0, 0};
         double volume = 0;
         for (std::int64_t c : cavity) {
@@ -178,6 +179,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
           const Range s = shape(v);
           worst_old = std::min(worst_old, score(s));
           bad_old += is_bad(s) ? 1 : 0;
+          very_bad_old += is_very_bad(s) ? 1 : 0;
           const double tet_volume = s.det / 6;
           for (int a = 0; a < 3; ++a)
             centroid[a] += tet_volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
@@ -250,11 +252,16 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         }
         if (!(best > worst_old + 1e-9)) continue;
         // Not more bad tets than before either (a better worst angle could spread badness) ...
-        int bad_new = 0;
-        for (const auto& f : bfaces)
-          bad_new += is_bad(dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p)) ? 1 : 0;
-        // ... except for a tet under 5 degrees, the worst kind for a solver: removing it wins.
+        int bad_new = 0, very_bad_new = 0;
+        for (const auto& f : bfaces) {
+          const Range r = dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p);
+          bad_new += is_bad(r) ? 1 : 0;
+          very_bad_new += is_very_bad(r) ? 1 : 0;
+        }
+        // ... except for a tet under 5 degrees, the worst kind for a solver: removing it wins, as
+        // long as no more tets under 5 degrees come in its place.
         if (bad_new > bad_old && worst_old >= 5) continue;
+        if (very_bad_new > very_bad_old) continue;
         // Replace the cavity by the star.
         const auto pid = static_cast<std::int32_t>(mesh.points.size());
         mesh.points.push_back(best_p);
