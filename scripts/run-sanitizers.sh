@@ -4,6 +4,7 @@
 # it. Any sanitizer report fails the test that triggered it (halt_on_error). Suppressions for
 # third-party code live in scripts/sanitizers/ (see the comments there).
 #   LABELMESH_ASAN_TESTS  ctest -R regex to run a subset (default: the whole suite)
+#   LABELMESH_ASAN_EXCLUDE  ctest -E regex of tests to leave out (default: none)
 #   LABELMESH_JOBS        parallel build/test jobs (default 2)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +21,7 @@ export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$here/ubsan.supp"
 args=(--test-dir build-asan --output-on-failure -j"$jobs")
 [ -n "${LABELMESH_ASAN_TESTS:-}" ] && args+=(-R "$LABELMESH_ASAN_TESTS")
+[ -n "${LABELMESH_ASAN_EXCLUDE:-}" ] && args+=(-E "$LABELMESH_ASAN_EXCLUDE")
 ctest "${args[@]}"
 end=$(date +%s)
 echo "sanitizers: build $((built - start)) s, tests $((end - built)) s"
