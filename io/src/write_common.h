@@ -35,6 +35,7 @@ class FileWriter {
   Status open();
 
   void put(std::string_view s) {
+    if (s.empty()) return;  // an empty array's data() may be null, which memcpy must not get
     if (s.size() > buffer_.size() - used_) flush_buffer();
     if (s.size() > buffer_.size()) {
       write_direct(s.data(), s.size());
