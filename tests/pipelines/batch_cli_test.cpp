@@ -17,28 +17,17 @@
 #include <string>
 #include <vector>
 
+#include "run_shell.h"
+
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using labelmesh::testing::RunResult;
 
 // Runs a shell command line; returns its exit code and output.
-RunResult sh(const std::string& cmd) {
-  RunResult r;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+RunResult sh(const std::string& cmd) { return labelmesh::testing::run_shell(cmd); }
 
 std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 

@@ -16,28 +16,16 @@
 #include <string>
 #include <vector>
 
+#include "run_shell.h"
+
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using labelmesh::testing::RunResult;
 
-RunResult run(const std::string& args) {
-  const std::string cmd = std::string(LABELMESH_CLI) + " " + args + " 2>&1";
-  RunResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+RunResult run(const std::string& args) { return labelmesh::testing::run_shell(std::string(LABELMESH_CLI) + " " + args); }
 
 fs::path temp_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("labelmesh_cli_" + name + "_" + std::to_string(::getpid()));

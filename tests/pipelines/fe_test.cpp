@@ -12,27 +12,16 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "run_shell.h"
+
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 namespace {
 
-struct RunResult {
-  int code = -1;
-  std::string output;
-};
+using labelmesh::testing::RunResult;
 
-RunResult run_command(const std::string& cmd) {
-  RunResult r;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+RunResult run_command(const std::string& cmd) { return labelmesh::testing::run_shell(cmd); }
 
 RunResult cli(const std::string& args) { return run_command(std::string(LABELMESH_CLI) + " " + args); }
 
