@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "labelmesh/core/parallel.h"
+#include "triangle_distance.h"
 
 namespace labelmesh::meshing {
 
@@ -40,37 +41,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-// Squared distance from p to triangle (a, b, c), by the Voronoi regions of its features.
-double squared_distance_to_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
-  auto at = [&](const Vec3& base, const Vec3& d, double t) {
-    const Vec3 q{base[0] + t * d[0], base[1] + t * d[1], base[2] + t * d[2]};
-    const Vec3 e = sub(p, q);
-    return dot(e, e);
-  };
-  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return dot(ap, ap);
-  const Vec3 bp = sub(p, b);
-  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return dot(bp, bp);
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return at(a, ab, d1 / (d1 - d3));
-  const Vec3 cp = sub(p, c);
-  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return dot(cp, cp);
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return at(a, ac, d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    return at(b, sub(c, b), (d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  }
-  const double den = 1.0 / (va + vb + vc);
-  const double v = vb * den, w = vc * den;
-  const Vec3 q{a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w,
-               a[2] + ab[2] * v + ac[2] * w};
-  const Vec3 e = sub(p, q);
-  return dot(e, e);
-}
 
 // Uniform grid over the target's triangles, cells in one CSR array.
 class DistanceGrid {
@@ -186,7 +156,7 @@ class DistanceGrid {
           b2 += d * d;
         }
         if (b2 >= best) continue;
-        best = std::min(best, squared_distance_to_triangle(p, r.a, r.b, r.c));
+        best = std::min(best, detail::squared_distance_to_triangle(p, r.a, r.b, r.c));
       }
     };
     visit_cell(pc[0], pc[1], pc[2]);
