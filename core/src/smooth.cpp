@@ -72,6 +72,20 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Mean of v's neighbours in nb (which must be non-empty), at positions x.
+Vec3 neighbour_mean(const std::vector<Vec3>& x, const Csr& nb, std::int32_t v) {
+  const std::int64_t lo = nb.offsets[v], hi = nb.offsets[v + 1];
+  double sx = 0, sy = 0, sz = 0;
+  for (std::int64_t k = lo; k < hi; ++k) {
+    const Vec3& q = x[nb.ids[k]];
+    sx += q[0];
+    sy += q[1];
+    sz += q[2];
+  }
+  const double inv = 1.0 / static_cast<double>(hi - lo);
+  return Vec3{sx * inv, sy * inv, sz * inv};
+}
+
 // Admissible neighbours of every vertex, compacted (CSR).
 Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(NodeClass, NodeClass)) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
@@ -153,18 +167,7 @@ void sinc_filter(std::vector<Vec3>& points, const std::vector<std::int32_t>& ids
   buf.next = points;
   buf.acc.resize(points.size());
   constexpr std::int64_t kChunk = 8192;
-  auto mean_of = [&](const std::vector<Vec3>& x, std::int32_t v) {
-    const std::int64_t lo = nb.offsets[v], hi = nb.offsets[v + 1];
-    double sx = 0, sy = 0, sz = 0;
-    for (std::int64_t k = lo; k < hi; ++k) {
-      const Vec3& q = x[nb.ids[k]];
-      sx += q[0];
-      sy += q[1];
-      sz += q[2];
-    }
-    const double inv = 1.0 / static_cast<double>(hi - lo);
-    return Vec3{sx * inv, sy * inv, sz * inv};
-  };
+  auto mean_of = [&](const std::vector<Vec3>& x, std::int32_t v) { return neighbour_mean(x, nb, v); };
   // x_0 = points, x_1 = W x_0.
   parallel_for_chunks(0, m, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
     for (std::int64_t i = b; i < e; ++i) {
@@ -338,22 +341,14 @@ void lambda_mu(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options,
     const std::vector<Vec3>& cur = mesh.points;
     parallel_for_chunks(0, n, 8192, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
       for (std::int64_t v = b; v < e; ++v) {
-        const std::int64_t lo = nb.offsets[v], hi = nb.offsets[v + 1];
         const Vec3& p = cur[v];
-        if (lo == hi) {
+        if (nb.offsets[v] == nb.offsets[v + 1]) {
           next[v] = p;
           continue;
         }
-        double sx = 0, sy = 0, sz = 0;
-        for (std::int64_t k = lo; k < hi; ++k) {
-          const Vec3& q = cur[nb.ids[k]];
-          sx += q[0];
-          sy += q[1];
-          sz += q[2];
-        }
-        const double inv = 1.0 / static_cast<double>(hi - lo);
-        next[v] = {p[0] + factor * (sx * inv - p[0]), p[1] + factor * (sy * inv - p[1]),
-                   p[2] + factor * (sz * inv - p[2])};
+        const Vec3 m = neighbour_mean(cur, nb, static_cast<std::int32_t>(v));
+        next[v] = {p[0] + factor * (m[0] - p[0]), p[1] + factor * (m[1] - p[1]),
+                   p[2] + factor * (m[2] - p[2])};
       }
     });
     mesh.points.swap(next);
