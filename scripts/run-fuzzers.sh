@@ -1,15 +1,22 @@
 #!/usr/bin/env bash
 # Fuzz stage of .ci/run: builds the libFuzzer harnesses of fuzz/ with clang-14 (LABELMESH_FUZZ=ON:
 # -fsanitize=fuzzer,address,undefined; ITK, built with gcc, links as is) in build-fuzz, then runs
-# each for a bounded time from its committed seed corpus fuzz/corpus/<harness>/ (copied to a
-# scratch folder, so the committed seeds stay small). A crash leaves crash-* files in
+# each for a bounded number of inputs from its committed seed corpus fuzz/corpus/<harness>/
+# (copied to a scratch folder, so the committed seeds stay small). The seed is fixed, so CI
+# replays the same inputs every time: a failure there is reproducible here, and CI does not fail
+# on whatever a random walk happened to find that day (run with another LABELMESH_FUZZ_SEED, or
+# more LABELMESH_FUZZ_RUNS, to look further). A crash leaves crash-* files in
 # build-fuzz/fuzz-artifacts/ and fails the stage; turn each into a test in
 # tests/io/fuzz_regression_test.cpp.
-#   LABELMESH_FUZZ_SECONDS  seconds per harness (default 20)
+#   LABELMESH_FUZZ_RUNS     inputs per harness (default 20000, about 5-15 s each here)
+#   LABELMESH_FUZZ_SEED     libFuzzer's -seed (default 1)
+#   LABELMESH_FUZZ_SECONDS  time cap per harness (default 60)
 #   LABELMESH_FUZZERS       harness names to run (default: all six)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds="${LABELMESH_FUZZ_SECONDS:-20}"
+seconds="${LABELMESH_FUZZ_SECONDS:-60}"
+runs="${LABELMESH_FUZZ_RUNS:-20000}"
+seed="${LABELMESH_FUZZ_SEED:-1}"
 fuzzers=(${LABELMESH_FUZZERS:-nifti nrrd seg_nrrd metaimage label_table config})
 start=$(date +%s)
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -32,15 +39,15 @@ for f in "${fuzzers[@]}"; do
   rm -rf "$work" && mkdir -p "$work"
   cp fuzz/corpus/"$f"/* "$work"/
   t0=$(date +%s)
-  if ! build-fuzz/fuzz/fuzz_"$f" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! build-fuzz/fuzz/fuzz_"$f" -seed="$seed" -runs="$runs" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$artifacts/$f-" \
       "$work" fuzz/corpus/"$f" > "build-fuzz/fuzz-$f.log" 2>&1; then
     echo "fuzz: $f FAILED (see build-fuzz/fuzz-$f.log, inputs in $artifacts)"
     tail -40 "build-fuzz/fuzz-$f.log"
     status=1
   fi
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/fuzz-$f.log" | grep -o '[0-9]*$' || echo "?")
-  echo "fuzz: $f $(( $(date +%s) - t0 )) s, $runs inputs"
+  done_runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/fuzz-$f.log" | grep -o '[0-9]*$' || echo "?")
+  echo "fuzz: $f $(( $(date +%s) - t0 )) s, $done_runs inputs"
 done
 echo "fuzzers: build $((built - start)) s, runs $(( $(date +%s) - built )) s"
 exit $status

@@ -83,9 +83,15 @@ std::string matrix_text(const Affine& m) {
 
 }  // namespace
 
-std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_t size) {
+std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_t size,
+                                              bool require_magic) {
   NiftiHeader h;
-  if (size >= 348 && (std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0)) {
+  const auto size_field_is = [&](std::int32_t n) {
+    return size >= 4 && (get<std::int32_t>(b, 0, false) == n || get<std::int32_t>(b, 0, true) == n);
+  };
+  if (size >= 348 &&
+      (require_magic ? std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0
+                     : size_field_is(348))) {
     const bool swap = get<std::int32_t>(b, 0, false) != 348;
     if (swap && get<std::int32_t>(b, 0, true) != 348) return std::nullopt;
     h.version = 1;
@@ -99,12 +105,16 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     h.sform_code = get<std::int16_t>(b, 254, swap);
     double q[6];
     for (int i = 0; i < 6; ++i) q[i] = get<float>(b, 256 + 4 * i, swap);
+    h.qform_finite = std::all_of(q, q + 6, [](double v) { return std::isfinite(v); }) &&
+                     std::all_of(h.pixdim.begin(), h.pixdim.begin() + 4,
+                                 [](double v) { return std::isfinite(v); });
     h.qform = quatern_to_affine(q[0], q[1], q[2], q[3], q[4], q[5], h.pixdim[1], h.pixdim[2],
                                 h.pixdim[3], h.pixdim[0]);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) h.sform[r * 4 + c] = get<float>(b, 280 + 16 * r + 4 * c, swap);
   } else if (size >= 540 &&
-             (std::memcmp(b + 4, "n+2", 3) == 0 || std::memcmp(b + 4, "ni2", 3) == 0)) {
+             (require_magic ? std::memcmp(b + 4, "n+2", 3) == 0 || std::memcmp(b + 4, "ni2", 3) == 0
+                            : size_field_is(540))) {
     const bool swap = get<std::int32_t>(b, 0, false) != 540;
     if (swap && get<std::int32_t>(b, 0, true) != 540) return std::nullopt;
     h.version = 2;
@@ -118,6 +128,9 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     h.sform_code = get<std::int32_t>(b, 348, swap);
     double q[6];
     for (int i = 0; i < 6; ++i) q[i] = get<double>(b, 352 + 8 * i, swap);
+    h.qform_finite = std::all_of(q, q + 6, [](double v) { return std::isfinite(v); }) &&
+                     std::all_of(h.pixdim.begin(), h.pixdim.begin() + 4,
+                                 [](double v) { return std::isfinite(v); });
     h.qform = quatern_to_affine(q[0], q[1], q[2], q[3], q[4], q[5], h.pixdim[1], h.pixdim[2],
                                 h.pixdim[3], h.pixdim[0]);
     for (int r = 0; r < 3; ++r)
@@ -126,7 +139,30 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     return std::nullopt;
   }
   h.sform[15] = 1;
+  h.sform_finite = std::all_of(h.sform.begin(), h.sform.end(), [](double v) { return std::isfinite(v); });
   return h;
+}
+
+Status check_nifti_finite(const std::string& path, const NiftiHeader& h) {
+  // Beyond this a value is no physical size or position in mm, and ITK's single-precision
+  // products of such values overflow to infinity.
+  constexpr double kLargest = 1e18;
+  const auto sane = [](double v) { return std::isfinite(v) && std::abs(v) <= kLargest; };
+  const auto sane_affine = [&](const Affine& m) { return std::all_of(m.begin(), m.end(), sane); };
+  const auto dims = std::clamp<std::int64_t>(h.dim[0], 0, 7);
+  for (std::int64_t d = 1; d <= dims; ++d)
+    if (!sane(h.pixdim[d]))
+      return InvalidInput(path + ": NIfTI header: pixdim[" + std::to_string(d) +
+                          "] (voxel size) is not a finite number of plausible size");
+  if (h.qform_code > 0 && !(h.qform_finite && sane_affine(h.qform)))
+    return InvalidInput(path + ": NIfTI header: the qform (qform_code " +
+                        std::to_string(h.qform_code) +
+                        ") holds a value that is not a finite number of plausible size (NaN, infinity or over 1e18)");
+  if (h.sform_code > 0 && !(h.sform_finite && sane_affine(h.sform)))
+    return InvalidInput(path + ": NIfTI header: the sform (sform_code " +
+                        std::to_string(h.sform_code) +
+                        ") holds a value that is not a finite number of plausible size (NaN, infinity or over 1e18)");
+  return Status::Ok();
 }
 
 StatusOr<std::optional<NiftiFrame>> choose_nifti_frame(const std::string& path,

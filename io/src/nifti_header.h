@@ -25,11 +25,21 @@ struct NiftiHeader {
   int qform_code = 0, sform_code = 0;
   Affine qform{};  // from the quaternion, pixdim and qfac (nifti1_io's quatern_to_mat44)
   Affine sform{};  // srow_x, srow_y, srow_z
+  bool qform_finite = true;  // quatern_b/c/d, qoffset_x/y/z, qfac and pixdim[1..3] all finite
+  bool sform_finite = true;  // srow_x/y/z all finite
 };
 
 // Parses a NIfTI-1 ("n+1"/"ni1") or NIfTI-2 ("n+2"/"ni2") header of either byte order from its
 // first `size` bytes. nullopt when the bytes are no NIfTI header (wrong size field or magic).
-std::optional<NiftiHeader> parse_nifti_header(const unsigned char* bytes, std::size_t size);
+// With `require_magic` false the layout is chosen by the size field alone (348: NIfTI-1, 540:
+// NIfTI-2), as nifti_io reads a header whose magic is odd (e.g. "n+2" in a 348-byte header).
+std::optional<NiftiHeader> parse_nifti_header(const unsigned char* bytes, std::size_t size,
+                                              bool require_magic = true);
+
+// An error naming `path` when a transform the header declares (its code > 0), or the voxel sizes,
+// hold a NaN, an infinity or a magnitude over 1e18. Checked before ITK reads the header: ITK 5.2's NiftiImageIO aborts
+// the process (vnl_svd's assert_finite) on such a matrix; found by fuzz_nifti.
+Status check_nifti_finite(const std::string& path, const NiftiHeader& h);
 
 // The physical frame of the first three axes, in ITK's LPS frame.
 struct NiftiFrame {

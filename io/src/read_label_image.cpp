@@ -499,6 +499,9 @@ StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options
     return InvalidInput(path +
                         ": not an image format we can read (NIfTI, NRRD, MetaImage, DICOM), "
                         "or a corrupt header");
+  if (std::string(io->GetNameOfClass()) == "NiftiImageIO")
+    if (auto h = detail::parse_nifti_header(header.data(), header.size(), /*require_magic=*/false))
+      LABELMESH_RETURN_IF_ERROR(detail::check_nifti_finite(path, *h));
   io->SetFileName(path);
   io->ReadImageInformation();
   RawImage raw;

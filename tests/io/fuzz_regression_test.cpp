@@ -1,8 +1,10 @@
 // Inputs found by the fuzz harnesses (fuzz/, scripts/run-fuzzers.sh), kept as regression tests:
 // each is read through the real reader and must give a clean one-line error naming the file.
-// (Both below made ITK 5.2's teem NRRD reader leak when it refused them: reported by
-// LeakSanitizer, suppressed as third-party in scripts/sanitizers/lsan.supp; our side must still
-// turn them into a clean error.)
+// (The NIfTI case aborted the whole process inside ITK; read_label_image now refuses its NaN
+// sform before ITK sees it. The two NRRD cases made ITK 5.2's teem NRRD reader leak when it
+// refused them, and the MetaImage case, whose ElementDataFile names no file, made MetaIO's MetaImage::ReadStream leak
+// the std::ifstream it opened for it: reported by LeakSanitizer, suppressed as third-party in
+// scripts/sanitizers/lsan.supp; our side must still turn them into a clean error.)
 #include <gtest/gtest.h>
 
 #include <string>
@@ -17,6 +19,7 @@ struct FuzzCase {
   const char* name;  // harness and artifact hash prefix
   const char* ext;
   std::string bytes;
+  StatusCode code = StatusCode::kIoError;
 };
 
 const FuzzCase kCases[] = {
@@ -39,7 +42,56 @@ const FuzzCase kCases[] = {
     "\x00\x01\x00\x01\x01\x00\x01\x01\x00\x01\x00\x00\x01\x01\x00\x00\x01\x00\x01\x01\x00\x01"
     "\x01\x00\x01\x00\x00\x01\x01\x00\x00\x01\x00\x01\x01\x00\x01\x01\x00",
          526)},
+    {"metaimage-leak-b45f83bfe105", ".mha",
+     std::string(
+    "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOet = 1 2 3\nElementSpac"
+    "ing = 0.5 0.5 1.2\nDimSize = 4 4 4\nElementType = MET_SHORT\nElementDataFile = LOCset = "
+    "1 2 3\nElementSpacing = 0.5 0.5 1.2\nDimSize =Color 4 4 4\nElementType = MET_UCHAR\nElem"
+    "entDataFile = LOCAL\nx\x9c""c`bfdb`\x04\x92\x0c@\x06""3\x03\xa9\\\x00\x0c\xf9\x00g",
+         296)},
+    // NaN in the sform (sform_code 4): ITK 5.2's NiftiImageIO aborted the process in vnl_svd.
+    {"nifti-crash-91bf278aea9d", ".nii",
+     std::string(
+    "\\\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x03\x00\x04\x00"
+    "\x04\x00\x04\x00\x01\x00\x01\x00\x01\x00\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x02\x00\x08\x00\x00\x00\x00\x00\x80?\x00\x00\x00@\x00\x00\x00@\x00\x00"
+    "\x00@\x00\x00\x80?\x00\x00\x80?\x00\x00\x80?\x00\x00\x80?\x00\x00\xb0""C\x00\x00\x80?"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x01\x00\x04\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\xa0\xc1\x00\x00\xf0\xc1\x00\x00 \xc1\x00\x00\x00\xc0\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\xb4""B\x00\x00\x00\x00\x00\x00\x00@\x00\x00\x00\x00\x00\x00\xfc\xc2\xff\xff\xff"
+    "\xff\xff\xff\xff,\x00\x00\x00@\x00\x00\x90\xc2\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00n+1\x00\x00\x00\x00\x00\x00\x02\x03\x01\x02\x00\x01\x02\x03\x01"
+    "\x00\x03\x01\x02\x03\x00\x02\x03\x01\x02\x00\x01\x02\x03\x01\x00\x03\x01\x02\x03\x00\x02"
+    "\x03\x01\x02\x00\x01\x02\x03\x01\x00\x03\x01\x02\x03\x00\x02\x03\x01\x02\x00\x01\x02\x03"
+    "\x01\x00\x03\x01\x02\x03\x00\x02\x03\x01",
+         416),
+     StatusCode::kInvalidInput},
 };
+
+// nifti-crash-2e9ae0b3199f: the case above with the magic "n+2" in its 348-byte header (nifti_io
+// still reads it as NIfTI-1) and one more sform byte changed; ITK aborted the same way.
+TEST(FuzzRegression, NiftiWithAnOddMagicAndANanSformGivesACleanError) {
+  std::string bytes;
+  for (const auto& c : kCases)
+    if (std::string(c.name) == "nifti-crash-91bf278aea9d") bytes = c.bytes;
+  ASSERT_EQ(bytes.size(), 416u);
+  bytes[299] = '\x25';
+  bytes[346] = '2';
+  testing::TempDir dir;
+  const std::string path = dir.file("input.nii");
+  testing::write_bytes(path, bytes);
+  auto img = read_label_image(path);
+  ASSERT_FALSE(img.ok()) << "accepted";
+  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
+  EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
+}
 
 TEST(FuzzRegression, FoundInputsGiveACleanError) {
   testing::TempDir dir;
@@ -49,7 +101,7 @@ TEST(FuzzRegression, FoundInputsGiveACleanError) {
     testing::write_bytes(path, c.bytes);
     auto img = read_label_image(path);
     ASSERT_FALSE(img.ok()) << "accepted";
-    EXPECT_EQ(img.status().code(), StatusCode::kIoError) << img.status().message();
+    EXPECT_EQ(img.status().code(), c.code) << img.status().message();
     EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
     EXPECT_EQ(img.status().message().find('\n'), std::string::npos) << img.status().message();
   }
