@@ -112,6 +112,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
       ->capture_default_str();
   app->add_option("--smooth-lambda", o.smooth.lambda, "Smoothing factor lambda, 0 < lambda < 1")->capture_default_str();
   app->add_option("--smooth-mu", o.smooth.mu, "Taubin factor mu, mu < -lambda")->capture_default_str();
+  app->add_option("--zip-voxels", o.zip_voxels,
+                  "After smoothing, where four labels meet along a line: weld junction vertices closer than this many voxels and zip triangles whose apex lies that close to the opposite edge; 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect (default: on)")->capture_default_str();
   app->add_flag("--full-validation", o.full_validation, "Global self-intersection check after every stage, also where it is redundant (raw surface, after the locally guarded simplification) (default: off)");
   app->add_option("--repair-rounds", o.repair_options.max_rounds, "Rounds of local repair")->capture_default_str();

@@ -22,6 +22,8 @@
 #include "agreement_json.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/meshing/cap_removal.h"
+#include "labelmesh/meshing/junction_welding.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 #include "labelmesh/tetra/tet_quality.h"
@@ -97,12 +99,16 @@ json validation_json(const meshing::ValidationReport& r, const std::string& how)
               {"wedge_violations", r.wedge_violations.size()}};
 }
 
+bool smoothed_surface(const core::SmoothOptions& so) {
+  return so.method != core::SmoothMethod::kNone && so.iterations > 0;
+}
+
 // The reasons a global self-intersection check is skipped (stated in report.json).
 constexpr const char* kCheckedGlobally = "checked globally (exact predicates)";
 constexpr const char* kRawByConstruction =
     "not checked: smoothing is off and the raw surface lies on the voxel lattice, intersection-free by construction";
 constexpr const char* kUnchangedSinceRepair =
-    "not checked again: unchanged since the global check after smoothing (and repair's local re-checks)";
+    "not checked again: unchanged since the global check after smoothing but for repair and the junction zip, whose changes were re-checked locally";
 constexpr const char* kGuardedBySimplifier =
     "not checked globally: every collapse was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
@@ -160,7 +166,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // 3. Validation and repair. The raw surface needs no self-intersection check (it lies on the
   // voxel lattice), so without smoothing this whole step is skipped; the final validation below
   // still checks degenerate triangles, wedge order and open edges.
-  const bool smoothed = so.method != core::SmoothMethod::kNone && so.iterations > 0;
+  const bool smoothed = smoothed_surface(so);
   meshing::ValidateOptions vo;
   vo.threads = options.threads;
   json validation;
@@ -199,6 +205,49 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   }
   raw_points.clear();
   raw_points.shrink_to_fit();
+  // 3b. Where four labels meet along a line, smoothing lays two junction curves onto each other:
+  // weld their coincident vertices, then zip the caps left where their vertices interleave. Both
+  // change the topology, so they come after repair (whose reference is the raw surface's); the
+  // triangles they touched are re-checked for intersections, and the whole step is undone if
+  // any is found.
+  json zip_json;
+  if (smoothed && options.zip_voxels > 0) {
+    const double distance = options.zip_voxels * min_spacing;
+    SurfaceMesh before_zip = surface;
+    auto welded = stages.run("weld", [&](auto) {
+      return meshing::weld_junction_curves(surface, meshing::JunctionWeldOptions{distance});
+    });
+    if (!welded.ok()) return fail(welded.status());
+    auto caps = stages.run("caps", [&](auto) {
+      return meshing::remove_caps(surface, meshing::CapRemovalOptions{distance});
+    });
+    if (!caps.ok()) return fail(caps.status());
+    std::vector<std::uint8_t> changed(surface.points.size(), 0);
+    for (auto v : welded->changed_vertices) changed[v] = 1;
+    for (auto v : caps->changed_vertices) changed[v] = 1;
+    std::vector<std::int32_t> subset;
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+      const Triangle& tr = surface.triangles[t];
+      if (changed[tr[0]] || changed[tr[1]] || changed[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
+    }
+    const auto crossings = subset.empty() ? std::vector<std::array<std::int32_t, 2>>{}
+                                          : meshing::find_self_intersections_among(surface, subset, options.threads);
+    zip_json = {{"max_distance_mm", distance},
+                {"weld_pairs_found", welded->pairs_found},
+                {"vertices_welded", welded->vertices_welded},
+                {"triangles_cancelled", welded->triangles_cancelled},
+                {"weld_groups", welded->groups_welded},
+                {"weld_groups_refused", welded->groups_refused},
+                {"caps_found", caps->caps_found},
+                {"caps_removed", caps->caps_removed},
+                {"caps_kept", caps->caps_kept},
+                {"triangles_split", caps->triangles_split},
+                {"intersecting_pairs_made", crossings.size()},
+                {"undone", !crossings.empty()}};
+    if (!crossings.empty()) surface = std::move(before_zip);
+    zip_json["triangles_after"] = surface.triangles.size();
+  }
+
   const auto repaired_volume = core::enclosed_volume_per_label(surface);
 
   // 4. Simplification.
@@ -267,6 +316,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     s["self_intersections"] = how;
     s["degenerate_triangles"] = final_check.degenerate_triangles;
     s["wedge_violations"] = final_check.wedge_violations.size();
+    if (!zip_json.is_null()) s["junction_zip"] = zip_json;
     json per_pair = json::array();
     for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
       per_pair.push_back({{"labels", {lp[0], lp[1]}},

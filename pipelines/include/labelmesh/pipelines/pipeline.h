@@ -21,6 +21,11 @@ namespace labelmesh::pipelines {
 struct PipelineOptions {
   int threads = 0;                   // worker threads for every stage; 0 = all cores
   core::SmoothOptions smooth;        // constrained Taubin by default
+  // After smoothing, where four labels meet along a line, smoothing lays two junction curves onto
+  // each other: weld their coincident vertices (meshing::weld_junction_curves), then remove caps
+  // (meshing::remove_caps) whose apex lies on the opposite edge, both within this many voxels
+  // (times the smallest spacing). 0 = off.
+  double zip_voxels = 0.05;
   bool repair = true;                // undo smoothing locally where it made self-intersections
   // Run the global self-intersection check after every stage, even where it is redundant: on the
   // raw surface (intersection-free by construction), and after simplification (whose collapses

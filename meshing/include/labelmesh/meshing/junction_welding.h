@@ -1,0 +1,49 @@
+// Welding of junction curves that smoothing laid onto each other.
+//
+// Where four labels meet along a line (two oblique cut planes crossing, as between Couinaud
+// segments), the voxel surface holds two triple-junction curves with a thin patch of a diagonal
+// pair's interface between them. Smoothing rightly draws both curves onto the one true junction
+// line, vertex onto vertex (both are respaced alike between the same end points), and the patch
+// between them is left 1e-5 mm wide: it makes 0-degree tets and no vertex motion can mend it.
+// Welding each such vertex pair into one vertex folds that patch onto itself; its triangles then
+// come in coincident pairs of opposite orientation, which cancel. What is left is one junction
+// curve shared by the four labels. meshing/cap_removal.h handles the other case, where the
+// two curves' vertices interleave.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::meshing {
+
+struct JunctionWeldOptions {
+  // Junction vertices (three or more labels around them) closer than this (mm), not joined by
+  // an edge and sharing two labels or more, are welded. > 0.
+  double max_distance = 0;
+};
+
+struct JunctionWeldReport {
+  std::int64_t pairs_found = 0;        // vertex pairs within max_distance
+  std::int64_t vertices_welded = 0;    // vertices merged into another
+  std::int64_t triangles_cancelled = 0;  // coincident, oppositely oriented triangles removed
+  std::int64_t groups_welded = 0;      // connected groups of pairs welded
+  std::int64_t groups_refused = 0;     // groups left as they were (see below)
+  std::vector<std::int32_t> changed_vertices;  // whose star changed (ids after the welding), ascending
+};
+
+// Welds each connected group of such pairs, or none of it: a group is refused when welding it
+// would give a triangle a repeated vertex, leave two coincident triangles that do not cancel, or
+// leave some label's boundary unbalanced (an edge whose triangles of that label do not pair up
+// with opposite directions) or with more than two triangles of one label on an edge at a welded
+// vertex. A welded vertex sits at the mean of its group's positions (moving at most
+// max_distance). Vertices no triangle uses any more are removed (node classes follow, and so
+// does `companion` when given: a per-point array such as the raw positions repair goes back to).
+// Errors: kInvalidArgument when max_distance <= 0, or the label pairs, node classes or companion
+// do not match the triangles or points.
+StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const JunctionWeldOptions& options,
+                                                  std::vector<Vec3>* companion = nullptr);
+
+}  // namespace labelmesh::meshing

@@ -1,0 +1,192 @@
+// Tests of the two passes that mend what smoothing makes where four labels meet along a line:
+// junction welding (meshing/junction_welding.h) and cap removal (meshing/cap_removal.h).
+// On hand-built surfaces with known answers, and on the smoothed cut-ball phantom, whose three
+// oblique planes cross in lines where four labels meet.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "labelmesh/core/analytic_phantoms.h"
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/cap_removal.h"
+#include "labelmesh/meshing/junction_welding.h"
+#include "labelmesh/meshing/validate.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+double angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {  // at a
+  const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  const double d = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  const double n = std::sqrt((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+  return std::acos(std::clamp(d / n, -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+bool closed(const SurfaceMesh& m) {
+  for (const auto& [l, open] : core::open_edges_per_label(m))
+    if (open != 0) return false;
+  return true;
+}
+
+double largest_angle_deg(const SurfaceMesh& m) {
+  double worst = 0;
+  for (const Triangle& t : m.triangles) {
+    const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+    worst = std::max({worst, angle_deg(a, b, c), angle_deg(b, c, a), angle_deg(c, a, b)});
+  }
+  return worst;
+}
+
+// A tetrahedron of label 1 in background 0, outward-wound, whose face (0, 1, 2) is split at q,
+// a point `lift` inside the tet over the middle of edge 0-1, with the cap (0, 1, q) closing the
+// gap: the edge 0-1 then has the cap and the face (1, 0, 3) on it.
+SurfaceMesh tet_with_cap(double lift) {
+  SurfaceMesh m;
+  m.points = {{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0, 0, 2}, {1, lift, lift}};
+  // Outward faces of the tet (0,1,2,3): (0,2,1), (0,1,3), (0,3,2), (1,2,3).
+  m.triangles = {{0, 4, 1}, {0, 2, 4}, {4, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  m.labels.assign(m.triangles.size(), LabelPair{1, 0});
+  return m;
+}
+
+TEST(CapRemoval, ZipsAHandBuiltCapIntoItsEdge) {
+  SurfaceMesh m = tet_with_cap(1e-4);
+  ASSERT_TRUE(closed(m));
+  const double before = core::enclosed_volume_per_label(m).at(1);
+  ASSERT_GT(largest_angle_deg(m), 179.0);
+  auto r = remove_caps(m, {0.01});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->caps_removed, 1);
+  EXPECT_EQ(r->triangles_split, 1);  // the face (0, 1, 3) across the cap's edge
+  EXPECT_EQ(m.triangles.size(), 6u);  // one cap gone, one face split in two
+  EXPECT_TRUE(closed(m));
+  EXPECT_NEAR(core::enclosed_volume_per_label(m).at(1), before, 1e-3);
+  EXPECT_LT(largest_angle_deg(m), 179.0);
+  EXPECT_EQ(m.points.size(), 5u);  // no vertex added or removed
+}
+
+TEST(CapRemoval, LeavesTrianglesFartherThanTheDistance) {
+  SurfaceMesh m = tet_with_cap(0.05);
+  const auto tris = m.triangles;
+  auto r = remove_caps(m, {0.01});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->caps_found, 0);
+  EXPECT_EQ(m.triangles, tris);
+}
+
+TEST(CapRemoval, RefusesBadArguments) {
+  SurfaceMesh m = tet_with_cap(1e-4);
+  EXPECT_EQ(remove_caps(m, {0}).status().code(), StatusCode::kInvalidArgument);
+  m.triangles.push_back({0, 1, 9});
+  m.labels.push_back({1, 0});
+  EXPECT_EQ(remove_caps(m, {0.01}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(JunctionWelding, RefusesBadArguments) {
+  SurfaceMesh m = tet_with_cap(1e-4);
+  EXPECT_EQ(weld_junction_curves(m, {0}).status().code(), StatusCode::kInvalidArgument);
+  std::vector<Vec3> companion(2);
+  EXPECT_EQ(weld_junction_curves(m, {0.1}, &companion).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(JunctionWelding, LeavesTwoLabelSurfacesAlone) {
+  SurfaceMesh m = tet_with_cap(1e-4);  // no junction vertex: nothing to weld
+  const auto tris = m.triangles;
+  auto r = weld_junction_curves(m, {0.5});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->pairs_found, 0);
+  EXPECT_EQ(m.triangles, tris);
+}
+
+struct Smoothed {
+  SurfaceMesh mesh;
+  std::map<Label, double> volume;
+};
+
+Smoothed smoothed_cut_ball(int n) {
+  const auto phantom = core::make_cut_ball_phantom(n);
+  auto raw = core::extract_surface(phantom.volume);
+  EXPECT_TRUE(raw.ok());
+  core::SmoothOptions so;
+  so.set_voxel_frame(phantom.volume);
+  EXPECT_TRUE(core::smooth_surface(*raw, so).ok());
+  return {*raw, core::enclosed_volume_per_label(*raw)};
+}
+
+// Pairs of junction vertices closer than d (mm) with no edge between them.
+int near_coincident_junction_pairs(const SurfaceMesh& m, double d) {
+  std::vector<std::set<Label>> labels(m.points.size());
+  std::set<std::pair<std::int32_t, std::int32_t>> edges;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      labels[m.triangles[t][c]].insert(m.labels[t].begin(), m.labels[t].end());
+      const auto a = m.triangles[t][c], b = m.triangles[t][(c + 1) % 3];
+      edges.insert({std::min(a, b), std::max(a, b)});
+    }
+  std::vector<std::int32_t> j;
+  for (std::size_t v = 0; v < m.points.size(); ++v)
+    if (labels[v].size() >= 3) j.push_back(static_cast<std::int32_t>(v));
+  int count = 0;
+  for (std::size_t x = 0; x < j.size(); ++x)
+    for (std::size_t y = x + 1; y < j.size(); ++y) {
+      const Vec3 &p = m.points[j[x]], &q = m.points[j[y]];
+      if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < d && !edges.count({j[x], j[y]})) ++count;
+    }
+  return count;
+}
+
+TEST(JunctionZip, MendsTheFourLabelLinesOfTheSmoothedCutBall) {
+  Smoothed s = smoothed_cut_ball(40);
+  SurfaceMesh& m = s.mesh;
+  const double d = 0.05;  // voxels (spacing 1): the pipeline's default
+  const int coincident_before = near_coincident_junction_pairs(m, 0.01);
+  ASSERT_GT(coincident_before, 0) << "the phantom no longer shows the defect this test is about";
+  const auto before = validate_surface(m);
+  ASSERT_TRUE(closed(m));
+  std::vector<Vec3> companion = m.points;
+  auto w = weld_junction_curves(m, {d}, &companion);
+  ASSERT_TRUE(w.ok()) << w.status().message();
+  EXPECT_GT(w->vertices_welded, 0);
+  EXPECT_GT(w->triangles_cancelled, 0);
+  EXPECT_EQ(companion.size(), m.points.size());
+  auto c = remove_caps(m, {d});
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  // Every region still closed; no more intersections or folds than smoothing left (the pipeline
+  // repairs those next), and no degenerate triangle.
+  const auto after = validate_surface(m);
+  EXPECT_TRUE(closed(m));
+  EXPECT_LE(after.self_intersecting_pairs, before.self_intersecting_pairs);
+  EXPECT_LE(after.wedge_violations.size(), before.wedge_violations.size());
+  EXPECT_EQ(after.degenerate_triangles, 0);
+  // Volumes: nothing moved more than d, and the cancelled triangles enclosed nothing.
+  for (const auto& [l, v] : s.volume) {
+    if (l == 0) continue;
+    EXPECT_NEAR(core::enclosed_volume_per_label(m).at(l), v, 1e-3 * v) << "label " << l;
+  }
+  // Fewer coincident junction pairs, and every label still present.
+  EXPECT_LT(near_coincident_junction_pairs(m, 0.01), coincident_before);
+  EXPECT_EQ(core::surface_labels(m).size(), 8u);
+  // No vertex is left unused.
+  std::vector<char> used(m.points.size(), 0);
+  for (const Triangle& t : m.triangles)
+    for (auto v : t) used[v] = 1;
+  EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0);
+}
+
+TEST(JunctionZip, SameResultForAnyRun) {
+  Smoothed a = smoothed_cut_ball(32), b = smoothed_cut_ball(32);
+  ASSERT_TRUE(weld_junction_curves(a.mesh, {0.05}).ok());
+  ASSERT_TRUE(weld_junction_curves(b.mesh, {0.05}).ok());
+  ASSERT_TRUE(remove_caps(a.mesh, {0.05}).ok());
+  ASSERT_TRUE(remove_caps(b.mesh, {0.05}).ok());
+  EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
+  EXPECT_EQ(a.mesh.points, b.mesh.points);
+}
+
+}  // namespace
+}  // namespace labelmesh::meshing
