@@ -33,8 +33,8 @@ struct Candidate {
 
 class CapRemover {
  public:
-  CapRemover(SurfaceMesh& mesh, double max_distance)
-      : m_(mesh), eps2_(max_distance * max_distance), stars_(mesh), alive_(stars_.alive) {
+  CapRemover(SurfaceMesh& mesh, double max_distance, const std::vector<std::int32_t>& locked)
+      : m_(mesh), eps2_(max_distance * max_distance), locked_(locked), stars_(mesh), alive_(stars_.alive) {
     version_.assign(m_.triangles.size(), 0);
   }
 
@@ -85,6 +85,8 @@ class CapRemover {
     }
   }
 
+  bool locked(std::int32_t v) const { return std::binary_search(locked_.begin(), locked_.end(), v); }
+
   void star(std::int32_t v, std::vector<std::int32_t>& out) const { stars_.gather(m_.triangles, v, out); }
 
   // The corner i of tr whose edge tr[i] -> tr[i + 1] is u-w in either direction.
@@ -105,6 +107,7 @@ class CapRemover {
   bool remove(std::int32_t t, int corner) {
     const Triangle cap = m_.triangles[t];
     const std::int32_t p = cap[corner], u = cap[(corner + 1) % 3], w = cap[(corner + 2) % 3];
+    if (locked(p) || locked(u) || locked(w)) return false;
     star(u, star_u_);
     edge_.clear();
     for (std::int32_t s : star_u_)
@@ -119,6 +122,7 @@ class CapRemover {
     for (std::int32_t s : edge_) {
       const std::int32_t x = third(m_.triangles[s], u, w);
       if (x < 0 || x == p) return false;  // duplicate triangles: leave them to validation
+      if (locked(x)) return false;
       for (Label l : m_.labels[s]) {
         if (l == own[0] || l == own[1]) continue;
         if (std::find(labels_p_.begin(), labels_p_.end(), l) != labels_p_.end()) return false;  // pinch
@@ -183,6 +187,7 @@ class CapRemover {
 
   SurfaceMesh& m_;
   const double eps2_;
+  const std::vector<std::int32_t>& locked_;
   detail::LiveStars stars_;
   std::vector<std::uint8_t>& alive_;
   std::vector<std::uint32_t> version_;
@@ -203,7 +208,9 @@ StatusOr<CapRemovalReport> remove_caps(SurfaceMesh& mesh, const CapRemovalOption
   for (const Triangle& t : mesh.triangles)
     for (std::int32_t v : t)
       if (v < 0 || v >= n) return InvalidArgument("remove_caps: a triangle references a missing vertex");
-  CapRemover remover(mesh, options.max_distance);
+  if (!std::is_sorted(options.locked_vertices.begin(), options.locked_vertices.end()))
+    return InvalidArgument("remove_caps: locked_vertices must be ascending");
+  CapRemover remover(mesh, options.max_distance, options.locked_vertices);
   return remover.run();
 }
 

@@ -1,8 +1,7 @@
 // Welding of coincident junction vertices (see junction_welding.h).
 //
-// 1. Junction vertices (three or more labels in their star) are binned in a hash grid of cell
-//    max_distance; pairs closer than max_distance, not joined by an edge, sharing two labels,
-//    are found there.
+// 1. Junction vertices (three or more labels in their star) closer than max_distance, not
+//    joined by an edge (close_pairs.h) and sharing two labels make the pairs.
 // 2. Pairs are merged transitively into clusters (each welds to one vertex: its lowest id), and
 //    clusters that are mesh neighbours into groups (a whole strip: a patch between two curves
 //    only folds shut when all its rim pairs weld at once).
@@ -18,6 +17,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "close_pairs.h"
 #include "live_stars.h"
 
 namespace labelmesh::meshing {
@@ -39,11 +39,6 @@ struct UnionFind {
     if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the lowest id is the root
   }
 };
-
-std::uint64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
-  const auto u = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1 << 20)) & 0x1FFFFF; };
-  return (u(x) << 42) | (u(y) << 21) | u(z);
-}
 
 // +1 when (a, b, c) is an even permutation of its sorted order, -1 when odd.
 int parity(const Triangle& t) {
@@ -109,40 +104,13 @@ class Welder {
       junction.push_back(v);
       labels_of[v] = labels;
     }
-    std::unordered_map<std::uint64_t, std::vector<std::int32_t>> grid;
-    auto cell = [&](const Vec3& p, int d) { return static_cast<std::int64_t>(std::floor(p[d] / eps_)); };
-    for (std::int32_t v : junction)
-      grid[cell_key(cell(m_.points[v], 0), cell(m_.points[v], 1), cell(m_.points[v], 2))].push_back(v);
-    const double eps2 = eps_ * eps_;
-    for (std::int32_t v : junction) {
-      const Vec3& p = m_.points[v];
-      const std::int64_t cx = cell(p, 0), cy = cell(p, 1), cz = cell(p, 2);
-      bool star_known = false;
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const auto it = grid.find(cell_key(cx + dx, cy + dy, cz + dz));
-            if (it == grid.end()) continue;
-            for (std::int32_t w : it->second) {
-              if (w <= v) continue;
-              const Vec3& q = m_.points[w];
-              const double d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-                                (p[2] - q[2]) * (p[2] - q[2]);
-              if (d2 > eps2) continue;
-              const auto& lv = labels_of[v];
-              const auto& lw = labels_of[w];
-              std::vector<Label> common;
-              std::set_intersection(lv.begin(), lv.end(), lw.begin(), lw.end(), std::back_inserter(common));
-              if (common.size() < 2) continue;
-              if (!star_known) {
-                stars_.gather(m_.triangles, v, star_v_);
-                star_known = true;
-              }
-              const bool adjacent = std::any_of(star_v_.begin(), star_v_.end(),
-                                                [&](std::int32_t t) { return has_vertex(m_.triangles[t], w); });
-              if (!adjacent) pairs_.emplace_back(v, w);
-            }
-          }
+    std::vector<Label> common;
+    for (const auto& [v, w] : detail::close_vertex_pairs(m_, stars_, eps_, junction)) {
+      const auto& lv = labels_of[v];
+      const auto& lw = labels_of[w];
+      common.clear();
+      std::set_intersection(lv.begin(), lv.end(), lw.begin(), lw.end(), std::back_inserter(common));
+      if (common.size() >= 2) pairs_.emplace_back(v, w);
     }
   }
 
@@ -311,7 +279,7 @@ class Welder {
   LiveStars stars_;
   JunctionWeldReport report_;
   std::vector<std::pair<std::int32_t, std::int32_t>> pairs_;
-  std::vector<std::int32_t> star_, star_v_, affected_, members_, changed_;
+  std::vector<std::int32_t> star_, affected_, members_, changed_;
   std::vector<Triangle> saved_;
   std::vector<std::tuple<std::int32_t, Label, int>> ends_;
 };

@@ -115,6 +115,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--zip-voxels", o.zip_voxels,
                   "After smoothing, where four labels meet along a line: weld junction vertices closer than this many voxels and zip triangles whose apex lies that close to the opposite edge; 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--min-vertex-gap-voxels", o.min_vertex_gap_voxels,
+                  "Before TetGen, move apart vertices closer than this many voxels that share no edge (TetGen would merge them); 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect (default: on)")->capture_default_str();
   app->add_flag("--full-validation", o.full_validation, "Global self-intersection check after every stage, also where it is redundant (raw surface, after the locally guarded simplification) (default: off)");
   app->add_option("--repair-rounds", o.repair_options.max_rounds, "Rounds of local repair")->capture_default_str();

@@ -24,6 +24,7 @@
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/cap_removal.h"
 #include "labelmesh/meshing/junction_welding.h"
+#include "labelmesh/meshing/vertex_separation.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 #include "labelmesh/tetra/tet_quality.h"
@@ -97,6 +98,69 @@ json validation_json(const meshing::ValidationReport& r, const std::string& how)
               {"first_pairs", pairs},
               {"degenerate_triangles", r.degenerate_triangles},
               {"wedge_violations", r.wedge_violations.size()}};
+}
+
+// Welds coincident junction vertices (when `weld`) and zips caps into their opposite edges
+// (meshing/junction_welding.h, meshing/cap_removal.h), then re-checks the triangles they touched
+// for intersections with exact predicates and undoes the whole step if it made any. Returns
+// the report.json section.
+StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, bool weld, int threads, StageRunner& stages) {
+  const SurfaceMesh before = surface;
+  json out = {{"max_distance_mm", distance}};
+  meshing::CapRemovalOptions co{distance, {}};
+  std::int64_t made_first = -1;
+  // Up to three attempts: each retry keeps the caps around the intersections the last one made.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (attempt > 0) surface = before;
+    std::vector<std::int32_t> changed_vertices;
+    if (weld) {
+      auto welded = stages.run("weld", [&](auto) {
+        return meshing::weld_junction_curves(surface, meshing::JunctionWeldOptions{distance});
+      });
+      if (!welded.ok()) return welded.status();
+      out["weld_pairs_found"] = welded->pairs_found;
+      out["vertices_welded"] = welded->vertices_welded;
+      out["triangles_cancelled"] = welded->triangles_cancelled;
+      out["weld_groups"] = welded->groups_welded;
+      out["weld_groups_refused"] = welded->groups_refused;
+      changed_vertices = std::move(welded->changed_vertices);
+    }
+    auto caps = stages.run("caps", [&](auto) { return meshing::remove_caps(surface, co); });
+    if (!caps.ok()) return caps.status();
+    out["caps_found"] = caps->caps_found;
+    out["caps_removed"] = caps->caps_removed;
+    out["caps_kept"] = caps->caps_kept;
+    out["triangles_split"] = caps->triangles_split;
+    std::vector<std::uint8_t> changed(surface.points.size(), 0);
+    for (auto v : changed_vertices) changed[v] = 1;
+    for (auto v : caps->changed_vertices) changed[v] = 1;
+    std::vector<std::int32_t> subset;
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+      const Triangle& tr = surface.triangles[t];
+      if (changed[tr[0]] || changed[tr[1]] || changed[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
+    }
+    const auto crossings = subset.empty() ? std::vector<std::array<std::int32_t, 2>>{}
+                                          : meshing::find_self_intersections_among(surface, subset, threads);
+    if (made_first < 0) made_first = static_cast<std::int64_t>(crossings.size());
+    out["attempts"] = attempt + 1;
+    if (crossings.empty()) {
+      out["intersecting_pairs_made_first"] = made_first;
+      out["undone"] = false;
+      out["triangles_after"] = surface.triangles.size();
+      return out;
+    }
+    for (const auto& pr : crossings)
+      for (std::int32_t t : pr)
+        for (std::int32_t v : surface.triangles[t]) co.locked_vertices.push_back(v);
+    std::sort(co.locked_vertices.begin(), co.locked_vertices.end());
+    co.locked_vertices.erase(std::unique(co.locked_vertices.begin(), co.locked_vertices.end()),
+                             co.locked_vertices.end());
+  }
+  surface = before;
+  out["intersecting_pairs_made_first"] = made_first;
+  out["undone"] = true;
+  out["triangles_after"] = surface.triangles.size();
+  return out;
 }
 
 bool smoothed_surface(const core::SmoothOptions& so) {
@@ -207,45 +271,13 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   raw_points.shrink_to_fit();
   // 3b. Where four labels meet along a line, smoothing lays two junction curves onto each other:
   // weld their coincident vertices, then zip the caps left where their vertices interleave. Both
-  // change the topology, so they come after repair (whose reference is the raw surface's); the
-  // triangles they touched are re-checked for intersections, and the whole step is undone if
-  // any is found.
+  // change the topology, so they come after repair (whose reference is the raw surface's).
   json zip_json;
+  const double zip_distance = options.zip_voxels * min_spacing;
   if (smoothed && options.zip_voxels > 0) {
-    const double distance = options.zip_voxels * min_spacing;
-    SurfaceMesh before_zip = surface;
-    auto welded = stages.run("weld", [&](auto) {
-      return meshing::weld_junction_curves(surface, meshing::JunctionWeldOptions{distance});
-    });
-    if (!welded.ok()) return fail(welded.status());
-    auto caps = stages.run("caps", [&](auto) {
-      return meshing::remove_caps(surface, meshing::CapRemovalOptions{distance});
-    });
-    if (!caps.ok()) return fail(caps.status());
-    std::vector<std::uint8_t> changed(surface.points.size(), 0);
-    for (auto v : welded->changed_vertices) changed[v] = 1;
-    for (auto v : caps->changed_vertices) changed[v] = 1;
-    std::vector<std::int32_t> subset;
-    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
-      const Triangle& tr = surface.triangles[t];
-      if (changed[tr[0]] || changed[tr[1]] || changed[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
-    }
-    const auto crossings = subset.empty() ? std::vector<std::array<std::int32_t, 2>>{}
-                                          : meshing::find_self_intersections_among(surface, subset, options.threads);
-    zip_json = {{"max_distance_mm", distance},
-                {"weld_pairs_found", welded->pairs_found},
-                {"vertices_welded", welded->vertices_welded},
-                {"triangles_cancelled", welded->triangles_cancelled},
-                {"weld_groups", welded->groups_welded},
-                {"weld_groups_refused", welded->groups_refused},
-                {"caps_found", caps->caps_found},
-                {"caps_removed", caps->caps_removed},
-                {"caps_kept", caps->caps_kept},
-                {"triangles_split", caps->triangles_split},
-                {"intersecting_pairs_made", crossings.size()},
-                {"undone", !crossings.empty()}};
-    if (!crossings.empty()) surface = std::move(before_zip);
-    zip_json["triangles_after"] = surface.triangles.size();
+    auto z = zip_junctions(surface, zip_distance, /*weld=*/true, options.threads, stages);
+    if (!z.ok()) return fail(z.status());
+    zip_json = *z;
   }
 
   const auto repaired_volume = core::enclosed_volume_per_label(surface);
@@ -286,6 +318,29 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"hausdorff_simplified_to_smoothed_mm", h.b_to_a},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};
+    // The simplifier's angle guard is relative (a collapse may keep a small angle it found), so
+    // caps can survive it or come out of it: zip those too.
+    if (smoothed && options.zip_voxels > 0) {
+      auto z = zip_junctions(surface, zip_distance, /*weld=*/false, options.threads, stages);
+      if (!z.ok()) return fail(z.status());
+      report["simplification"]["caps"] = *z;
+    }
+  }
+
+  // Vertices smoothing laid on top of each other without an edge between them (TetGen would
+  // merge them and refuse the surface): moved apart, with a local intersection re-check.
+  json gap_json;
+  if (smoothed && options.min_vertex_gap_voxels > 0) {
+    meshing::VertexSeparationOptions vs;
+    vs.min_distance = options.min_vertex_gap_voxels * min_spacing;
+    vs.threads = options.threads;
+    auto sep = stages.run("separate", [&](auto) { return meshing::separate_close_vertices(surface, vs); });
+    if (!sep.ok()) return fail(sep.status());
+    gap_json = {{"min_distance_mm", vs.min_distance},
+                {"pairs_found", sep->pairs_found},
+                {"pairs_separated", sep->pairs_separated},
+                {"pairs_left", sep->pairs_left},
+                {"closest_before_mm", sep->closest_before_mm}};
   }
 
   // Final validation of the surface the tets are built on. Degenerate triangles, wedge order and
@@ -317,6 +372,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     s["degenerate_triangles"] = final_check.degenerate_triangles;
     s["wedge_violations"] = final_check.wedge_violations.size();
     if (!zip_json.is_null()) s["junction_zip"] = zip_json;
+    if (!gap_json.is_null()) s["vertex_separation"] = gap_json;
     json per_pair = json::array();
     for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
       per_pair.push_back({{"labels", {lp[0], lp[1]}},

@@ -1,7 +1,8 @@
 // Tests of the two passes that mend what smoothing makes where four labels meet along a line:
 // junction welding (meshing/junction_welding.h) and cap removal (meshing/cap_removal.h).
 // On hand-built surfaces with known answers, and on the smoothed cut-ball phantom, whose three
-// oblique planes cross in lines where four labels meet.
+// oblique planes cross in lines where four labels meet; and vertex separation (meshing/
+// vertex_separation.h), which keeps TetGen from merging vertices smoothing laid together.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include "labelmesh/meshing/cap_removal.h"
 #include "labelmesh/meshing/junction_welding.h"
 #include "labelmesh/meshing/validate.h"
+#include "labelmesh/meshing/vertex_separation.h"
 
 namespace labelmesh::meshing {
 namespace {
@@ -186,6 +188,77 @@ TEST(JunctionZip, SameResultForAnyRun) {
   ASSERT_TRUE(remove_caps(b.mesh, {0.05}).ok());
   EXPECT_EQ(a.mesh.triangles, b.mesh.triangles);
   EXPECT_EQ(a.mesh.points, b.mesh.points);
+}
+
+}  // namespace
+}  // namespace labelmesh::meshing
+
+namespace labelmesh::meshing {
+namespace {
+
+// Two tets, label 1 on the x < 0 side and label 2 on the x > 0 side, whose apexes lie 1e-7 mm
+// apart at the origin (no edge between them): TetGen would merge those two points.
+SurfaceMesh two_touching_tets() {
+  SurfaceMesh m;
+  m.points = {{0, 0, 0}, {-2, -1, -1}, {-2, 1, -1}, {-2, 0, 1},  // tet 1: apex at the origin
+              {1e-7, 0, 0}, {2, -1, -1}, {2, 0, 1}, {2, 1, -1}};  // tet 2: apex 1e-7 away
+  for (int base : {0, 4}) {
+    const std::int32_t a = base, b = base + 2, c = base + 1, d = base + 3;  // (b, c) swapped: listed negatively
+    // Outward winding of tet (a, b, c, d) when (b - a, c - a, d - a) is positively oriented.
+    for (const Triangle& t : {Triangle{a, c, b}, Triangle{a, b, d}, Triangle{a, d, c}, Triangle{b, c, d}}) {
+      m.triangles.push_back(t);
+      m.labels.push_back({base == 0 ? 1 : 2, 0});
+    }
+  }
+  return m;
+}
+
+TEST(VertexSeparation, MovesTwoUnconnectedCoincidentVerticesApart) {
+  SurfaceMesh m = two_touching_tets();
+  ASSERT_TRUE(closed(m));
+  const auto volume = core::enclosed_volume_per_label(m);
+  ASSERT_GT(volume.at(1), 0);  // outward-wound: positive volumes
+  ASSERT_GT(volume.at(2), 0);
+  auto r = separate_close_vertices(m, {0.01, 1});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->pairs_found, 1);
+  EXPECT_EQ(r->pairs_separated, 1);
+  EXPECT_NEAR(r->closest_before_mm, 1e-7, 1e-9);
+  const Vec3 &p = m.points[0], &q = m.points[4];
+  EXPECT_GE(std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]), 0.01);
+  EXPECT_TRUE(find_self_intersections(m).empty());
+  EXPECT_TRUE(closed(m));
+  // The apexes moved inward, each by a small fraction of the tet: volumes shrink a little.
+  EXPECT_LT(m.points[0][0], 0);
+  EXPECT_GT(m.points[4][0], 1e-7);
+  EXPECT_NEAR(core::enclosed_volume_per_label(m).at(1), volume.at(1), 0.1 * volume.at(1));
+}
+
+TEST(VertexSeparation, FrozenVerticesStayAndFarPairsAreLeft) {
+  SurfaceMesh m = two_touching_tets();
+  m.node_classes.assign(m.points.size(), NodeClass::kDomain);
+  m.node_classes[0] = NodeClass::kFrozen;
+  auto r = separate_close_vertices(m, {0.01, 1});
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->pairs_separated, 1);
+  EXPECT_EQ(m.points[0], (Vec3{0, 0, 0}));
+  const auto points = m.points;
+  auto again = separate_close_vertices(m, {0.01, 1});  // nothing left to do
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->pairs_found, 0);
+  EXPECT_EQ(m.points, points);
+  EXPECT_EQ(separate_close_vertices(m, {0, 1}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(CapRemoval, KeepsCapsAtLockedVertices) {
+  SurfaceMesh m = tet_with_cap(1e-4);
+  const auto tris = m.triangles;
+  auto r = remove_caps(m, {0.01, {4}});  // the apex is locked
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->caps_removed, 0);
+  EXPECT_EQ(r->caps_kept, 1);
+  EXPECT_EQ(m.triangles, tris);
+  EXPECT_EQ(remove_caps(m, {0.01, {4, 1}}).status().code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -21,6 +21,9 @@ struct CapRemovalOptions {
   // A triangle is a cap when one of its vertices lies within this distance (mm) of the opposite
   // edge, strictly between its ends. Also the largest distance any surface point moves. > 0.
   double max_distance = 0;
+  // Caps with a vertex here (or whose edge's other triangles have one) are kept: a caller's
+  // retry around spots where an earlier attempt made an intersection. Ascending vertex ids.
+  std::vector<std::int32_t> locked_vertices;
 };
 
 struct CapRemovalReport {

@@ -26,6 +26,10 @@ struct PipelineOptions {
   // (meshing::remove_caps) whose apex lies on the opposite edge, both within this many voxels
   // (times the smallest spacing). 0 = off.
   double zip_voxels = 0.05;
+  // Before tetrahedralisation, vertices closer than this many voxels (times the smallest
+  // spacing) that share no edge are moved apart (meshing::separate_close_vertices): TetGen
+  // merges such points and then refuses the surface. 0 = off.
+  double min_vertex_gap_voxels = 0.02;
   bool repair = true;                // undo smoothing locally where it made self-intersections
   // Run the global self-intersection check after every stage, even where it is redundant: on the
   // raw surface (intersection-free by construction), and after simplification (whose collapses

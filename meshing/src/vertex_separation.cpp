@@ -1,0 +1,114 @@
+// Separation of unconnected, nearly coincident vertices (see vertex_separation.h).
+#include "labelmesh/meshing/vertex_separation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "close_pairs.h"
+#include "labelmesh/meshing/validate.h"
+#include "live_stars.h"
+
+namespace labelmesh::meshing {
+
+StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
+                                                          const VertexSeparationOptions& options) {
+  if (!(options.min_distance > 0))
+    return InvalidArgument("separate_close_vertices: min_distance must be > 0");
+  const auto n = static_cast<std::int64_t>(mesh.points.size());
+  for (const Triangle& t : mesh.triangles)
+    for (std::int32_t v : t)
+      if (v < 0 || v >= n) return InvalidArgument("separate_close_vertices: a triangle references a missing vertex");
+  VertexSeparationReport report;
+  const detail::LiveStars stars(mesh);
+  std::vector<std::int32_t> all(mesh.points.size());
+  std::iota(all.begin(), all.end(), 0);
+  const auto pairs = detail::close_vertex_pairs(mesh, stars, options.min_distance, all);
+  report.pairs_found = static_cast<std::int64_t>(pairs.size());
+  if (pairs.empty()) return report;
+  const auto dist = [&](std::int32_t a, std::int32_t b) {
+    const Vec3 &p = mesh.points[a], &q = mesh.points[b];
+    return std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+  };
+  report.closest_before_mm = options.min_distance;
+  for (const auto& [a, b] : pairs) report.closest_before_mm = std::min(report.closest_before_mm, dist(a, b));
+
+  const auto frozen = [&](std::int32_t v) {
+    return !mesh.node_classes.empty() && mesh.node_classes[v] == NodeClass::kFrozen;
+  };
+  std::vector<std::int32_t> star;
+  const auto ring_centre = [&](std::int32_t v) {
+    stars.gather(mesh.triangles, v, star);
+    Vec3 c{0, 0, 0};
+    int count = 0;
+    for (std::int32_t t : star)
+      for (std::int32_t w : mesh.triangles[t])
+        if (w != v) {
+          for (int d = 0; d < 3; ++d) c[d] += mesh.points[w][d];
+          ++count;
+        }
+    if (count > 0)
+      for (double& x : c) x /= count;
+    return count > 0 ? c : mesh.points[v];
+  };
+  std::vector<std::pair<std::int32_t, Vec3>> moved;  // vertex, position before
+  for (const auto& [a, b] : pairs) {
+    if (dist(a, b) >= options.min_distance) continue;  // an earlier move separated them
+    const Vec3 pa = mesh.points[a], pb = mesh.points[b];
+    const Vec3 ca = frozen(a) ? pa : ring_centre(a), cb = frozen(b) ? pb : ring_centre(b);
+    bool done = false;
+    for (double s : {0.05, 0.1, 0.2, 0.35, 0.5}) {
+      for (int d = 0; d < 3; ++d) {
+        mesh.points[a][d] = pa[d] + s * (ca[d] - pa[d]);
+        mesh.points[b][d] = pb[d] + s * (cb[d] - pb[d]);
+      }
+      if (dist(a, b) >= options.min_distance) {
+        done = true;
+        break;
+      }
+    }
+    if (!done) {
+      mesh.points[a] = pa;
+      mesh.points[b] = pb;
+      continue;
+    }
+    moved.emplace_back(a, pa);
+    moved.emplace_back(b, pb);
+  }
+  // Undo moves whose stars now intersect something (repeat: an undo can expose another).
+  for (int round = 0; round < 4 && !moved.empty(); ++round) {
+    std::vector<std::int32_t> subset;
+    for (const auto& [v, p] : moved) {
+      stars.gather(mesh.triangles, v, star);
+      subset.insert(subset.end(), star.begin(), star.end());
+    }
+    const auto crossings = find_self_intersections_among(mesh, subset, options.threads);
+    if (crossings.empty()) break;
+    std::vector<std::uint8_t> bad(mesh.points.size(), 0);
+    for (const auto& pr : crossings)
+      for (std::int32_t t : pr)
+        for (std::int32_t v : mesh.triangles[t]) bad[v] = 1;
+    std::vector<std::pair<std::int32_t, Vec3>> kept;
+    for (const auto& [v, p] : moved) {
+      if (bad[v]) {
+        mesh.points[v] = p;
+      } else {
+        kept.emplace_back(v, p);
+      }
+    }
+    if (kept.size() == moved.size()) {  // crossings not caused by our moves: stop here
+      break;
+    }
+    moved.swap(kept);
+  }
+  for (const auto& [a, b] : pairs) {
+    if (dist(a, b) >= options.min_distance) {
+      ++report.pairs_separated;
+    } else {
+      ++report.pairs_left;
+    }
+  }
+  return report;
+}
+
+}  // namespace labelmesh::meshing
