@@ -7,6 +7,7 @@
 
 #include "close_pairs.h"
 #include "labelmesh/meshing/validate.h"
+#include "labelmesh/meshing/wedge_order.h"
 #include "live_stars.h"
 
 namespace labelmesh::meshing {
@@ -52,6 +53,7 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
     return count > 0 ? c : mesh.points[v];
   };
   std::vector<std::pair<std::int32_t, Vec3>> moved;  // vertex, position before
+  std::vector<std::uint8_t> was_moved(mesh.points.size(), 0);
   for (const auto& [a, b] : pairs) {
     if (dist(a, b) >= options.min_distance) continue;  // an earlier move separated them
     const Vec3 pa = mesh.points[a], pb = mesh.points[b];
@@ -72,19 +74,44 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
       mesh.points[b] = pb;
       continue;
     }
-    moved.emplace_back(a, pa);
-    moved.emplace_back(b, pb);
+    // Each vertex once, with the position it had before any move (a vertex may be in several
+    // pairs; undoing must take it all the way back).
+    for (const auto& [v, p] : {std::pair{a, pa}, std::pair{b, pb}}) {
+      if (was_moved[v]) continue;
+      was_moved[v] = 1;
+      moved.emplace_back(v, p);
+    }
   }
-  // Undo moves whose stars now intersect something (repeat: an undo can expose another).
-  for (int round = 0; round < 4 && !moved.empty(); ++round) {
+  // Undo moves whose stars now intersect something or fold a junction fan out of label order
+  // (repeat: an undo can expose another).
+  std::vector<std::int32_t> fan;
+  for (int round = 0; round < 6 && !moved.empty(); ++round) {
     std::vector<std::int32_t> subset;
+    std::vector<std::uint8_t> bad(mesh.points.size(), 0);
+    bool any = false;
     for (const auto& [v, p] : moved) {
       stars.gather(mesh.triangles, v, star);
       subset.insert(subset.end(), star.begin(), star.end());
+      // Every edge v-w with three or more triangles (and the far edges of v's triangles, whose
+      // fans v's move turns too).
+      for (std::int32_t t : star) {
+        const Triangle& tr = mesh.triangles[t];
+        for (int c = 0; c < 3; ++c) {
+          const std::int32_t a = tr[c], b = tr[(c + 1) % 3];
+          fan.clear();
+          std::vector<std::int32_t> sa;
+          stars.gather(mesh.triangles, a, sa);
+          for (std::int32_t u : sa)
+            if (detail::has_vertex(mesh.triangles[u], b)) fan.push_back(u);
+          if (fan.size() >= 3 && !edge_wedges_consistent(mesh, a, b, fan)) {
+            bad[v] = 1;
+            any = true;
+          }
+        }
+      }
     }
     const auto crossings = find_self_intersections_among(mesh, subset, options.threads);
-    if (crossings.empty()) break;
-    std::vector<std::uint8_t> bad(mesh.points.size(), 0);
+    if (crossings.empty() && !any) break;
     for (const auto& pr : crossings)
       for (std::int32_t t : pr)
         for (std::int32_t v : mesh.triangles[t]) bad[v] = 1;

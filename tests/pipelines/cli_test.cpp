@@ -314,6 +314,24 @@ TEST(Cli, RealLiverSegmentationMeshes) {
   EXPECT_EQ(tet_labels, (std::set<int>{84, 85, 127, 255}));
 }
 
+// 61 labels, many meeting along lines and touching diagonally: the windowed-sinc smoothing lays
+// unconnected vertices within 1e-8 mm of each other there, which TetGen merged before they were
+// separated (it then refused the surface: "duplicated facets", exit 5).
+TEST(Cli, RealTotalSegmentatorFileMeshes) {
+  const fs::path out = temp_dir("totalseg");
+  auto r = run("mesh " + data("totalseg_example_seg_fast_force_split.nii.gz") + " -o " + out.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json rep = read_json(out / "report.json");
+  EXPECT_EQ(rep["surface"]["self_intersecting_pairs"], 0);
+  EXPECT_EQ(rep["surface"]["open_edges"]["total"], 0);
+  EXPECT_GT(rep["surface"]["vertex_separation"]["pairs_found"].get<int>(), 0);
+  EXPECT_GT(rep["surface"]["vertex_separation"]["pairs_separated"].get<int>(), 0);
+  EXPECT_LT(rep["surface"]["vertex_separation"]["closest_before_mm"].get<double>(), 1e-6);
+  EXPECT_EQ(rep["surface"]["junction_zip"]["undone"], false);
+  EXPECT_GT(rep["surface"]["junction_zip"]["caps_removed"].get<int>(), 0);
+  EXPECT_EQ(rep["tets"]["per_label"].size(), 61u);
+}
+
 TEST(Cli, ValidationFailureSaysWhereAndWritesNoMesh) {
   // Heavy Laplacian smoothing folds thin parts of the phantom; with repair off this must stop
   // with exit 4, a message, and report.failed.json naming intersecting triangles.
