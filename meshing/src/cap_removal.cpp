@@ -12,16 +12,15 @@
 #include <vector>
 
 #include "live_stars.h"
+#include "simplify/geometry.h"
 
 namespace labelmesh::meshing {
 namespace {
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
 using detail::has_vertex;
+using simplify_detail::cross;
+using simplify_detail::dot;
+using simplify_detail::sub;
 
 struct Candidate {
   double d2;  // squared distance of the apex to its edge
