@@ -89,11 +89,34 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
   const auto size_field_is = [&](std::int32_t n) {
     return size >= 4 && (get<std::int32_t>(b, 0, false) == n || get<std::int32_t>(b, 0, true) == n);
   };
+  // nifti_io's own leniency: any "n+"/"ni" magic with a version digit, and the byte order
+  // taken from dim[0] (1..7), falling back to the size field (its need_nhdr_swap).
+  const auto odd_magic = [&](std::size_t at) {
+    return size >= at + 3 && b[at] == 'n' && (b[at + 1] == '+' || b[at + 1] == 'i') &&
+           b[at + 2] >= '1' && b[at + 2] <= '9';
+  };
+  const auto swap_by_dim0 = [&](std::size_t at, bool wide, std::int32_t hdr, bool& swap) {
+    const auto d0 = [&](bool sw) {
+      return wide ? get<std::int64_t>(b, at, sw) : static_cast<std::int64_t>(get<std::int16_t>(b, at, sw));
+    };
+    if (d0(false) != 0) {
+      if (d0(false) >= 1 && d0(false) <= 7) return swap = false, true;
+      if (d0(true) >= 1 && d0(true) <= 7) return swap = true, true;
+      return false;
+    }
+    if (get<std::int32_t>(b, 0, false) == hdr) return swap = false, true;
+    if (get<std::int32_t>(b, 0, true) == hdr) return swap = true, true;
+    return false;
+  };
   if (size >= 348 &&
       (require_magic ? std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0
-                     : size_field_is(348))) {
-    const bool swap = get<std::int32_t>(b, 0, false) != 348;
-    if (swap && get<std::int32_t>(b, 0, true) != 348) return std::nullopt;
+                     : size_field_is(348) || (odd_magic(344) && !size_field_is(540)))) {
+    bool swap = get<std::int32_t>(b, 0, false) != 348;
+    if (require_magic) {
+      if (swap && get<std::int32_t>(b, 0, true) != 348) return std::nullopt;
+    } else if (!swap_by_dim0(40, false, 348, swap)) {
+      return std::nullopt;
+    }
     h.version = 1;
     for (int d = 0; d < 8; ++d) {
       h.dim[d] = get<std::int16_t>(b, 40 + 2 * d, swap);
@@ -114,9 +137,13 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
       for (int c = 0; c < 4; ++c) h.sform[r * 4 + c] = get<float>(b, 280 + 16 * r + 4 * c, swap);
   } else if (size >= 540 &&
              (require_magic ? std::memcmp(b + 4, "n+2", 3) == 0 || std::memcmp(b + 4, "ni2", 3) == 0
-                            : size_field_is(540))) {
-    const bool swap = get<std::int32_t>(b, 0, false) != 540;
-    if (swap && get<std::int32_t>(b, 0, true) != 540) return std::nullopt;
+                            : size_field_is(540) || odd_magic(4))) {
+    bool swap = get<std::int32_t>(b, 0, false) != 540;
+    if (require_magic) {
+      if (swap && get<std::int32_t>(b, 0, true) != 540) return std::nullopt;
+    } else if (!swap_by_dim0(16, true, 540, swap)) {
+      return std::nullopt;
+    }
     h.version = 2;
     for (int d = 0; d < 8; ++d) {
       h.dim[d] = get<std::int64_t>(b, 16 + 8 * d, swap);

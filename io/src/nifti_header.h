@@ -31,8 +31,10 @@ struct NiftiHeader {
 
 // Parses a NIfTI-1 ("n+1"/"ni1") or NIfTI-2 ("n+2"/"ni2") header of either byte order from its
 // first `size` bytes. nullopt when the bytes are no NIfTI header (wrong size field or magic).
-// With `require_magic` false the layout is chosen by the size field alone (348: NIfTI-1, 540:
-// NIfTI-2), as nifti_io reads a header whose magic is odd (e.g. "n+2" in a 348-byte header).
+// With `require_magic` false it is as lenient as nifti_io: the layout by the size field (348:
+// NIfTI-1, 540: NIfTI-2) or else any "n+"/"ni" magic with a digit where either version keeps
+// it, and the byte order by dim[0], so that a header ITK reads in spite of an odd magic (e.g.
+// "n+2" in a 348-byte header) or a corrupt size field is parsed as ITK parses it.
 std::optional<NiftiHeader> parse_nifti_header(const unsigned char* bytes, std::size_t size,
                                               bool require_magic = true);
 

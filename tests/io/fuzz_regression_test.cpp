@@ -93,6 +93,24 @@ TEST(FuzzRegression, NiftiWithAnOddMagicAndANanSformGivesACleanError) {
   EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
 }
 
+// nifti-crash-31672c4be3d7 (found by the fixed-seed CI run): the first case with its size field
+// corrupted (0x0100015c, neither 348 nor 540 in either byte order); nifti_io still reads it by
+// its magic and dim[0], and ITK aborted the same way.
+TEST(FuzzRegression, NiftiWithACorruptSizeFieldAndANanSformGivesACleanError) {
+  std::string bytes;
+  for (const auto& c : kCases)
+    if (std::string(c.name) == "nifti-crash-91bf278aea9d") bytes = c.bytes;
+  ASSERT_EQ(bytes.size(), 416u);
+  bytes[3] = '\x01';
+  testing::TempDir dir;
+  const std::string path = dir.file("input.nii");
+  testing::write_bytes(path, bytes);
+  auto img = read_label_image(path);
+  ASSERT_FALSE(img.ok()) << "accepted";
+  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
+  EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
+}
+
 TEST(FuzzRegression, FoundInputsGiveACleanError) {
   testing::TempDir dir;
   for (const auto& c : kCases) {
