@@ -2,10 +2,10 @@
 # Fuzz stage of .ci/run: builds the libFuzzer harnesses of fuzz/ with clang-14 (LABELMESH_FUZZ=ON:
 # -fsanitize=fuzzer,address,undefined; ITK, built with gcc, links as is) in build-fuzz, then runs
 # each for a bounded number of inputs from its committed seed corpus fuzz/corpus/<harness>/
-# (copied to a scratch folder, so the committed seeds stay small). The seed is fixed, so CI
-# replays the same inputs every time: a failure there is reproducible here, and CI does not fail
-# on whatever a random walk happened to find that day (run with another LABELMESH_FUZZ_SEED, or
-# more LABELMESH_FUZZ_RUNS, to look further). A crash leaves crash-* files in
+# (copied to a scratch folder, so the committed seeds stay small). The seed is fixed, so runs
+# stay close to each other (not identical: address layout and timing still steer libFuzzer), and
+# every input a run found is committed to fuzz/corpus/ as a seed, so CI replays it each time
+# (run with another LABELMESH_FUZZ_SEED, or more LABELMESH_FUZZ_RUNS, to look further). A crash leaves crash-* files in
 # build-fuzz/fuzz-artifacts/ and fails the stage; turn each into a test in
 # tests/io/fuzz_regression_test.cpp.
 #   LABELMESH_FUZZ_RUNS     inputs per harness (default 20000, about 5-15 s each here)
