@@ -367,6 +367,15 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     keys[key] = trim(line.substr(eq + 1));
     if (key == "ElementDataFile") break;
   }
+  if (keys.count("ElementDataFile")) {
+    // ITK's MetaIO opens an empty name as the header's folder (and then asks for 2^63 bytes);
+    // a control character (a NUL cuts the name short) is no file name either. Found by fuzzing.
+    const std::string& name = keys["ElementDataFile"];
+    if (name.empty())
+      return InvalidInput(path + ": ElementDataFile is empty (it must be LOCAL or name the data file)");
+    if (std::any_of(name.begin(), name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
+      return InvalidInput(path + ": ElementDataFile holds a control character, so it names no file");
+  }
   if (!keys.count("ElementDataFile") || !keys.count("DimSize") || !keys.count("ElementType"))
     return result;  // let ITK report it
   auto is_true = [&](const char* key) {
@@ -411,6 +420,8 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     const fs::path data = fs::path(path).parent_path() / data_file;
     if (!fs::exists(data, ec))
       return IoError(path + ": data file '" + data.string() + "' is missing");
+    if (!fs::is_regular_file(data, ec))
+      return IoError(path + ": data file '" + data.string() + "' is not a regular file");
     data_path = data.string();
   } else {
     return result;

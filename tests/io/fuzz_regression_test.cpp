@@ -93,6 +93,21 @@ TEST(FuzzRegression, NiftiWithAnOddMagicAndANanSformGivesACleanError) {
   EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
 }
 
+// metaimage-crash-fe1c6f8b30ae and -b38bc54da469: an empty ElementDataFile, which ITK's MetaIO
+// opened as the folder the header is in and then tried to allocate 2^63 bytes for.
+TEST(FuzzRegression, MetaImageWithAnEmptyDataFileNameGivesACleanError) {
+  testing::TempDir dir;
+  const std::string path = dir.file("input.mha");
+  testing::write_bytes(path,
+                       "ObjectType = Image\nNDims = 3\nBinaryData = True\nCompressedData = True\n"
+                       "DimSize = 4 4 4\nElementType = MET_SHORT\nElementDataFile = \n@c```b`f`");
+  auto img = read_label_image(path);
+  ASSERT_FALSE(img.ok()) << "accepted";
+  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
+  EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
+  EXPECT_NE(img.status().message().find("ElementDataFile"), std::string::npos) << img.status().message();
+}
+
 // nifti-crash-31672c4be3d7 (found by the fixed-seed CI run): the first case with its size field
 // corrupted (0x0100015c, neither 348 nor 540 in either byte order); nifti_io still reads it by
 // its magic and dim[0], and ITK aborted the same way.
