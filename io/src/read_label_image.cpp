@@ -367,6 +367,15 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     keys[key] = trim(line.substr(eq + 1));
     if (key == "ElementDataFile") break;
   }
+  if (keys.count("NDims")) {
+    // MetaIO reads every array field with NDims entries: a huge NDims keeps it reading for
+    // minutes (found by fuzz_metaimage). A label image has 2 to 4 axes; allow up to 16.
+    const std::string& nd = keys["NDims"];
+    const bool digits = !nd.empty() && nd.size() <= 2 &&
+                        std::all_of(nd.begin(), nd.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (!digits || std::stoi(nd) < 1 || std::stoi(nd) > 16)
+      return InvalidInput(path + ": NDims '" + nd.substr(0, 40) + "' is not a number of axes from 1 to 16");
+  }
   if (keys.count("ElementDataFile")) {
     // ITK's MetaIO opens an empty name as the header's folder (and then asks for 2^63 bytes);
     // a control character (a NUL cuts the name short) is no file name either. Found by fuzzing.

@@ -108,6 +108,19 @@ TEST(FuzzRegression, MetaImageWithAnEmptyDataFileNameGivesACleanError) {
   EXPECT_NE(img.status().message().find("ElementDataFile"), std::string::npos) << img.status().message();
 }
 
+// metaimage-timeout-24394b1551d4: NDims = 888...888 3 kept ITK's MetaIO reading for minutes.
+TEST(FuzzRegression, MetaImageWithAHugeNDimsGivesACleanErrorAtOnce) {
+  testing::TempDir dir;
+  const std::string path = dir.file("input.mha");
+  testing::write_bytes(path, "ObjectType = Image\nNDims = " + std::string(78, '8') +
+                                 " 3\nBinaryData = True\nDimSize = 4 0 4\nElementType = MET_UCHAR\n"
+                                 "ElementDataFile = LOCAL\n");
+  auto img = read_label_image(path);
+  ASSERT_FALSE(img.ok()) << "accepted";
+  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
+  EXPECT_NE(img.status().message().find("NDims"), std::string::npos) << img.status().message();
+}
+
 // nifti-crash-31672c4be3d7 (found by the fixed-seed CI run): the first case with its size field
 // corrupted (0x0100015c, neither 348 nor 540 in either byte order); nifti_io still reads it by
 // its magic and dim[0], and ITK aborted the same way.
