@@ -75,68 +75,63 @@ const FuzzCase kCases[] = {
      StatusCode::kInvalidInput},
 };
 
-// nifti-crash-2e9ae0b3199f: the case above with the magic "n+2" in its 348-byte header (nifti_io
-// still reads it as NIfTI-1) and one more sform byte changed; ITK aborted the same way.
-TEST(FuzzRegression, NiftiWithAnOddMagicAndANanSformGivesACleanError) {
-  std::string bytes;
-  for (const auto& c : kCases)
-    if (std::string(c.name) == "nifti-crash-91bf278aea9d") bytes = c.bytes;
-  ASSERT_EQ(bytes.size(), 416u);
-  bytes[299] = '\x25';
-  bytes[346] = '2';
+// Reads `bytes` as a file of extension `ext`: it must be refused with `code`, a one-line message
+// naming the file (and `mention`, when given).
+void expect_clean_error(const char* ext, const std::string& bytes, StatusCode code,
+                        const char* mention = nullptr) {
   testing::TempDir dir;
-  const std::string path = dir.file("input.nii");
+  const std::string path = dir.file(std::string("input") + ext);
   testing::write_bytes(path, bytes);
   auto img = read_label_image(path);
   ASSERT_FALSE(img.ok()) << "accepted";
-  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
+  EXPECT_EQ(img.status().code(), code) << img.status().message();
   EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
+  EXPECT_EQ(img.status().message().find('\n'), std::string::npos) << img.status().message();
+  if (mention) EXPECT_NE(img.status().message().find(mention), std::string::npos) << img.status().message();
+}
+
+std::string nan_sform_nifti() {
+  for (const auto& c : kCases)
+    if (std::string(c.name) == "nifti-crash-91bf278aea9d") return c.bytes;
+  return {};
+}
+
+// nifti-crash-2e9ae0b3199f: the case above with the magic "n+2" in its 348-byte header (nifti_io
+// still reads it as NIfTI-1) and one more sform byte changed; ITK aborted the same way.
+TEST(FuzzRegression, NiftiWithAnOddMagicAndANanSformGivesACleanError) {
+  std::string bytes = nan_sform_nifti();
+  ASSERT_EQ(bytes.size(), 416u);
+  bytes[299] = '\x25';
+  bytes[346] = '2';
+  expect_clean_error(".nii", bytes, StatusCode::kInvalidInput, "sform");
+}
+
+// nifti-crash-31672c4be3d7 (found by the fixed-seed fuzz run on a fresh clone): the same case
+// with its size field corrupted (0x0100015c, neither 348 nor 540 in either byte order); nifti_io
+// still reads it by its magic and dim[0], and ITK aborted the same way.
+TEST(FuzzRegression, NiftiWithACorruptSizeFieldAndANanSformGivesACleanError) {
+  std::string bytes = nan_sform_nifti();
+  ASSERT_EQ(bytes.size(), 416u);
+  bytes[3] = '\x01';
+  expect_clean_error(".nii", bytes, StatusCode::kInvalidInput, "sform");
 }
 
 // metaimage-crash-fe1c6f8b30ae and -b38bc54da469: an empty ElementDataFile, which ITK's MetaIO
 // opened as the folder the header is in and then tried to allocate 2^63 bytes for.
 TEST(FuzzRegression, MetaImageWithAnEmptyDataFileNameGivesACleanError) {
-  testing::TempDir dir;
-  const std::string path = dir.file("input.mha");
-  testing::write_bytes(path,
-                       "ObjectType = Image\nNDims = 3\nBinaryData = True\nCompressedData = True\n"
-                       "DimSize = 4 4 4\nElementType = MET_SHORT\nElementDataFile = \n@c```b`f`");
-  auto img = read_label_image(path);
-  ASSERT_FALSE(img.ok()) << "accepted";
-  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
-  EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
-  EXPECT_NE(img.status().message().find("ElementDataFile"), std::string::npos) << img.status().message();
+  expect_clean_error(".mha",
+                     "ObjectType = Image\nNDims = 3\nBinaryData = True\nCompressedData = True\n"
+                     "DimSize = 4 4 4\nElementType = MET_SHORT\nElementDataFile = \n@c```b`f`",
+                     StatusCode::kInvalidInput, "ElementDataFile");
 }
 
 // metaimage-timeout-24394b1551d4: NDims = 888...888 3 kept ITK's MetaIO reading for minutes.
 TEST(FuzzRegression, MetaImageWithAHugeNDimsGivesACleanErrorAtOnce) {
-  testing::TempDir dir;
-  const std::string path = dir.file("input.mha");
-  testing::write_bytes(path, "ObjectType = Image\nNDims = " + std::string(78, '8') +
-                                 " 3\nBinaryData = True\nDimSize = 4 0 4\nElementType = MET_UCHAR\n"
-                                 "ElementDataFile = LOCAL\n");
-  auto img = read_label_image(path);
-  ASSERT_FALSE(img.ok()) << "accepted";
-  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
-  EXPECT_NE(img.status().message().find("NDims"), std::string::npos) << img.status().message();
-}
-
-// nifti-crash-31672c4be3d7 (found by the fixed-seed CI run): the first case with its size field
-// corrupted (0x0100015c, neither 348 nor 540 in either byte order); nifti_io still reads it by
-// its magic and dim[0], and ITK aborted the same way.
-TEST(FuzzRegression, NiftiWithACorruptSizeFieldAndANanSformGivesACleanError) {
-  std::string bytes;
-  for (const auto& c : kCases)
-    if (std::string(c.name) == "nifti-crash-91bf278aea9d") bytes = c.bytes;
-  ASSERT_EQ(bytes.size(), 416u);
-  bytes[3] = '\x01';
-  testing::TempDir dir;
-  const std::string path = dir.file("input.nii");
-  testing::write_bytes(path, bytes);
-  auto img = read_label_image(path);
-  ASSERT_FALSE(img.ok()) << "accepted";
-  EXPECT_EQ(img.status().code(), StatusCode::kInvalidInput) << img.status().message();
-  EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
+  expect_clean_error(".mha",
+                     "ObjectType = Image\nNDims = " + std::string(78, '8') +
+                         " 3\nBinaryData = True\nDimSize = 4 0 4\nElementType = MET_UCHAR\n"
+                         "ElementDataFile = LOCAL\n",
+                     StatusCode::kInvalidInput, "NDims");
 }
 
 TEST(FuzzRegression, FoundInputsGiveACleanError) {
