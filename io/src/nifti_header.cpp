@@ -108,15 +108,18 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     if (get<std::int32_t>(b, 0, true) == hdr) return swap = true, true;
     return false;
   };
+  // The byte order: by the size field (strict), or as nifti_io finds it (lenient).
+  bool swap = false;
+  const auto byte_order = [&](std::int32_t hdr, std::size_t dim0_at, bool wide) {
+    if (!require_magic) return swap_by_dim0(dim0_at, wide, hdr, swap);
+    swap = get<std::int32_t>(b, 0, false) != hdr;
+    return !swap || get<std::int32_t>(b, 0, true) == hdr;
+  };
+  double q[6];  // quatern_b, c, d, qoffset_x, y, z
   if (size >= 348 &&
       (require_magic ? std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0
                      : size_field_is(348) || (odd_magic(344) && !size_field_is(540)))) {
-    bool swap = get<std::int32_t>(b, 0, false) != 348;
-    if (require_magic) {
-      if (swap && get<std::int32_t>(b, 0, true) != 348) return std::nullopt;
-    } else if (!swap_by_dim0(40, false, 348, swap)) {
-      return std::nullopt;
-    }
+    if (!byte_order(348, 40, false)) return std::nullopt;
     h.version = 1;
     for (int d = 0; d < 8; ++d) {
       h.dim[d] = get<std::int16_t>(b, 40 + 2 * d, swap);
@@ -126,24 +129,13 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     h.vox_offset = get<float>(b, 108, swap);
     h.qform_code = get<std::int16_t>(b, 252, swap);
     h.sform_code = get<std::int16_t>(b, 254, swap);
-    double q[6];
     for (int i = 0; i < 6; ++i) q[i] = get<float>(b, 256 + 4 * i, swap);
-    h.qform_finite = std::all_of(q, q + 6, [](double v) { return std::isfinite(v); }) &&
-                     std::all_of(h.pixdim.begin(), h.pixdim.begin() + 4,
-                                 [](double v) { return std::isfinite(v); });
-    h.qform = quatern_to_affine(q[0], q[1], q[2], q[3], q[4], q[5], h.pixdim[1], h.pixdim[2],
-                                h.pixdim[3], h.pixdim[0]);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) h.sform[r * 4 + c] = get<float>(b, 280 + 16 * r + 4 * c, swap);
   } else if (size >= 540 &&
              (require_magic ? std::memcmp(b + 4, "n+2", 3) == 0 || std::memcmp(b + 4, "ni2", 3) == 0
                             : size_field_is(540) || odd_magic(4))) {
-    bool swap = get<std::int32_t>(b, 0, false) != 540;
-    if (require_magic) {
-      if (swap && get<std::int32_t>(b, 0, true) != 540) return std::nullopt;
-    } else if (!swap_by_dim0(16, true, 540, swap)) {
-      return std::nullopt;
-    }
+    if (!byte_order(540, 16, true)) return std::nullopt;
     h.version = 2;
     for (int d = 0; d < 8; ++d) {
       h.dim[d] = get<std::int64_t>(b, 16 + 8 * d, swap);
@@ -153,18 +145,17 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     h.vox_offset = static_cast<double>(get<std::int64_t>(b, 168, swap));
     h.qform_code = get<std::int32_t>(b, 344, swap);
     h.sform_code = get<std::int32_t>(b, 348, swap);
-    double q[6];
     for (int i = 0; i < 6; ++i) q[i] = get<double>(b, 352 + 8 * i, swap);
-    h.qform_finite = std::all_of(q, q + 6, [](double v) { return std::isfinite(v); }) &&
-                     std::all_of(h.pixdim.begin(), h.pixdim.begin() + 4,
-                                 [](double v) { return std::isfinite(v); });
-    h.qform = quatern_to_affine(q[0], q[1], q[2], q[3], q[4], q[5], h.pixdim[1], h.pixdim[2],
-                                h.pixdim[3], h.pixdim[0]);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) h.sform[r * 4 + c] = get<double>(b, 400 + 32 * r + 8 * c, swap);
   } else {
     return std::nullopt;
   }
+  h.qform_finite = std::all_of(q, q + 6, [](double v) { return std::isfinite(v); }) &&
+                   std::all_of(h.pixdim.begin(), h.pixdim.begin() + 4,
+                               [](double v) { return std::isfinite(v); });
+  h.qform = quatern_to_affine(q[0], q[1], q[2], q[3], q[4], q[5], h.pixdim[1], h.pixdim[2],
+                              h.pixdim[3], h.pixdim[0]);
   h.sform[15] = 1;
   h.sform_finite = std::all_of(h.sform.begin(), h.sform.end(), [](double v) { return std::isfinite(v); });
   return h;
