@@ -7,7 +7,9 @@
 // scripts/sanitizers/lsan.supp; our side must still turn them into a clean error.)
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
+#include <vector>
 
 #include "io/read_test_util.h"
 #include "labelmesh/io/read_label_image.h"
@@ -132,6 +134,51 @@ TEST(FuzzRegression, MetaImageWithAHugeNDimsGivesACleanErrorAtOnce) {
                          " 3\nBinaryData = True\nDimSize = 4 0 4\nElementType = MET_UCHAR\n"
                          "ElementDataFile = LOCAL\n",
                      StatusCode::kInvalidInput, "NDims");
+}
+
+// metaimage-timeout-084a24f7ec3d (CI's fixed-seed run): the case above with ':' inserted
+// before '='. MetaIO takes '=' and ':' as separators, skips any white space before a key and
+// searches for the value across lines; the check must read the header the same way. Each
+// spelling below once reached MetaIO with a huge or negative NDims, or would have.
+TEST(FuzzRegression, MetaImageNDimsIsCheckedHoweverMetaIOWouldReadIt) {
+  const std::string rest = "\nBinaryData = True\nDimSize = 4 4 4\nElementType = MET_UCHAR\n"
+                           "ElementDataFile = LOCAL\n";
+  const std::vector<std::string> spellings = {
+      "NDims :=" + std::string(78, '8'), "NDims : 88888888", "NDims:1e70", "\vNDims = 99999",
+      "NDims\n= 123456", "NDims = -3", "NDims = 2.5", "NDims = 0", "NDims = 17", "NDims = nan",
+      " \tNDims\t=\t99999"};
+  for (const std::string& ndims : spellings) {
+    SCOPED_TRACE(ndims);
+    const auto start = std::chrono::steady_clock::now();
+    expect_clean_error(".mha", "ObjectType = Image\n" + ndims + rest, StatusCode::kInvalidInput, "NDims");
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  }
+  // A second NDims overrides the first in MetaIO: each one is checked.
+  expect_clean_error(".mha", "ObjectType = Image\nNDims = 3\nNDims = 70000" + rest,
+                     StatusCode::kInvalidInput, "NDims");
+  // A header line MetaIO cannot read (getline(s, 500) fails the stream on it).
+  expect_clean_error(".mha", "ObjectType = Image\nNDims = 3\nComment = " + std::string(600, 'x') + rest,
+                     StatusCode::kInvalidInput, "499");
+}
+
+// The same tokenizer accepts what MetaIO accepts: ':' separators, tabs, CRLF line ends and
+// white space before keys read as a normal image.
+TEST(FuzzRegression, MetaImageHeaderSpelledAsMetaIOAllowsStillReads) {
+  testing::TempDir dir;
+  const std::string path = dir.file("colon.mha");
+  std::string voxels(2 * 3 * 4, '\0');
+  voxels[5] = 2;
+  voxels[17] = 7;
+  testing::write_bytes(path, "ObjectType: Image\r\n  NDims:\t3\r\nBinaryData = True\r\n"
+                             "ElementSpacing : 0.5 1 2\r\nDimSize: 2 3 4\r\n"
+                             "ElementType =MET_UCHAR\r\nElementDataFile : LOCAL\r\n" + voxels);
+  auto img = read_label_image(path);
+  ASSERT_TRUE(img.ok()) << img.status().message();
+  EXPECT_EQ(img->volume.dims[0], 2);
+  EXPECT_EQ(img->volume.dims[2], 4);
+  EXPECT_DOUBLE_EQ(img->volume.spacing[2], 2.0);
+  EXPECT_EQ(img->volume.at(1, 2, 0), 2);
+  EXPECT_EQ(img->volume.at(1, 2, 2), 7);
 }
 
 TEST(FuzzRegression, FoundInputsGiveACleanError) {

@@ -1,0 +1,241 @@
+// MetaImage headers, read as ITK's MetaIO reads them, and checked before ITK sees the file.
+//
+// MetaIO (ITK 5.2, Modules/ThirdParty/MetaIO, metaUtils.cxx MET_Read) tokenizes a header so:
+// white space before a key is skipped; a key runs to '=' or ':' or the end of the line (at most
+// 500 characters, else reading stops) and loses trailing blanks; the value starts after the
+// next '=' or ':' (searched across lines) and any blanks; each value is read to the end of its
+// line with getline(s, 500), which fails the stream on a line of 500 characters or more. ElementDataFile ends the
+// header. scan_metaimage_header repeats exactly this, so that the checks below see the keys
+// MetaIO will act on (a line-based "key = value" reading missed "NDims : 1e70", which kept
+// MetaIO reading for minutes; found by fuzz_metaimage).
+
+#include "metaimage_header.h"
+
+#include <zlib.h>
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace labelmesh::io::detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Inflates `data` (zlib or gzip stream, as MetaIO writes) into at most `limit` bytes.
+// Returns the number of bytes obtained.
+std::uint64_t inflate_bytes(const unsigned char* data, std::size_t size, std::uint64_t limit,
+                            std::vector<unsigned char>* out) {
+  z_stream zs{};
+  if (inflateInit2(&zs, 15 + 32) != Z_OK) return 0;  // 15 + 32: zlib or gzip header
+  std::vector<unsigned char> chunk(1 << 16);
+  std::uint64_t total = 0;
+  std::size_t consumed = 0;
+  int rc = Z_OK;
+  while (rc == Z_OK && total < limit) {
+    if (zs.avail_in == 0) {
+      const std::size_t step = std::min<std::size_t>(size - consumed, 1u << 30);
+      if (step == 0) break;
+      zs.next_in = const_cast<unsigned char*>(data + consumed);
+      zs.avail_in = static_cast<uInt>(step);
+      consumed += step;
+    }
+    const std::uint64_t want = std::min<std::uint64_t>(chunk.size(), limit - total);
+    zs.next_out = chunk.data();
+    zs.avail_out = static_cast<uInt>(want);
+    rc = inflate(&zs, Z_NO_FLUSH);
+    const std::uint64_t got = want - zs.avail_out;
+    if (out) out->insert(out->end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(got));
+    total += got;
+    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && consumed < size) rc = Z_OK;  // feed more input
+  }
+  inflateEnd(&zs);
+  return total;
+}
+
+}  // namespace
+
+MetaHeader scan_metaimage_header(std::istream& in) {
+  MetaHeader header;
+  const auto blank = [](int c) { return c == ' ' || c == '\t'; };
+  const auto separator = [](int c) { return c == '=' || c == ':'; };
+  for (;;) {
+    int c = in.get();
+    while (c != EOF && !separator(c) && std::isspace(c)) c = in.get();
+    std::string key;
+    while (c != EOF && !separator(c) && c != '\r' && c != '\n' && key.size() < 500) {
+      key.push_back(static_cast<char>(c));
+      c = in.get();
+    }
+    if (c == EOF || key.size() >= 500) break;
+    while (key.size() > 1 && blank(static_cast<unsigned char>(key.back()))) key.pop_back();
+    // MET_SkipToVal: to the next separator (this one, or one on a later line), past blanks.
+    while (c != EOF && !separator(c)) c = in.get();
+    while (c != EOF && (separator(c) || blank(c))) c = in.get();
+    if (c == EOF) break;
+    std::string value(1, static_cast<char>(c));
+    for (c = in.get(); c != EOF && c != '\n'; c = in.get()) value.push_back(static_cast<char>(c));
+    if (value.size() >= 500) header.overlong = true;
+    // MetaIO strips trailing white space and unprintable characters from string values.
+    while (!value.empty() && (!std::isprint(static_cast<unsigned char>(value.back())) ||
+                              std::isspace(static_cast<unsigned char>(value.back()))))
+      value.pop_back();
+    const bool last = key == "ElementDataFile";
+    header.fields.push_back({std::move(key), std::move(value)});
+    if (last) {
+      header.data_offset = c == EOF ? -1 : static_cast<long long>(in.tellg());
+      break;
+    }
+  }
+  return header;
+}
+
+// MetaImage voxel data, checked against the header (ITK's MetaImage reader zero-fills what is
+// missing without a word):
+//  - uncompressed: the data length (.mha: after the header; .mhd: the ElementDataFile) must cover
+//    DimSize x ElementNumberOfChannels x the ElementType size;
+//  - compressed: the whole stream is inflated here. It must yield the full image. ITK inflates
+//    only CompressedDataSize bytes; when that key is smaller than the stream and the first
+//    CompressedDataSize bytes do not hold the image, the voxels inflated here replace ITK's read
+//    (with a warning). zlib's inflate does the work; only the header keys are parsed by hand.
+
+StatusOr<MetaImageData> check_metaimage(const std::string& path) {
+  MetaImageData result;
+  auto ends_with = [&](const std::string& suffix) {
+    return path.size() >= suffix.size() &&
+           path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  if (!ends_with(".mha") && !ends_with(".mhd")) return result;
+  std::ifstream f(path, std::ios::binary);
+  const MetaHeader header = scan_metaimage_header(f);
+  std::map<std::string, std::string> keys;  // the last value of each key, as MetaIO keeps it
+  for (const MetaField& field : header.fields) {
+    if (field.key == "NDims") {
+      // MetaIO reads every array field with NDims entries (as (size_t)(int)NDims): a huge or
+      // negative NDims keeps it reading for minutes (found by fuzz_metaimage). A label image has
+      // 2 to 4 axes; allow 1 to 16. Checked at each occurrence, as MetaIO uses each in turn.
+      std::istringstream is(field.value);
+      double nd = 0;
+      is >> nd;
+      if (!is || !std::isfinite(nd) || nd != std::floor(nd) || nd < 1 || nd > 16)
+        return InvalidInput(path + ": NDims '" + field.value.substr(0, 40) +
+                            "' is not a number of axes from 1 to 16");
+    }
+    keys[field.key] = field.value;
+  }
+  if (header.overlong)
+    return InvalidInput(path + ": a MetaImage header line is longer than the 499 characters MetaIO reads");
+  if (keys.count("ElementDataFile")) {
+    // ITK's MetaIO opens an empty name as the header's folder (and then asks for 2^63 bytes);
+    // a control character (a NUL cuts the name short) is no file name either. Found by fuzzing.
+    const std::string& name = keys["ElementDataFile"];
+    if (name.empty())
+      return InvalidInput(path + ": ElementDataFile is empty (it must be LOCAL or name the data file)");
+    if (std::any_of(name.begin(), name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
+      return InvalidInput(path + ": ElementDataFile holds a control character, so it names no file");
+  }
+  if (!keys.count("ElementDataFile") || !keys.count("DimSize") || !keys.count("ElementType"))
+    return result;  // let ITK report it
+  auto is_true = [&](const char* key) {
+    const std::string v = keys.count(key) ? keys[key] : "";
+    return v == "True" || v == "true" || v == "TRUE" || v == "1";
+  };
+  const bool is_compressed = is_true("CompressedData");
+  if (keys.count("HeaderSize")) return result;
+  static const std::map<std::string, std::uint64_t> kSize = {
+      {"MET_CHAR", 1},      {"MET_UCHAR", 1},      {"MET_SHORT", 2}, {"MET_USHORT", 2},
+      {"MET_INT", 4},       {"MET_UINT", 4},       {"MET_LONG", 4},  {"MET_ULONG", 4},
+      {"MET_LONG_LONG", 8}, {"MET_ULONG_LONG", 8}, {"MET_FLOAT", 4}, {"MET_DOUBLE", 8}};
+  auto it = kSize.find(keys["ElementType"]);
+  if (it == kSize.end()) return result;
+  const std::uint64_t element = it->second;
+  std::uint64_t expected = element;  // uncompressed voxel bytes
+  {
+    std::istringstream is(keys["DimSize"]);
+    for (std::uint64_t d; is >> d;) {
+      if (d != 0 && expected > std::numeric_limits<std::uint64_t>::max() / d)
+        return IoError(path + ": DimSize '" + keys["DimSize"] + "' is too large");
+      expected *= d;
+    }
+  }
+  std::uint64_t declared = 0;  // CompressedDataSize, 0 if absent
+  try {
+    if (keys.count("ElementNumberOfChannels"))
+      expected *= std::max<std::uint64_t>(1, std::stoull(keys["ElementNumberOfChannels"]));
+    if (is_compressed && keys.count("CompressedDataSize"))
+      declared = std::stoull(keys["CompressedDataSize"]);
+  } catch (const std::exception&) {
+    return result;  // malformed numbers: let ITK report them
+  }
+  const std::string data_file = keys["ElementDataFile"];
+  std::error_code ec;
+  std::string data_path = path;
+  std::uint64_t offset = 0;
+  if (data_file == "LOCAL") {
+    if (header.data_offset < 0) return result;
+    offset = static_cast<std::uint64_t>(header.data_offset);
+  } else if (data_file.find_first_of("% ") == std::string::npos && data_file != "LIST") {
+    const fs::path data = fs::path(path).parent_path() / data_file;
+    if (!fs::exists(data, ec))
+      return IoError(path + ": data file '" + data.string() + "' is missing");
+    if (!fs::is_regular_file(data, ec))
+      return IoError(path + ": data file '" + data.string() + "' is not a regular file");
+    data_path = data.string();
+  } else {
+    return result;
+  }
+  const auto file_size = static_cast<std::uint64_t>(fs::file_size(data_path, ec));
+  if (ec) return result;
+  const std::uint64_t available = file_size > offset ? file_size - offset : 0;
+  if (!is_compressed) {
+    if (available < expected)
+      return IoError(path + ": truncated MetaImage voxel data (" + std::to_string(available) +
+                     " bytes of " + std::to_string(expected) + " expected)");
+    return result;
+  }
+  if (declared > available)
+    return IoError(path + ": truncated MetaImage voxel data (" + std::to_string(available) +
+                   " compressed bytes of " + std::to_string(declared) +
+                   " expected by CompressedDataSize)");
+  std::vector<unsigned char> compressed(static_cast<std::size_t>(available));
+  {
+    std::ifstream d(data_path, std::ios::binary);
+    d.seekg(static_cast<std::streamoff>(offset));
+    d.read(reinterpret_cast<char*>(compressed.data()), static_cast<std::streamsize>(available));
+    if (static_cast<std::uint64_t>(d.gcount()) != available)
+      return IoError(path + ": cannot read the compressed voxel data");
+  }
+  // What ITK would obtain: the first CompressedDataSize bytes (or all, without that key).
+  const std::size_t itk_bytes = declared > 0 ? static_cast<std::size_t>(declared) : compressed.size();
+  if (inflate_bytes(compressed.data(), itk_bytes, expected, nullptr) >= expected) return result;
+  std::vector<unsigned char> voxels;
+  const std::uint64_t full = inflate_bytes(compressed.data(), compressed.size(), expected, &voxels);
+  if (full < expected)
+    return IoError(path + ": truncated or corrupt compressed MetaImage voxel data (" +
+                   std::to_string(full) + " bytes of " + std::to_string(expected) +
+                   " expected after decompression)");
+  // Only reached when CompressedDataSize undercounts the stream.
+  result.warnings.push_back(path + ": CompressedDataSize " + std::to_string(declared) +
+                            " is smaller than the compressed voxel data (" +
+                            std::to_string(available) + " bytes); read the whole stream (" +
+                            std::to_string(expected) + " voxel bytes), as ITK would have left " +
+                            "the voxels past CompressedDataSize at 0");
+  if ((is_true("BinaryDataByteOrderMSB") || is_true("ElementByteOrderMSB")) != (std::endian::native == std::endian::big) &&
+      element > 1) {
+    for (std::size_t i = 0; i + element <= voxels.size(); i += element)
+      std::reverse(voxels.begin() + static_cast<std::ptrdiff_t>(i),
+                   voxels.begin() + static_cast<std::ptrdiff_t>(i + element));
+  }
+  result.replace = true;
+  result.voxels = std::move(voxels);
+  return result;
+}
+
+}  // namespace labelmesh::io::detail
