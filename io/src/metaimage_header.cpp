@@ -18,6 +18,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -76,13 +77,16 @@ MetaHeader scan_metaimage_header(std::istream& in) {
     }
     if (c == EOF || key.size() >= 500) break;
     while (key.size() > 1 && blank(static_cast<unsigned char>(key.back()))) key.pop_back();
+    key.resize(std::strlen(key.c_str()));  // MetaIO compares keys with strcmp: a NUL ends one
     // MET_SkipToVal: to the next separator (this one, or one on a later line), past blanks.
     while (c != EOF && !separator(c)) c = in.get();
     while (c != EOF && (separator(c) || blank(c))) c = in.get();
-    if (c == EOF) break;
-    std::string value(1, static_cast<char>(c));
-    for (c = in.get(); c != EOF && c != '\n'; c = in.get()) value.push_back(static_cast<char>(c));
+    // At the end of the file MetaIO still marks the key defined, with an empty value (an
+    // "ElementDataFile = " at the very end made it open the header's folder as data).
+    std::string value;
+    for (; c != EOF && c != '\n'; c = in.get()) value.push_back(static_cast<char>(c));
     if (value.size() >= 500) header.overlong = true;
+    value.resize(std::strlen(value.c_str()));  // what MetaIO's C strings and >> see
     // MetaIO strips trailing white space and unprintable characters from string values.
     while (!value.empty() && (!std::isprint(static_cast<unsigned char>(value.back())) ||
                               std::isspace(static_cast<unsigned char>(value.back()))))
@@ -93,6 +97,7 @@ MetaHeader scan_metaimage_header(std::istream& in) {
       header.data_offset = c == EOF ? -1 : static_cast<long long>(in.tellg());
       break;
     }
+    if (c == EOF) break;
   }
   return header;
 }

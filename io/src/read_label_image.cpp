@@ -23,13 +23,17 @@
 #include <itkImageIOFactory.h>
 #include <itkImageSeriesReader.h>
 #include <itkMetaDataObject.h>
+#include <itkMetaImageIO.h>
 #include <itkMetaImageIOFactory.h>
+#include <itkNiftiImageIO.h>
 #include <itkNiftiImageIOFactory.h>
+#include <itkNrrdImageIO.h>
 #include <itkNrrdImageIOFactory.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <bit>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -327,13 +331,40 @@ bool is_detached_header(const std::string& path) {
   return false;
 }
 
-// Reads a file with the ImageIO ITK chooses for it. Throws ITK exceptions.
+// The reader a file's suffix asks for, and the format's name; null for a suffix that names
+// no format (ITK's factory then picks by content).
+std::pair<itk::ImageIOBase::Pointer, std::string> io_for_suffix(const std::string& path) {
+  std::string lower = fs::path(path).filename().string();
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
+  const auto ends = [&](const char* s) {
+    const std::size_t n = std::strlen(s);
+    return lower.size() >= n && lower.compare(lower.size() - n, n, s) == 0;
+  };
+  if (ends(".mha") || ends(".mhd")) return {itk::MetaImageIO::New().GetPointer(), "MetaImage"};
+  if (ends(".nrrd") || ends(".nhdr")) return {itk::NrrdImageIO::New().GetPointer(), "NRRD"};
+  for (const char* s : {".nii", ".nii.gz", ".hdr", ".hdr.gz", ".img", ".img.gz"})
+    if (ends(s)) return {itk::NiftiImageIO::New().GetPointer(), "NIfTI"};
+  if (ends(".dcm")) return {itk::GDCMImageIO::New().GetPointer(), "DICOM"};
+  return {nullptr, ""};
+}
+
+// Reads a file with the ImageIO its suffix names, or else the one ITK's factory picks.
+// Throws ITK exceptions.
 StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options) {
   std::vector<unsigned char> header;
   LABELMESH_RETURN_IF_ERROR(check_stream(path, header));
   LABELMESH_ASSIGN_OR_RETURN(detail::MetaImageData meta, detail::check_metaimage(path));
-  itk::ImageIOBase::Pointer io =
-      itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
+  itk::ImageIOBase::Pointer io;
+  if (auto [by_suffix, format] = io_for_suffix(path); by_suffix) {
+    // The suffix names the format: ask that reader only. ITK's factory would fall back to any
+    // reader that accepts the bytes, e.g. GDCM for a corrupt .mha with "DICM" at byte 128,
+    // which then read it as DICOM and asked for gigabytes (found by fuzz_metaimage).
+    if (!by_suffix->CanReadFile(path.c_str()))
+      return InvalidInput(path + ": not a readable " + format + " file (corrupt or incomplete header)");
+    io = by_suffix;
+  } else {
+    io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::IOFileModeEnum::ReadMode);
+  }
   if (!io)
     return InvalidInput(path +
                         ": not an image format we can read (NIfTI, NRRD, MetaImage, DICOM), "

@@ -75,6 +75,32 @@ const FuzzCase kCases[] = {
     "\x01\x00\x03\x01\x02\x03\x00\x02\x03\x01",
          416),
      StatusCode::kInvalidInput},
+    {"metaimage-crash-ff30e54c75b4", ".mha",
+     std::string(
+    "ObjectType = Image\nNDims = 1\nBinaryData = TruT=e amge\nNtT:4=88\x01""88\nNe\nBinaryD"
+    "ataByteOrderMSB = False\nCompressedData = True\nCompresessedDataSize sedDataSize = Obj"
+    "ectType = Image\nNDims Obj\x00mtT:=88888888888888ype = 8Image\nN8entSpacing = 0.5 0.5 "
+    "1.2\nDimSize = 4 4 4\nElementType = MET_UCHAR\nElementDataFile = ",
+         303),
+     StatusCode::kInvalidInput},
+    {"metaimage-oom-905391349133", ".mha",
+     std::string(
+    "objeCtT888888888888888888888\xe9""88888888888888888888 3\nBinaryDat8\xe9""888888888888"
+    "87777776 3\nBinaryData = True\nBinaryDataByteOrderMSB1=DICMtET_UCHAR\n4 0 4\nElementTy"
+    "pe = MET_UCHAR\nE\xff\xff\xff\xff\xff\xff\xff\x00taFile =alVVVVVVVVVVVVVVVVVVVVVVVVVVV"
+    "VVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVVL\nx\x9c""c`bfdb`\x04\x92\x0c@\x03\xa9"
+    "\\\x00\x0c\xf9\x00g",
+         289),
+     StatusCode::kInvalidInput},
+    {"metaimage-timeout-3a0cdb52df2c", ".mha",
+     std::string(
+    "ObjectType = Image\nNDims\x00=88888888888888888888888888888\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00""8888888888888888888888888888888888888888888888888 3\nBi2aryData "
+    "= True\nBinararyDataByteOrderMSB = False\nCompressedset = 1 2 3\nElementSpacing = 0.5 "
+    "0.5 1.2\nDimSize = 4 0 4lementType = MET_UCHAR\nElementDataFile = LOCAL\nx\x9c""c\x04""d"
+    "bOb\x92`fj`b\x0c@",
+         299),
+     StatusCode::kInvalidInput},
 };
 
 // Reads `bytes` as a file of extension `ext`: it must be refused with `code`, a one-line message
