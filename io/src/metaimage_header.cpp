@@ -76,6 +76,9 @@ MetaHeader scan_metaimage_header(std::istream& in) {
       c = in.get();
     }
     if (c == EOF || key.size() >= 500) break;
+    // MetaIO copies an unknown key into a 255-byte field name with strcpy (metaTypes.h
+    // MET_FieldRecordType::name): a longer one overflows it (found by fuzz_metaimage).
+    if (key.size() >= 255) header.overlong = true;
     while (key.size() > 1 && blank(static_cast<unsigned char>(key.back()))) key.pop_back();
     key.resize(std::strlen(key.c_str()));  // MetaIO compares keys with strcmp: a NUL ends one
     // MET_SkipToVal: to the next separator (this one, or one on a later line), past blanks.
@@ -136,7 +139,8 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     keys[field.key] = field.value;
   }
   if (header.overlong)
-    return InvalidInput(path + ": a MetaImage header line is longer than the 499 characters MetaIO reads");
+    return InvalidInput(path + ": a MetaImage header key is longer than 254 characters or a value longer than 499, "
+                               "more than MetaIO reads");
   if (keys.count("ElementDataFile")) {
     // ITK's MetaIO opens an empty name as the header's folder (and then asks for 2^63 bytes);
     // a control character (a NUL cuts the name short) is no file name either. Found by fuzzing.

@@ -23,7 +23,8 @@ struct MetaField {
 // a LOCAL file begin: `data_offset`, -1 when not reached). Mirrors MetaIO's MET_Read tokenizer:
 // '=' or ':' separates key and value, leading white space is skipped, a key ends at the
 // separator or a newline and loses trailing blanks, a key of 500 characters ends the header.
-// A value line of 500 characters or more makes MetaIO's stream fail: reported in `overlong`.
+// A value line of 500 characters or more makes MetaIO's stream fail, and a key of 255 or more
+// overflows its field name: both reported in `overlong`.
 struct MetaHeader {
   std::vector<MetaField> fields;
   long long data_offset = -1;
