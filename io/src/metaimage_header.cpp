@@ -149,6 +149,15 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
       return InvalidInput(path + ": ElementDataFile is empty (it must be LOCAL or name the data file)");
     if (std::any_of(name.begin(), name.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
       return InvalidInput(path + ": ElementDataFile holds a control character, so it names no file");
+    // A file pattern ("slice%03d.raw 1 40 1") or "LIST": MetaIO splits it into words of at most
+    // 79 characters (MET_StringToWordArray, new char[80]) and overflows that buffer on a longer
+    // one (found by fuzz_metaimage).
+    if (name.find('%') != std::string::npos || name.rfind("LIST", 0) == 0) {
+      std::istringstream words(name);
+      for (std::string w; words >> w;)
+        if (w.size() >= 80)
+          return InvalidInput(path + ": ElementDataFile pattern has a word longer than the 79 characters MetaIO reads");
+    }
   }
   if (!keys.count("ElementDataFile") || !keys.count("DimSize") || !keys.count("ElementType"))
     return result;  // let ITK report it
