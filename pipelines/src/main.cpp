@@ -118,6 +118,15 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--min-vertex-gap-voxels", o.min_vertex_gap_voxels,
                   "Before TetGen, move apart vertices closer than this many voxels that share no edge (TetGen would merge them); 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_flag("--flip-edges,!--no-flip-edges", o.patch_flips,
+                "After simplification, flip edges inside each interface patch where the other diagonal makes better triangles (nearly flat pairs only; junction curves kept) (default: on)")
+      ->capture_default_str();
+  app->add_option("--flip-max-fold", o.patch_flip_fold_deg,
+                  "Edge flips: largest angle between the two triangles' normals, degrees")
+      ->capture_default_str()->check(CLI::Range(0.0, 90.0));
+  app->add_option("--flip-max-deviation-voxels", o.patch_flip_deviation_voxels,
+                  "Edge flips: largest distance a flip may move the surface, voxels (0 = bound by the fold only)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect (default: on)")->capture_default_str();
   app->add_flag("--full-validation", o.full_validation, "Global self-intersection check after every stage, also where it is redundant (raw surface, after the locally guarded simplification) (default: off)");
   app->add_option("--repair-rounds", o.repair_options.max_rounds, "Rounds of local repair")->capture_default_str();

@@ -24,6 +24,7 @@
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/cap_removal.h"
 #include "labelmesh/meshing/junction_welding.h"
+#include "labelmesh/meshing/patch_flips.h"
 #include "labelmesh/meshing/vertex_separation.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
@@ -172,9 +173,9 @@ constexpr const char* kCheckedGlobally = "checked globally (exact predicates)";
 constexpr const char* kRawByConstruction =
     "not checked: smoothing is off and the raw surface lies on the voxel lattice, intersection-free by construction";
 constexpr const char* kUnchangedSinceRepair =
-    "not checked again: unchanged since the global check after smoothing but for repair and the junction zip, whose changes were re-checked locally";
+    "not checked again: unchanged since the global check after smoothing but for repair, the junction zip and the edge flips, whose changes were re-checked locally";
 constexpr const char* kGuardedBySimplifier =
-    "not checked globally: every collapse was tested against its neighbourhood with exact predicates "
+    "not checked globally: every collapse and edge flip was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
 
 }  // namespace
@@ -327,6 +328,30 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     }
   }
 
+  // Edge flips inside the interface patches: no vertex moves, junction curves stay.
+  json flip_json;
+  if (options.patch_flips) {
+    meshing::PatchFlipOptions fo;
+    fo.max_fold_deg = options.patch_flip_fold_deg;
+    fo.max_deviation = options.patch_flip_deviation_voxels * min_spacing;
+    fo.threads = options.threads;
+    const auto volume_before = core::enclosed_volume_per_label(surface);
+    auto flipped = stages.run("flip", [&](auto) { return meshing::flip_patch_edges(surface, fo); });
+    if (!flipped.ok()) return fail(flipped.status());
+    const auto volume_after = core::enclosed_volume_per_label(surface);
+    double worst = 0;
+    for (const auto& [l, v] : volume_before)
+      if (v != 0 && volume_after.count(l)) worst = std::max(worst, std::abs(100.0 * (volume_after.at(l) - v) / v));
+    flip_json = {{"flips", flipped->flips},
+                 {"flips_undone", flipped->flips_undone},
+                 {"rounds", flipped->rounds},
+                 {"max_fold_deg", fo.max_fold_deg},
+                 {"max_deviation_mm", fo.max_deviation},
+                 {"min_angle_deg_before", flipped->min_angle_deg_before},
+                 {"min_angle_deg_after", flipped->min_angle_deg_after},
+                 {"worst_volume_change_percent", worst}};
+  }
+
   // Vertices smoothing laid on top of each other without an edge between them (TetGen would
   // merge them and refuse the surface): moved apart, with a local intersection re-check.
   json gap_json;
@@ -373,6 +398,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     s["wedge_violations"] = final_check.wedge_violations.size();
     if (!zip_json.is_null()) s["junction_zip"] = zip_json;
     if (!gap_json.is_null()) s["vertex_separation"] = gap_json;
+    if (!flip_json.is_null()) s["edge_flips"] = flip_json;
     json per_pair = json::array();
     for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
       per_pair.push_back({{"labels", {lp[0], lp[1]}},

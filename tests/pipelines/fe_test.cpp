@@ -145,6 +145,24 @@ TEST(FeQuality, SliverPassReducesBadTets) {
   fs::remove_all(out);
 }
 
+// The edge flips inside patches (meshing/patch_flips.h) take away the flat pairs TetGen fills
+// with slivers: fewer tets outside 10-165 degrees, and the surface's volumes stay put.
+TEST(FeQuality, EdgeFlipsReduceBadTets) {
+  const fs::path out = temp_dir("flips");
+  ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --no-flip-edges -o " + (out / "off").string()).code, 0);
+  const json on = dihedrals(out / "on" / "tets.vtu"), off = dihedrals(out / "off" / "tets.vtu");
+  EXPECT_LT(on["under_10"].get<int>(), off["under_10"].get<int>());
+  EXPECT_LT(on["outside_10_165"].get<int>(), off["outside_10_165"].get<int>());
+  const json rep = read_json(out / "on" / "report.json");
+  const json& f = rep["surface"]["edge_flips"];
+  EXPECT_GT(f["flips"].get<int>(), 0);
+  EXPECT_GE(f["min_angle_deg_after"].get<double>(), f["min_angle_deg_before"].get<double>());
+  EXPECT_LT(f["worst_volume_change_percent"].get<double>(), 0.5);
+  EXPECT_FALSE(read_json(out / "off" / "report.json")["surface"].contains("edge_flips"));
+  fs::remove_all(out);
+}
+
 TEST(FeQuality, RequireMinDihedralFailsWithExit5AndListsBadTets) {
   const fs::path out = temp_dir("require");
   const RunResult r = cli("demo --size 24 -q -o " + out.string() + " --require-min-dihedral 60");

@@ -30,6 +30,13 @@ struct PipelineOptions {
   // spacing) that share no edge are moved apart (meshing::separate_close_vertices): TetGen
   // merges such points and then refuses the surface. 0 = off.
   double min_vertex_gap_voxels = 0.02;
+  // After simplification, flip interior edges of each interface patch to the diagonal that
+  // raises the smaller angle, on nearly flat pairs (meshing::flip_patch_edges): the pairs
+  // TetGen would otherwise fill with a flat tet. Bounded by patch_flip_fold_deg and
+  // patch_flip_deviation_voxels (times the smallest spacing).
+  bool patch_flips = true;
+  double patch_flip_fold_deg = 30;
+  double patch_flip_deviation_voxels = 0.1;
   bool repair = true;                // undo smoothing locally where it made self-intersections
   // Run the global self-intersection check after every stage, even where it is redundant: on the
   // raw surface (intersection-free by construction), and after simplification (whose collapses

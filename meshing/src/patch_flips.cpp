@@ -1,0 +1,249 @@
+// Edge flips inside interface patches (see patch_flips.h).
+#include "labelmesh/meshing/patch_flips.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "labelmesh/meshing/validate.h"
+#include "labelmesh/meshing/wedge_order.h"
+#include "live_stars.h"
+#include "simplify/geometry.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+using simplify_detail::cross;
+using simplify_detail::dot;
+using simplify_detail::kPi;
+using simplify_detail::min_angle_cos;
+using simplify_detail::norm;
+using simplify_detail::sub;
+
+double min_angle(const SurfaceMesh& m, const Triangle& t) {
+  return std::acos(min_angle_cos(m.points[t[0]], m.points[t[1]], m.points[t[2]]));
+}
+
+// Unit normal and area of triangle (p, q, r); a zero normal for a degenerate one.
+std::pair<Vec3, double> normal_area(const Vec3& p, const Vec3& q, const Vec3& r) {
+  Vec3 n = cross(sub(q, p), sub(r, p));
+  const double len = norm(n);
+  if (len > 0)
+    for (double& x : n) x /= len;
+  return {n, 0.5 * len};
+}
+
+// Does triangle t run a -> b in its own vertex order?
+bool runs(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (int c = 0; c < 3; ++c)
+    if (t[c] == a && t[(c + 1) % 3] == b) return true;
+  return false;
+}
+
+std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (std::int32_t v : t)
+    if (v != a && v != b) return v;
+  return -1;
+}
+
+struct Flip {
+  std::int32_t t1, t2;
+  Triangle old1, old2;
+  std::pair<std::int32_t, std::int32_t> key;  // the new edge (c, d), ascending
+  double volume;
+};
+
+class Flipper {
+ public:
+  Flipper(SurfaceMesh& mesh, const PatchFlipOptions& o)
+      : m_(mesh), o_(o), stars_(mesh), cos_fold_(std::cos(o.max_fold_deg * kPi / 180)),
+        gain_(o.min_gain_deg * kPi / 180), wedge_(o.min_wedge_deg * kPi / 180) {}
+
+  PatchFlipReport run() {
+    PatchFlipReport report;
+    report.min_angle_deg_before = surface_min_angle_deg();
+    const auto n = static_cast<std::int32_t>(m_.triangles.size());
+    std::vector<std::uint8_t> touched(m_.triangles.size(), 0);
+    for (int round = 0; round < o_.max_rounds; ++round) {
+      // Worst triangles first; a triangle is in at most one flip per round (so each flip can be
+      // undone on its own).
+      std::vector<std::pair<double, std::int32_t>> order;
+      for (std::int32_t t = 0; t < n; ++t) {
+        const double a = min_angle(m_, m_.triangles[t]);
+        if (a < kConsider) order.emplace_back(a, t);
+      }
+      std::sort(order.begin(), order.end());
+      std::fill(touched.begin(), touched.end(), 0);
+      std::vector<Flip> flips;
+      for (const auto& [angle, t] : order) {
+        if (touched[t]) continue;
+        if (auto f = try_flip(t, touched)) flips.push_back(*f);
+      }
+      if (flips.empty()) break;
+      report.rounds = round + 1;
+      report.flips_undone += undo_crossing(flips);
+      for (const Flip& f : flips) report.volume_moved_mm3 += f.volume;
+      report.flips += static_cast<std::int64_t>(flips.size());
+      if (flips.empty()) break;
+    }
+    report.min_angle_deg_after = surface_min_angle_deg();
+    return report;
+  }
+
+ private:
+  static constexpr double kConsider = 40.0 * kPi / 180;  // triangles with a smaller angle
+
+  bool frozen(std::int32_t v) const {
+    return !m_.node_classes.empty() && m_.node_classes[v] == NodeClass::kFrozen;
+  }
+
+  double surface_min_angle_deg() const {
+    double best = kPi;
+    for (const Triangle& t : m_.triangles) best = std::min(best, min_angle(m_, t));
+    return m_.triangles.empty() ? 0 : best * 180 / kPi;
+  }
+
+  // Triangles on edge a-b.
+  void edge_fan(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& out) {
+    stars_.gather(m_.triangles, a, scratch_);
+    out.clear();
+    for (std::int32_t t : scratch_)
+      if (detail::has_vertex(m_.triangles[t], b)) out.push_back(t);
+  }
+
+  // Wedge state of a junction edge: 0 = fewer than three triangles, 1 = in order, 2 = in order
+  // and every wedge at least min_wedge wide; -1 = out of order.
+  int wedge_state(std::int32_t a, std::int32_t b) {
+    edge_fan(a, b, fan_ids_);
+    if (fan_ids_.size() < 3) return 0;
+    fan_.clear();
+    for (std::int32_t t : fan_ids_)
+      fan_.push_back({m_.points[third(m_.triangles[t], a, b)], runs(m_.triangles[t], a, b), m_.labels[t]});
+    const Vec3 &pa = m_.points[a], &pb = m_.points[b];
+    if (!wedges_consistent(pa, pb, fan_)) return -1;
+    return wedge_ > 0 && wedges_consistent(pa, pb, fan_, wedge_) ? 2 : 1;
+  }
+
+  // Flips the best edge of triangle t, if any may be flipped; marks both triangles touched.
+  std::optional<Flip> try_flip(std::int32_t t1, std::vector<std::uint8_t>& touched) {
+    const Triangle tri = m_.triangles[t1];
+    // Longest edge first: the flip that helps a thin triangle is across its longest edge.
+    std::array<int, 3> corner{0, 1, 2};
+    const auto len = [&](int c) {
+      const Vec3 d = sub(m_.points[tri[c]], m_.points[tri[(c + 1) % 3]]);
+      return dot(d, d);
+    };
+    std::sort(corner.begin(), corner.end(), [&](int x, int y) { return len(x) > len(y); });
+    for (int c : corner) {
+      const std::int32_t a = tri[c], b = tri[(c + 1) % 3], cv = tri[(c + 2) % 3];
+      edge_fan(a, b, fan_ids_);
+      if (fan_ids_.size() != 2) continue;
+      const std::int32_t t2 = fan_ids_[0] == t1 ? fan_ids_[1] : fan_ids_[0];
+      if (touched[t2] || m_.labels[t2] != m_.labels[t1] || !runs(m_.triangles[t2], b, a)) continue;
+      const std::int32_t d = third(m_.triangles[t2], a, b);
+      if (d < 0 || d == cv || frozen(a) || frozen(b) || frozen(cv) || frozen(d)) continue;
+      if (refused_.count({std::min(cv, d), std::max(cv, d)})) continue;
+      stars_.gather(m_.triangles, a, scratch_);
+      if (scratch_.size() < 4) continue;
+      stars_.gather(m_.triangles, b, scratch_);
+      if (scratch_.size() < 4) continue;
+      edge_fan(cv, d, scratch2_);
+      if (!scratch2_.empty()) continue;  // c-d is an edge already
+      const Vec3 &pa = m_.points[a], &pb = m_.points[b], &pc = m_.points[cv], &pd = m_.points[d];
+      const auto [n1, area1] = normal_area(pa, pb, pc);
+      const auto [n2, area2] = normal_area(pb, pa, pd);
+      const auto [m1, area3] = normal_area(pa, pd, pc);
+      const auto [m2, area4] = normal_area(pd, pb, pc);
+      if (dot(n1, n2) < cos_fold_ || dot(m1, n1) < cos_fold_ || dot(m1, n2) < cos_fold_ ||
+          dot(m2, n1) < cos_fold_ || dot(m2, n2) < cos_fold_)
+        continue;
+      const Triangle new1{a, d, cv}, new2{d, b, cv};
+      const double before = std::min(min_angle(m_, tri), min_angle(m_, m_.triangles[t2]));
+      const double after = std::min(min_angle(m_, new1), min_angle(m_, new2));
+      if (!(after > before + gain_)) continue;
+      const double volume = std::abs(dot(sub(pb, pa), cross(sub(pc, pa), sub(pd, pa)))) / 6;
+      const double largest = std::max({area1, area2, area3, area4});
+      if (o_.max_deviation > 0 && 3 * volume > o_.max_deviation * largest) continue;
+      // Junction edges whose fans the flip turns: b-c, c-a, a-d, d-b.
+      const std::array<std::array<std::int32_t, 2>, 4> sides{{{b, cv}, {cv, a}, {a, d}, {d, b}}};
+      std::array<int, 4> state_before{};
+      for (int s = 0; s < 4; ++s) state_before[s] = wedge_state(sides[s][0], sides[s][1]);
+      const Triangle old2 = m_.triangles[t2];
+      m_.triangles[t1] = new1;
+      m_.triangles[t2] = new2;
+      stars_.add(d, t1);
+      stars_.add(cv, t2);
+      bool ok = true;
+      for (int s = 0; s < 4 && ok; ++s) {
+        if (state_before[s] == 0) continue;
+        const int now = wedge_state(sides[s][0], sides[s][1]);
+        ok = now >= 1 && (state_before[s] < 2 || now == 2);
+      }
+      if (!ok) {
+        m_.triangles[t1] = tri;
+        m_.triangles[t2] = old2;
+        continue;
+      }
+      touched[t1] = touched[t2] = 1;
+      return Flip{t1, t2, tri, old2, {std::min(cv, d), std::max(cv, d)}, volume};
+    }
+    return std::nullopt;
+  }
+
+  // Undoes the flips whose new triangles intersect another triangle (exact predicates), until
+  // none does. Returns how many were undone; `flips` keeps the rest.
+  std::int64_t undo_crossing(std::vector<Flip>& flips) {
+    std::int64_t undone = 0;
+    for (int pass = 0; pass < 8 && !flips.empty(); ++pass) {
+      std::vector<std::int32_t> subset;
+      for (const Flip& f : flips) {
+        subset.push_back(f.t1);
+        subset.push_back(f.t2);
+      }
+      const auto crossings = find_self_intersections_among(m_, subset, o_.threads);
+      if (crossings.empty()) break;
+      std::set<std::int32_t> bad;
+      for (const auto& pr : crossings) bad.insert(pr.begin(), pr.end());
+      std::vector<Flip> kept;
+      for (const Flip& f : flips) {
+        if (bad.count(f.t1) || bad.count(f.t2)) {
+          m_.triangles[f.t1] = f.old1;
+          m_.triangles[f.t2] = f.old2;
+          refused_.insert(f.key);
+          ++undone;
+        } else {
+          kept.push_back(f);
+        }
+      }
+      if (kept.size() == flips.size()) break;  // crossings that no flip made
+      flips.swap(kept);
+    }
+    return undone;
+  }
+
+  SurfaceMesh& m_;
+  const PatchFlipOptions& o_;
+  detail::LiveStars stars_;
+  double cos_fold_, gain_, wedge_;
+  std::set<std::pair<std::int32_t, std::int32_t>> refused_;
+  std::vector<std::int32_t> scratch_, scratch2_, fan_ids_;
+  std::vector<EdgeFanEntry> fan_;
+};
+
+}  // namespace
+
+StatusOr<PatchFlipReport> flip_patch_edges(SurfaceMesh& mesh, const PatchFlipOptions& options) {
+  const auto n = static_cast<std::int64_t>(mesh.points.size());
+  if (mesh.labels.size() != mesh.triangles.size())
+    return InvalidArgument("flip_patch_edges: one label pair per triangle is needed");
+  for (const Triangle& t : mesh.triangles)
+    for (std::int32_t v : t)
+      if (v < 0 || v >= n) return InvalidArgument("flip_patch_edges: a triangle references a missing vertex");
+  return Flipper(mesh, options).run();
+}
+
+}  // namespace labelmesh::meshing
