@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <vector>
 
 #include "labelmesh/core/mesh_measures.h"
 
@@ -26,27 +28,21 @@ std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
   return t[0];
 }
 
-}  // namespace
+struct FanItem {
+  double angle;
+  std::uint32_t i;
+};
 
-bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan,
-                       double min_wedge_rad) {
+// The fan's triangles sorted by the angle of their third vertex about the axis a -> b, into
+// `out` (angle in (-pi, pi], index into fan). False for a zero-length edge or a first
+// triangle lying on the axis.
+bool sort_fan(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, std::vector<FanItem>& out) {
   const std::size_t n = fan.size();
-  if (n < 2 || (n < 3 && !(min_wedge_rad > 0))) return true;
   Vec3 u{pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
   const double ul = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
   if (!(ul > 0)) return false;
   for (double& x : u) x /= ul;
-  struct Item {
-    double angle;
-    std::uint32_t i;
-  };
-  Item small[64];
-  std::vector<Item> large;
-  Item* it = small;
-  if (n > 64) {
-    large.resize(n);
-    it = large.data();
-  }
+  out.resize(n);
   Vec3 r{0, 0, 0}, s{0, 0, 0};
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& pc = fan[i].third;
@@ -61,17 +57,32 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
     }
     const double x = w[0] * r[0] + w[1] * r[1] + w[2] * r[2];
     const double y = w[0] * s[0] + w[1] * s[1] + w[2] * s[2];
-    it[i] = {std::atan2(y, x), static_cast<std::uint32_t>(i)};
+    out[i] = {std::atan2(y, x), static_cast<std::uint32_t>(i)};
   }
-  std::sort(it, it + n, [](const Item& p, const Item& q) { return p.angle < q.angle || (p.angle == q.angle && p.i < q.i); });
-  constexpr double kTwoPi = 6.283185307179586;
+  std::sort(out.begin(), out.end(),
+            [](const FanItem& p, const FanItem& q) { return p.angle < q.angle || (p.angle == q.angle && p.i < q.i); });
+  return true;
+}
+
+constexpr double kTwoPi = 6.283185307179586;
+
+// The wedge after sorted item i (up to the next one, around), radians.
+double wedge_after(const std::vector<FanItem>& it, std::size_t i) {
+  return i + 1 < it.size() ? it[i + 1].angle - it[i].angle : it[0].angle + kTwoPi - it[i].angle;
+}
+
+}  // namespace
+
+bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan,
+                       double min_wedge_rad) {
+  const std::size_t n = fan.size();
+  if (n < 2 || (n < 3 && !(min_wedge_rad > 0))) return true;
+  thread_local std::vector<FanItem> it;
+  if (!sort_fan(pa, pb, fan, it)) return false;
   for (std::size_t i = 0; i < n; ++i) {
     const EdgeFanEntry& e0 = fan[it[i].i];
     const EdgeFanEntry& e1 = fan[it[(i + 1) % n].i];
-    if (min_wedge_rad > 0) {
-      const double wedge = i + 1 < n ? it[i + 1].angle - it[i].angle : it[0].angle + kTwoPi - it[i].angle;
-      if (wedge < min_wedge_rad) return false;
-    }
+    if (min_wedge_rad > 0 && wedge_after(it, i) < min_wedge_rad) return false;
     // The label e0 shows to the wedge of increasing angle, and the one e1 shows behind it.
     if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1]) return false;
   }
@@ -90,9 +101,12 @@ bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_
   return wedges_consistent(mesh.points[a], mesh.points[b], fan);
 }
 
-std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh& mesh) {
+namespace {
+
+// Calls fn(a, b, triangles on a-b) for every edge a < b with at least `min_triangles` triangles.
+template <typename Fn>
+void for_each_edge_fan(const SurfaceMesh& mesh, std::size_t min_triangles, Fn&& fn) {
   const core::Csr vt = core::vertex_triangles(mesh);
-  std::vector<std::array<std::int32_t, 2>> bad;
   std::vector<std::int32_t> on_edge;
   std::vector<std::int32_t> others;
   for (std::size_t a = 0; a < vt.size(); ++a) {
@@ -106,21 +120,53 @@ std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh
     for (std::size_t i = 0; i < others.size();) {
       std::size_t j = i;
       while (j < others.size() && others[j] == others[i]) ++j;
-      if (j - i >= 3) {
+      if (j - i >= min_triangles) {
         const std::int32_t b = others[i];
         on_edge.clear();
         for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
           const Triangle& t = mesh.triangles[vt.ids[k]];
           if (t[0] == b || t[1] == b || t[2] == b) on_edge.push_back(vt.ids[k]);
         }
-        if (!edge_wedges_consistent(mesh, static_cast<std::int32_t>(a), b, on_edge)) {
-          bad.push_back({static_cast<std::int32_t>(a), b});
-        }
+        fn(static_cast<std::int32_t>(a), b, on_edge);
       }
       i = j;
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh& mesh) {
+  std::vector<std::array<std::int32_t, 2>> bad;
+  for_each_edge_fan(mesh, 3, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris) {
+    if (!edge_wedges_consistent(mesh, a, b, tris)) bad.push_back({a, b});
+  });
   return bad;
+}
+
+std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg) {
+  std::vector<Wedge> out;
+  std::vector<EdgeFanEntry> fan;
+  std::vector<FanItem> items;
+  const double max_rad = max_deg * kTwoPi / 360;
+  for_each_edge_fan(mesh, 2, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris) {
+    fan.clear();
+    for (std::int32_t t : tris) {
+      const Triangle& tr = mesh.triangles[t];
+      fan.push_back({mesh.points[third(tr, a, b)], runs_forward(tr, a, b), mesh.labels[t]});
+    }
+    if (!sort_fan(mesh.points[a], mesh.points[b], fan, items)) return;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const double w = wedge_after(items, i);
+      const EdgeFanEntry& e0 = fan[items[i].i];
+      const Label label = e0.labels[e0.forward ? 1 : 0];
+      if (w < max_rad && label != 0) out.push_back({a, b, label, w * 360 / kTwoPi});
+    }
+  });
+  std::sort(out.begin(), out.end(), [](const Wedge& p, const Wedge& q) {
+    return p.angle_deg < q.angle_deg || (p.angle_deg == q.angle_deg && std::tie(p.a, p.b, p.label) < std::tie(q.a, q.b, q.label));
+  });
+  return out;
 }
 
 }  // namespace labelmesh::meshing

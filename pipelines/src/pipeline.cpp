@@ -28,6 +28,7 @@
 #include "labelmesh/meshing/vertex_separation.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
+#include "labelmesh/meshing/wedge_order.h"
 #include "labelmesh/tetra/tet_quality.h"
 
 namespace labelmesh::pipelines {
@@ -163,6 +164,10 @@ StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, bool weld, i
   out["triangles_after"] = surface.triangles.size();
   return out;
 }
+
+// report.json quality.surface.narrowest_wedges: wedges narrower than this, at most this many.
+constexpr double kWedgeListDeg = 30;
+constexpr std::size_t kWedgeListLength = 20;
 
 bool smoothed_surface(const core::SmoothOptions& so) {
   return so.method != core::SmoothMethod::kNone && so.iterations > 0;
@@ -527,11 +532,30 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                      {"max_dihedral_deg", b.max_dihedral_deg},
                      {"surface_vertices", b.surface_vertices},
                      {"reason", b.reason}});
+    // Narrow wedges of the surface: where a region is thinner than an angle around an edge, every
+    // tet of that region on the edge is at most that angle; listed so that a user sees where the
+    // worst tets come from (issue: the report lists the narrowest wedges).
+    const auto wedges = meshing::narrow_wedges(surface, kWedgeListDeg);
+    json wedge_list = json::array();
+    std::int64_t under5 = 0, under10 = 0;
+    for (const auto& w : wedges) {
+      under5 += w.angle_deg < 5;
+      under10 += w.angle_deg < 10;
+      if (wedge_list.size() >= kWedgeListLength) continue;
+      const Vec3 &pa = surface.points[w.a], &pb = surface.points[w.b];
+      wedge_list.push_back({{"label", w.label},
+                            {"angle_deg", w.angle_deg},
+                            {"surface_vertices", {w.a, w.b}},
+                            {"midpoint_lps_mm", {(pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2, (pa[2] + pb[2]) / 2}}});
+    }
     report["quality"] = {{"dihedral_bins_deg", q.dihedral_bins_deg},
                          {"per_label", per_label},
                          {"surface", {{"triangle_angle_bins_deg", q.triangle_angle_bins_deg},
                                       {"triangle_angle_histogram", q.triangle_angle_histogram},
-                                      {"min_triangle_angle_deg", q.min_triangle_angle_deg}}},
+                                      {"min_triangle_angle_deg", q.min_triangle_angle_deg},
+                                      {"wedges_under_5_deg", under5},
+                                      {"wedges_under_10_deg", under10},
+                                      {"narrowest_wedges", wedge_list}}},
                          {"bad_tets", bad},
                          {"bad_tets_total", q.bad_tets_total},
                          {"targets", {{"min_dihedral_deg", options.quality_options.min_dihedral_deg},

@@ -95,6 +95,39 @@ TEST(WedgeOrder, RepairUnfoldsAFoldedFan) {
   EXPECT_TRUE(find_wedge_violations(m).empty());
 }
 
+// Three triangles on the edge (0,0,0)-(0,0,1) with their third vertices at 0, 10 and 180
+// degrees about it: label 2 fills the 10-degree wedge, label 1 the 170-degree one, background
+// the rest. Only label 2's wedge is narrower than 30 degrees.
+TEST(WedgeOrder, NarrowWedgesListsTheThinRegionWithItsAngle) {
+  SurfaceMesh m;
+  const double r = 10 * M_PI / 180;
+  m.points = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0.5}, {std::cos(r), std::sin(r), 0.5}, {-1, 0, 0.5}};
+  // Each runs 0 -> 1: labels[1] faces the wedge of increasing angle.
+  m.triangles = {{0, 1, 2}, {0, 1, 3}, {0, 1, 4}};
+  m.labels = {{0, 2}, {2, 1}, {1, 0}};
+  ASSERT_TRUE(find_wedge_violations(m).empty());
+  const auto w = narrow_wedges(m, 30);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_EQ(w[0].a, 0);
+  EXPECT_EQ(w[0].b, 1);
+  EXPECT_EQ(w[0].label, 2);
+  EXPECT_NEAR(w[0].angle_deg, 10, 1e-9);
+  const auto all = narrow_wedges(m, 360);  // label 1's 170 degrees too, never the background's
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[1].label, 1);
+  EXPECT_NEAR(all[1].angle_deg, 170, 1e-9);
+  // A two-triangle edge: the inner dihedral angle of the region (a 60-degree crease here).
+  SurfaceMesh crease;
+  const double c = 60 * M_PI / 180;
+  crease.points = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0.5}, {std::cos(c), std::sin(c), 0.5}};
+  crease.triangles = {{0, 1, 2}, {1, 0, 3}};
+  crease.labels = {{0, 3}, {0, 3}};  // label 3 in front of both: between them, on the 60-degree side
+  const auto cw = narrow_wedges(crease, 90);
+  ASSERT_EQ(cw.size(), 1u);
+  EXPECT_EQ(cw[0].label, 3);
+  EXPECT_NEAR(cw[0].angle_deg, 60, 1e-9);
+}
+
 TEST(WedgeOrder, ValidationReportsAFold) {
   // 8 labels in a cell: push the cell centre far along a diagonal so that the junction fans
   // around the centre's edges fold over.

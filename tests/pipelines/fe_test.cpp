@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -89,6 +90,25 @@ void expect_quality_section(const json& rep, const json& independent) {
   for (const json& c : s["triangle_angle_histogram"]) angles += c.get<std::int64_t>();
   EXPECT_EQ(angles, 3 * rep["surface"]["triangles"].get<std::int64_t>());
   EXPECT_GT(s["min_triangle_angle_deg"].get<double>(), 0);
+  // Narrow wedges, narrowest first; a label's tets can be no better than its narrowest wedge
+  // (the tets conform to the surface), which ties the two computations together.
+  ASSERT_TRUE(s.contains("narrowest_wedges"));
+  double previous = 0;
+  std::map<int, double> narrowest;
+  for (const json& w : s["narrowest_wedges"]) {
+    const double a = w["angle_deg"].get<double>();
+    EXPECT_GE(a, previous);
+    EXPECT_LT(a, 30);
+    previous = a;
+    const int l = w["label"].get<int>();
+    EXPECT_NE(l, 0);
+    if (!narrowest.count(l)) narrowest[l] = a;
+    EXPECT_EQ(w["surface_vertices"].size(), 2u);
+  }
+  EXPECT_LE(s["wedges_under_5_deg"].get<int>(), s["wedges_under_10_deg"].get<int>());
+  for (const json& l : q["per_label"])
+    if (auto it = narrowest.find(l["label"].get<int>()); it != narrowest.end())
+      EXPECT_LE(l["min_dihedral_deg"].get<double>(), it->second + 1e-6) << "label " << l["label"];
   for (const json& b : q["bad_tets"]) {
     EXPECT_TRUE(b["min_dihedral_deg"].get<double>() < q["targets"]["min_dihedral_deg"].get<double>() ||
                 b["max_dihedral_deg"].get<double>() > q["targets"]["max_dihedral_deg"].get<double>());

@@ -823,6 +823,30 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
       }
       h += "</tbody></table>\n";
     }
+    // Narrowest wedges: a region thinner than this angle around a surface edge bounds its tets
+    // there, whatever the tet mesher does.
+    if (const json* qs = object(*quality, "surface")) {
+      if (const json* wedges = array(*qs, "narrowest_wedges"); wedges && !wedges->empty()) {
+        h += "<h3>Narrowest wedges (the " + std::to_string(wedges->size()) + " narrowest under 30&#176;; " +
+             fmt(number(*qs, "wedges_under_5_deg").value_or(0), "%.0f") + " under 5&#176;, " +
+             fmt(number(*qs, "wedges_under_10_deg").value_or(0), "%.0f") +
+             " under 10&#176;)</h3><p class=\"small\">Where a label's region is thinner than this angle around a "
+             "surface edge, every tet of that label on the edge has a dihedral angle at most this small: "
+             "the surface, not the tet mesher, sets it.</p><table class=\"sortable\"><thead><tr><th>Label</th>"
+             "<th>Wedge &#176;</th><th>Surface vertices</th><th>Edge midpoint (LPS mm)</th></tr></thead><tbody>\n";
+        for (const json& w : *wedges) {
+          std::string verts, where;
+          if (w.contains("surface_vertices") && w["surface_vertices"].is_array())
+            for (const json& v : w["surface_vertices"]) verts += (verts.empty() ? "" : ", ") + v.dump();
+          if (w.contains("midpoint_lps_mm") && w["midpoint_lps_mm"].is_array())
+            for (const json& x : w["midpoint_lps_mm"])
+              where += (where.empty() ? "" : ", ") + fmt(x.is_number() ? x.get<double>() : 0.0, "%.1f");
+          h += "<tr>" + td_opt(number(w, "label"), "%.0f") + td_opt(number(w, "angle_deg"), "%.2f") + "<td>" +
+               html_escape(verts) + "</td><td>" + html_escape(where) + "</td></tr>\n";
+        }
+        h += "</tbody></table>\n";
+      }
+    }
   }
 
   // Details.

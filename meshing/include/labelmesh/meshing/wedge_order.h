@@ -37,4 +37,18 @@ bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_
 // Every edge (a < b) of the mesh with three or more triangles whose wedges are inconsistent.
 std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh& mesh);
 
+// A wedge of one label's region around an edge: between two consecutive triangles on the edge
+// (for an edge with two triangles, the region's inner dihedral angle there). Every tet of that
+// label on the edge has a dihedral angle at most angle_deg, whatever the tet mesher does, so
+// narrow wedges bound the tets' quality from the surface alone.
+struct Wedge {
+  std::int32_t a, b;  // the edge, a < b
+  Label label;        // the region filling the wedge (never 0)
+  double angle_deg;
+};
+
+// The wedges of non-background labels narrower than max_deg around every edge with two or more
+// triangles, narrowest first. Assumes consistent wedge order (find_wedge_violations empty).
+std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg);
+
 }  // namespace labelmesh::meshing
