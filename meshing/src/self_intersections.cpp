@@ -30,6 +30,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <unordered_set>
 #include <utility>
 
 #include "labelmesh/core/parallel.h"
@@ -258,18 +259,72 @@ std::vector<TriBox> make_boxes(const SurfaceMesh& mesh, const std::vector<std::i
   boxes.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::int32_t t = ids ? (*ids)[k] : static_cast<std::int32_t>(k);
-    if (is_degenerate(mesh, mesh.triangles[t])) continue;
+    if (!ids_valid(mesh.triangles[t], mesh.points.size())) continue;
     TriBox box = make_box(mesh, t);
-    if (clip) {
+    if (clip) {  // the cheap box test first: the exact degeneracy test only for what is kept
       bool overlap = true;
       for (int d = 0; d < 3; ++d) {
         overlap = overlap && box.lo[d] <= clip->hi[d] && box.hi[d] >= clip->lo[d];
       }
       if (!overlap) continue;
     }
+    if (is_degenerate(mesh, mesh.triangles[t])) continue;
     boxes.push_back(box);
   }
   return boxes;
+}
+
+// The boxes of `candidates` that overlap a cell of a uniform grid that some query box covers:
+// a local re-check after changes spread over the whole surface then tests the triangles near
+// the changes, not all triangles inside their common bounding box. Returns `candidates` as they
+// are when the queries are too large for the grid to help.
+std::vector<TriBox> near_queries(const std::vector<TriBox>& queries, std::vector<TriBox> candidates) {
+  if (queries.size() < 16) return candidates;
+  std::vector<float> extent;
+  extent.reserve(queries.size());
+  for (const TriBox& b : queries)
+    extent.push_back(std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]}));
+  std::nth_element(extent.begin(), extent.begin() + extent.size() / 2, extent.end());
+  const double cell = 2.0 * extent[extent.size() / 2];
+  if (!(cell > 0)) return candidates;
+  const TriBox& first = queries.front();
+  const auto key = [&](double x, int d) { return static_cast<std::int64_t>(std::floor((x - first.lo[d]) / cell)); };
+  const auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+    return (static_cast<std::uint64_t>(i + (1 << 20)) << 42) ^ (static_cast<std::uint64_t>(j + (1 << 20)) << 21) ^
+           static_cast<std::uint64_t>(k + (1 << 20));
+  };
+  constexpr std::int64_t kMaxCells = 512;  // per box; a larger one makes the filter pointless
+  std::unordered_set<std::uint64_t> cells;
+  for (const TriBox& b : queries) {
+    std::int64_t lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = key(b.lo[d], d);
+      hi[d] = key(b.hi[d], d);
+      if (lo[d] < -(1 << 19) || hi[d] > (1 << 19)) return candidates;
+    }
+    if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) return candidates;
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) cells.insert(pack(i, j, k));
+  }
+  std::vector<TriBox> kept;
+  for (const TriBox& b : candidates) {
+    std::int64_t lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::max<std::int64_t>(key(b.lo[d], d), -(1 << 19));
+      hi[d] = std::min<std::int64_t>(key(b.hi[d], d), 1 << 19);
+    }
+    if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) {
+      kept.push_back(b);  // a large target: keep it rather than walk its cells
+      continue;
+    }
+    bool hit = false;
+    for (std::int64_t i = lo[0]; i <= hi[0] && !hit; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1] && !hit; ++j)
+        for (std::int64_t k = lo[2]; k <= hi[2] && !hit; ++k) hit = cells.count(pack(i, j, k)) > 0;
+    if (hit) kept.push_back(b);
+  }
+  return kept;
 }
 
 // All intersecting pairs between `queries` and `targets` (self: the two are the same list and
@@ -376,7 +431,7 @@ std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(
       clip.hi[d] = std::max(clip.hi[d], b.hi[d]);
     }
   }
-  const std::vector<TriBox> targets = make_boxes(mesh, nullptr, &clip);
+  const std::vector<TriBox> targets = near_queries(queries, make_boxes(mesh, nullptr, &clip));
   return intersecting_pairs(mesh, queries, targets, /*self=*/false, threads);
 }
 
