@@ -10,9 +10,7 @@
 #include <vector>
 
 #include "labelmesh/meshing/validate.h"
-#include "labelmesh/meshing/wedge_order.h"
-#include "live_stars.h"
-#include "simplify/geometry.h"
+#include "patch_geometry.h"
 
 namespace labelmesh::meshing {
 namespace {
@@ -20,35 +18,12 @@ namespace {
 using simplify_detail::cross;
 using simplify_detail::dot;
 using simplify_detail::kPi;
-using simplify_detail::min_angle_cos;
-using simplify_detail::norm;
 using simplify_detail::sub;
 
-double min_angle(const SurfaceMesh& m, const Triangle& t) {
-  return std::acos(min_angle_cos(m.points[t[0]], m.points[t[1]], m.points[t[2]]));
-}
-
-// Unit normal and area of triangle (p, q, r); a zero normal for a degenerate one.
-std::pair<Vec3, double> normal_area(const Vec3& p, const Vec3& q, const Vec3& r) {
-  Vec3 n = cross(sub(q, p), sub(r, p));
-  const double len = norm(n);
-  if (len > 0)
-    for (double& x : n) x /= len;
-  return {n, 0.5 * len};
-}
-
-// Does triangle t run a -> b in its own vertex order?
-bool runs(const Triangle& t, std::int32_t a, std::int32_t b) {
-  for (int c = 0; c < 3; ++c)
-    if (t[c] == a && t[(c + 1) % 3] == b) return true;
-  return false;
-}
-
-std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
-  for (std::int32_t v : t)
-    if (v != a && v != b) return v;
-  return -1;
-}
+using detail::min_angle;
+using detail::normal_area;
+using detail::runs;
+using detail::third;
 
 struct Flip {
   std::int32_t t1, t2;
@@ -60,19 +35,21 @@ struct Flip {
 class Flipper {
  public:
   Flipper(SurfaceMesh& mesh, const PatchFlipOptions& o)
-      : m_(mesh), o_(o), stars_(mesh), cos_fold_(std::cos(o.max_fold_deg * kPi / 180)),
-        gain_(o.min_gain_deg * kPi / 180), wedge_(o.min_wedge_deg * kPi / 180) {}
+      : m_(mesh), o_(o), stars_(mesh), guard_(mesh, stars_, o.min_wedge_deg * kPi / 180),
+        cos_fold_(std::cos(o.max_fold_deg * kPi / 180)), gain_(o.min_gain_deg * kPi / 180) {}
 
   PatchFlipReport run() {
     PatchFlipReport report;
     report.min_angle_deg_before = surface_min_angle_deg();
     const auto n = static_cast<std::int32_t>(m_.triangles.size());
     std::vector<std::uint8_t> touched(m_.triangles.size(), 0);
+    std::vector<std::uint8_t> active(m_.triangles.size(), 1);  // round 0: every triangle
     for (int round = 0; round < o_.max_rounds; ++round) {
       // Worst triangles first; a triangle is in at most one flip per round (so each flip can be
-      // undone on its own).
+      // undone on its own). After the first round only triangles next to a flip can change.
       std::vector<std::pair<double, std::int32_t>> order;
       for (std::int32_t t = 0; t < n; ++t) {
+        if (!active[t]) continue;
         const double a = min_angle(m_, m_.triangles[t]);
         if (a < kConsider) order.emplace_back(a, t);
       }
@@ -89,6 +66,17 @@ class Flipper {
       for (const Flip& f : flips) report.volume_moved_mm3 += f.volume;
       report.flips += static_cast<std::int64_t>(flips.size());
       if (flips.empty()) break;
+      std::fill(active.begin(), active.end(), 0);
+      for (const Flip& f : flips)
+        for (std::int32_t v : m_.triangles[f.t1]) {
+          stars_.gather(m_.triangles, v, scratch_);
+          for (std::int32_t t : scratch_) active[t] = 1;
+        }
+      for (const Flip& f : flips)
+        for (std::int32_t v : m_.triangles[f.t2]) {
+          stars_.gather(m_.triangles, v, scratch_);
+          for (std::int32_t t : scratch_) active[t] = 1;
+        }
     }
     report.min_angle_deg_after = surface_min_angle_deg();
     return report;
@@ -107,26 +95,8 @@ class Flipper {
     return m_.triangles.empty() ? 0 : best * 180 / kPi;
   }
 
-  // Triangles on edge a-b.
-  void edge_fan(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& out) {
-    stars_.gather(m_.triangles, a, scratch_);
-    out.clear();
-    for (std::int32_t t : scratch_)
-      if (detail::has_vertex(m_.triangles[t], b)) out.push_back(t);
-  }
-
-  // Wedge state of a junction edge: 0 = fewer than three triangles, 1 = in order, 2 = in order
-  // and every wedge at least min_wedge wide; -1 = out of order.
-  int wedge_state(std::int32_t a, std::int32_t b) {
-    edge_fan(a, b, fan_ids_);
-    if (fan_ids_.size() < 3) return 0;
-    fan_.clear();
-    for (std::int32_t t : fan_ids_)
-      fan_.push_back({m_.points[third(m_.triangles[t], a, b)], runs(m_.triangles[t], a, b), m_.labels[t]});
-    const Vec3 &pa = m_.points[a], &pb = m_.points[b];
-    if (!wedges_consistent(pa, pb, fan_)) return -1;
-    return wedge_ > 0 && wedges_consistent(pa, pb, fan_, wedge_) ? 2 : 1;
-  }
+  void edge_fan(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& out) { guard_.edge_triangles(a, b, out); }
+  int wedge_state(std::int32_t a, std::int32_t b) { return guard_.state(a, b); }
 
   // Flips the best edge of triangle t, if any may be flipped; marks both triangles touched.
   std::optional<Flip> try_flip(std::int32_t t1, std::vector<std::uint8_t>& touched) {
@@ -178,11 +148,9 @@ class Flipper {
       stars_.add(d, t1);
       stars_.add(cv, t2);
       bool ok = true;
-      for (int s = 0; s < 4 && ok; ++s) {
-        if (state_before[s] == 0) continue;
-        const int now = wedge_state(sides[s][0], sides[s][1]);
-        ok = now >= 1 && (state_before[s] < 2 || now == 2);
-      }
+      for (int s = 0; s < 4 && ok; ++s)
+        if (state_before[s] != 0)
+          ok = detail::WedgeGuard::allowed(state_before[s], wedge_state(sides[s][0], sides[s][1]));
       if (!ok) {
         m_.triangles[t1] = tri;
         m_.triangles[t2] = old2;
@@ -228,10 +196,10 @@ class Flipper {
   SurfaceMesh& m_;
   const PatchFlipOptions& o_;
   detail::LiveStars stars_;
-  double cos_fold_, gain_, wedge_;
+  detail::WedgeGuard guard_;
+  double cos_fold_, gain_;
   std::set<std::pair<std::int32_t, std::int32_t>> refused_;
   std::vector<std::int32_t> scratch_, scratch2_, fan_ids_;
-  std::vector<EdgeFanEntry> fan_;
 };
 
 }  // namespace

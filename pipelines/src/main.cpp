@@ -121,6 +121,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_flag("--flip-edges,!--no-flip-edges", o.patch_flips,
                 "After simplification, flip edges inside each interface patch where the other diagonal makes better triangles (nearly flat pairs only; junction curves kept) (default: on)")
       ->capture_default_str();
+  app->add_flag("--relax-vertices,!--no-relax-vertices", o.patch_relaxation,
+                "After simplification, move each vertex inside an interface patch toward its neighbours' centre along the surface where that rounds its triangles (junction curves kept) (default: on)")
+      ->capture_default_str();
   app->add_option("--flip-max-fold", o.patch_flip_fold_deg,
                   "Edge flips: largest angle between the two triangles' normals, degrees")
       ->capture_default_str()->check(CLI::Range(0.0, 90.0));

@@ -22,9 +22,11 @@
 #include "agreement_json.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/core/volume_correction.h"
 #include "labelmesh/meshing/cap_removal.h"
 #include "labelmesh/meshing/junction_welding.h"
 #include "labelmesh/meshing/patch_flips.h"
+#include "labelmesh/meshing/patch_relaxation.h"
 #include "labelmesh/meshing/vertex_separation.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
@@ -178,9 +180,9 @@ constexpr const char* kCheckedGlobally = "checked globally (exact predicates)";
 constexpr const char* kRawByConstruction =
     "not checked: smoothing is off and the raw surface lies on the voxel lattice, intersection-free by construction";
 constexpr const char* kUnchangedSinceRepair =
-    "not checked again: unchanged since the global check after smoothing but for repair, the junction zip and the edge flips, whose changes were re-checked locally";
+    "not checked again: unchanged since the global check after smoothing but for repair, the junction zip, the edge flips and the relaxation, whose changes were re-checked locally";
 constexpr const char* kGuardedBySimplifier =
-    "not checked globally: every collapse and edge flip was tested against its neighbourhood with exact predicates "
+    "not checked globally: every collapse, edge flip and relaxation move was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
 
 }  // namespace
@@ -333,28 +335,103 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     }
   }
 
-  // Edge flips inside the interface patches: no vertex moves, junction curves stay.
-  json flip_json;
-  if (options.patch_flips) {
+  // Edge flips inside the interface patches, then tangential relaxation of the patches'
+  // interior vertices, then flips again (what the relaxed triangles now favour). Junction
+  // curves, label pairs and closed regions stay; each change is re-checked locally.
+  json flip_json, relax_json;
+  if (options.patch_flips || options.patch_relaxation) {
+    const auto volume_before = core::enclosed_volume_per_label(surface);
+    // The closed pieces and their volumes before: flips and moves keep every triangle's labels
+    // and the pieces' connectivity, so the same pieces hold afterwards.
+    const core::SideComponents relax_pieces = options.patch_relaxation ? core::side_components(surface) : core::SideComponents{};
+    const std::vector<double> relax_target =
+        options.patch_relaxation ? core::piece_volumes(surface, relax_pieces) : std::vector<double>{};
     meshing::PatchFlipOptions fo;
     fo.max_fold_deg = options.patch_flip_fold_deg;
     fo.max_deviation = options.patch_flip_deviation_voxels * min_spacing;
     fo.threads = options.threads;
-    const auto volume_before = core::enclosed_volume_per_label(surface);
-    auto flipped = stages.run("flip", [&](auto) { return meshing::flip_patch_edges(surface, fo); });
-    if (!flipped.ok()) return fail(flipped.status());
+    meshing::PatchFlipReport flips;
+    auto flip = [&]() -> Status {
+      auto f = stages.run("flip", [&](auto) { return meshing::flip_patch_edges(surface, fo); });
+      if (!f.ok()) return f.status();
+      if (flips.rounds == 0 && flips.flips == 0) flips.min_angle_deg_before = f->min_angle_deg_before;
+      flips.flips += f->flips;
+      flips.flips_undone += f->flips_undone;
+      flips.rounds += f->rounds;
+      flips.volume_moved_mm3 += f->volume_moved_mm3;
+      flips.min_angle_deg_after = f->min_angle_deg_after;
+      return Status::Ok();
+    };
+    if (options.patch_flips)
+      if (Status st = flip(); !st.ok()) return fail(st);
+    if (options.patch_relaxation) {
+      meshing::PatchRelaxOptions ro;
+      ro.threads = options.threads;
+      auto relaxed = stages.run("relax", [&](auto) { return meshing::relax_patch_vertices(surface, ro); });
+      if (!relaxed.ok()) return fail(relaxed.status());
+      relax_json = {{"moves", relaxed->moves},
+                    {"moves_undone", relaxed->moves_undone},
+                    {"rounds", relaxed->rounds},
+                    {"max_move_mm", relaxed->max_move_mm},
+                    {"min_angle_deg_before", relaxed->min_angle_deg_before},
+                    {"min_angle_deg_after", relaxed->min_angle_deg_after}};
+      if (options.patch_flips)
+        if (Status st = flip(); !st.ok()) return fail(st);
+    }
+    // Relaxation keeps vertices on the surface, but on its flat triangles, so a curved region
+    // loses a little volume (the demo's vessel: 0.3%). Restore every closed piece's volume as
+    // smoothing does (core::correct_piece_volumes, offsets along the normals); the offsets are
+    // micrometres, yet the moved stars are re-checked and the correction undone if they cross.
+    if (options.patch_relaxation && !relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) {
+      const std::vector<Vec3> before_correction = surface.points;
+      core::VolumeCorrectionOptions vc;
+      vc.threads = options.threads;
+      const double left = stages.run("relax_volume", [&](auto) {
+        return core::correct_piece_volumes(surface, relax_pieces, relax_target, vc);
+      });
+      // Where an offset made two triangles cross (surfaces already touching), those vertices go
+      // back; a few rounds, then the whole correction is undone if crossings remain.
+      std::int64_t reverted = 0;
+      bool crossed = true;
+      for (int round = 0; round < 4 && crossed; ++round) {
+        std::vector<std::uint8_t> moved(surface.points.size(), 0);
+        for (std::size_t v = 0; v < surface.points.size(); ++v) moved[v] = surface.points[v] != before_correction[v];
+        std::vector<std::int32_t> subset;
+        for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+          const Triangle& tr = surface.triangles[t];
+          if (moved[tr[0]] || moved[tr[1]] || moved[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
+        }
+        const auto crossings = subset.empty() ? std::vector<std::array<std::int32_t, 2>>{}
+                                              : meshing::find_self_intersections_among(surface, subset, options.threads);
+        crossed = !crossings.empty();
+        for (const auto& pr : crossings)
+          for (std::int32_t t : pr)
+            for (std::int32_t v : surface.triangles[t])
+              if (moved[v]) {
+                surface.points[v] = before_correction[v];
+                moved[v] = 0;
+                ++reverted;
+              }
+      }
+      if (crossed) surface.points = before_correction;
+      relax_json["volume_correction"] = {{"applied", !crossed},
+                                         {"vertices_left_uncorrected", crossed ? -1 : reverted},
+                                         {"largest_relative_error_before_reverts", crossed ? -1.0 : left}};
+    }
     const auto volume_after = core::enclosed_volume_per_label(surface);
     double worst = 0;
     for (const auto& [l, v] : volume_before)
       if (v != 0 && volume_after.count(l)) worst = std::max(worst, std::abs(100.0 * (volume_after.at(l) - v) / v));
-    flip_json = {{"flips", flipped->flips},
-                 {"flips_undone", flipped->flips_undone},
-                 {"rounds", flipped->rounds},
-                 {"max_fold_deg", fo.max_fold_deg},
-                 {"max_deviation_mm", fo.max_deviation},
-                 {"min_angle_deg_before", flipped->min_angle_deg_before},
-                 {"min_angle_deg_after", flipped->min_angle_deg_after},
-                 {"worst_volume_change_percent", worst}};
+    if (options.patch_flips)
+      flip_json = {{"flips", flips.flips},
+                   {"flips_undone", flips.flips_undone},
+                   {"rounds", flips.rounds},
+                   {"max_fold_deg", fo.max_fold_deg},
+                   {"max_deviation_mm", fo.max_deviation},
+                   {"min_angle_deg_before", flips.min_angle_deg_before},
+                   {"min_angle_deg_after", flips.min_angle_deg_after},
+                   {"worst_volume_change_percent", worst}};
+    if (!relax_json.is_null()) relax_json["worst_volume_change_percent"] = worst;
   }
 
   // Vertices smoothing laid on top of each other without an edge between them (TetGen would
@@ -404,6 +481,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     if (!zip_json.is_null()) s["junction_zip"] = zip_json;
     if (!gap_json.is_null()) s["vertex_separation"] = gap_json;
     if (!flip_json.is_null()) s["edge_flips"] = flip_json;
+    if (!relax_json.is_null()) s["vertex_relaxation"] = relax_json;
     json per_pair = json::array();
     for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
       per_pair.push_back({{"labels", {lp[0], lp[1]}},

@@ -1,7 +1,8 @@
-// Tests of the edge flips inside interface patches (meshing/patch_flips.h): a hand-built case
-// with a known answer, the refusals, and the smoothed and simplified cut-ball phantom (three
-// oblique planes through a ball: junction curves, four labels on a line), on which every
-// guarantee of the surface must survive.
+// Tests of the two surface-improvement passes inside interface patches: edge flips
+// (meshing/patch_flips.h) and tangential vertex relaxation (meshing/patch_relaxation.h). Each on
+// a hand-built case with a known answer, its refusals, and the smoothed and simplified cut-ball
+// phantom (three oblique planes through a ball: junction curves, four labels on a line), on
+// which every guarantee of the surface must survive.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +14,9 @@
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/patch_flips.h"
+#include "labelmesh/meshing/patch_relaxation.h"
 #include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/simplify.h"
 #include "labelmesh/meshing/validate.h"
@@ -163,6 +166,97 @@ TEST(PatchFlips, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
   auto again = flip_patch_edges(m, o);
   ASSERT_TRUE(again.ok());
   EXPECT_LE(again->flips, r->flips / 50);
+}
+
+// A 2 mm cube of label 1 whose top face is a fan around an off-centre vertex 8 at (0.3, 0.4, 2).
+SurfaceMesh cube_with_off_centre_top() {
+  SurfaceMesh m;
+  m.points = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}, {0, 0, 2}, {2, 0, 2}, {2, 2, 2}, {0, 2, 2}, {0.3, 0.4, 2}};
+  m.triangles = {{0, 2, 1}, {0, 3, 2}, {4, 5, 8}, {5, 6, 8}, {6, 7, 8}, {7, 4, 8}, {0, 1, 5}, {0, 5, 4},
+                 {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  m.labels.assign(m.triangles.size(), LabelPair{1, 0});
+  return m;
+}
+
+TEST(PatchRelaxation, MovesAnOffCentreVertexTowardsItsStarsCentreWithinTheFace) {
+  SurfaceMesh m = cube_with_off_centre_top();
+  const SurfaceMesh before = m;
+  for (const auto& [l, open] : core::open_edges_per_label(m)) ASSERT_EQ(open, 0);
+  auto r = relax_patch_vertices(m, PatchRelaxOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GT(r->moves, 0);
+  // Only vertex 8 moves (the cube's corners are corners: their stars fold by 55 degrees).
+  for (int v = 0; v < 8; ++v) EXPECT_EQ(m.points[v], before.points[v]) << v;
+  EXPECT_NEAR(m.points[8][2], 2.0, 1e-12);  // it stays on the face
+  const auto off = [](const Vec3& p) { return std::hypot(p[0] - 1, p[1] - 1); };
+  EXPECT_LT(off(m.points[8]), 0.5 * off(before.points[8]));
+  double star_before = 180, star_after = 180;
+  for (int t = 2; t < 6; ++t) {
+    star_before = std::min(star_before, min_angle_deg(before, before.triangles[t]));
+    star_after = std::min(star_after, min_angle_deg(m, m.triangles[t]));
+  }
+  EXPECT_GT(star_after, star_before + 5);
+  EXPECT_EQ(m.triangles, before.triangles);
+  EXPECT_NEAR(core::enclosed_volume_per_label(m).at(1), 8.0, 1e-12);  // a flat face: no volume moves
+  EXPECT_LE(r->max_move_mm, 1.0);
+}
+
+TEST(PatchRelaxation, LeavesVerticesOnTwoPatchesFrozenOnesAndBadOptionsAlone) {
+  {
+    SurfaceMesh m = cube_with_off_centre_top();
+    m.labels[2] = LabelPair{1, 2};  // vertex 8's star spans two patches now
+    const SurfaceMesh before = m;
+    ASSERT_TRUE(relax_patch_vertices(m, PatchRelaxOptions{}).ok());
+    EXPECT_EQ(m.points, before.points);
+  }
+  {
+    SurfaceMesh m = cube_with_off_centre_top();
+    m.node_classes.assign(m.points.size(), NodeClass::kDomain);
+    m.node_classes[8] = NodeClass::kFrozen;
+    const SurfaceMesh before = m;
+    ASSERT_TRUE(relax_patch_vertices(m, PatchRelaxOptions{}).ok());
+    EXPECT_EQ(m.points, before.points);
+  }
+  SurfaceMesh m = cube_with_off_centre_top();
+  PatchRelaxOptions bad;
+  bad.step = 0;
+  EXPECT_EQ(relax_patch_vertices(m, bad).status().code(), StatusCode::kInvalidArgument);
+  m.triangles[0][0] = 42;
+  EXPECT_EQ(relax_patch_vertices(m, PatchRelaxOptions{}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
+  SurfaceMesh m = simplified_cut_ball();
+  PatchFlipOptions fo;
+  fo.max_deviation = 0.1;
+  ASSERT_TRUE(flip_patch_edges(m, fo).ok());
+  const SurfaceMesh before = m;
+  auto r = relax_patch_vertices(m, PatchRelaxOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GT(r->moves, 100);
+  EXPECT_EQ(m.triangles, before.triangles);
+  EXPECT_EQ(m.labels, before.labels);
+  // Junction and domain-junction vertices (on curves where three or more labels meet) stay.
+  for (std::size_t v = 0; v < m.points.size(); ++v)
+    if (before.node_classes[v] == NodeClass::kJunction || before.node_classes[v] == NodeClass::kDomainJunction ||
+        before.node_classes[v] == NodeClass::kFrozen)
+      EXPECT_EQ(m.points[v], before.points[v]) << v;
+  EXPECT_TRUE(find_self_intersections(m).empty());
+  EXPECT_TRUE(find_wedge_violations(m).empty());
+  EXPECT_TRUE(find_degenerate_triangles(m).empty());
+  // On the surface it began on (vertices are projected onto it; the triangles between them
+  // are chords): within a quarter voxel, and volumes within 0.5%.
+  const auto h = hausdorff_distance(before, m);
+  EXPECT_LT(h.symmetric, 0.25) << h.symmetric;
+  const auto v0 = core::enclosed_volume_per_label(before), v1 = core::enclosed_volume_per_label(m);
+  for (const auto& [l, v] : v0) EXPECT_NEAR(v1.at(l), v, 0.005 * v) << "label " << l;
+  const auto small = [](const SurfaceMesh& s, double deg) {
+    int n = 0;
+    for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
+    return n;
+  };
+  EXPECT_LT(small(m, 20), small(before, 20) * 3 / 4) << small(m, 20) << " vs " << small(before, 20);
+  EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
 }
 
 }  // namespace

@@ -165,21 +165,34 @@ TEST(FeQuality, SliverPassReducesBadTets) {
   fs::remove_all(out);
 }
 
-// The edge flips inside patches (meshing/patch_flips.h) take away the flat pairs TetGen fills
-// with slivers: fewer tets outside 10-165 degrees, and the surface's volumes stay put.
-TEST(FeQuality, EdgeFlipsReduceBadTets) {
+// The edge flips and the vertex relaxation inside patches (meshing/patch_flips.h,
+// meshing/patch_relaxation.h) take away the flat pairs and thin triangles TetGen fills with
+// slivers: fewer tets outside 10-165 degrees, while every label's volume stays put.
+TEST(FeQuality, PatchFlipsAndRelaxationReduceBadTets) {
   const fs::path out = temp_dir("flips");
   ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);
-  ASSERT_EQ(cli("demo --size 40 -q --no-flip-edges -o " + (out / "off").string()).code, 0);
-  const json on = dihedrals(out / "on" / "tets.vtu"), off = dihedrals(out / "off" / "tets.vtu");
+  ASSERT_EQ(cli("demo --size 40 -q --no-relax-vertices -o " + (out / "flips").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --no-flip-edges --no-relax-vertices -o " + (out / "off").string()).code, 0);
+  const json on = dihedrals(out / "on" / "tets.vtu"), flips = dihedrals(out / "flips" / "tets.vtu"),
+             off = dihedrals(out / "off" / "tets.vtu");
+  EXPECT_LT(flips["outside_10_165"].get<int>(), off["outside_10_165"].get<int>());
+  EXPECT_LT(on["outside_10_165"].get<int>(), flips["outside_10_165"].get<int>());
   EXPECT_LT(on["under_10"].get<int>(), off["under_10"].get<int>());
-  EXPECT_LT(on["outside_10_165"].get<int>(), off["outside_10_165"].get<int>());
-  const json rep = read_json(out / "on" / "report.json");
+  const json rep = read_json(out / "on" / "report.json"), rep_off = read_json(out / "off" / "report.json");
   const json& f = rep["surface"]["edge_flips"];
   EXPECT_GT(f["flips"].get<int>(), 0);
   EXPECT_GE(f["min_angle_deg_after"].get<double>(), f["min_angle_deg_before"].get<double>());
-  EXPECT_LT(f["worst_volume_change_percent"].get<double>(), 0.5);
-  EXPECT_FALSE(read_json(out / "off" / "report.json")["surface"].contains("edge_flips"));
+  const json& r = rep["surface"]["vertex_relaxation"];
+  EXPECT_GT(r["moves"].get<int>(), 0);
+  EXPECT_TRUE(r["volume_correction"]["applied"].get<bool>());
+  EXPECT_LT(r["worst_volume_change_percent"].get<double>(), 0.05);
+  // The tets' label volumes agree with the run without the passes to 0.05%.
+  std::map<int, double> off_volume;
+  for (const json& l : rep_off["tets"]["per_label"]) off_volume[l["label"].get<int>()] = l["volume_mm3"].get<double>();
+  for (const json& l : rep["tets"]["per_label"])
+    EXPECT_NEAR(l["volume_mm3"].get<double>(), off_volume.at(l["label"].get<int>()), 5e-4 * l["volume_mm3"].get<double>());
+  EXPECT_FALSE(rep_off["surface"].contains("edge_flips"));
+  EXPECT_FALSE(rep_off["surface"].contains("vertex_relaxation"));
   fs::remove_all(out);
 }
 

@@ -35,6 +35,9 @@ struct PipelineOptions {
   // TetGen would otherwise fill with a flat tet. Bounded by patch_flip_fold_deg and
   // patch_flip_deviation_voxels (times the smallest spacing).
   bool patch_flips = true;
+  // Between two flip passes, move each patch-interior vertex toward its star's centroid in the
+  // tangent plane, projected back onto the surface (meshing::relax_patch_vertices).
+  bool patch_relaxation = true;
   double patch_flip_fold_deg = 30;
   double patch_flip_deviation_voxels = 0.1;
   bool repair = true;                // undo smoothing locally where it made self-intersections

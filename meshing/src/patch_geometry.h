@@ -1,0 +1,88 @@
+// Internal to meshing: the small pieces the surface-improvement passes (edge flips, vertex
+// relaxation) share: triangle orientation about an edge, shape measures, and the guard that
+// keeps junction wedges in label order and no narrower than a bound.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "labelmesh/core/types.h"
+#include "labelmesh/meshing/wedge_order.h"
+#include "live_stars.h"
+#include "simplify/geometry.h"
+
+namespace labelmesh::meshing::detail {
+
+// Does triangle t run a -> b in its own vertex order?
+inline bool runs(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (int c = 0; c < 3; ++c)
+    if (t[c] == a && t[(c + 1) % 3] == b) return true;
+  return false;
+}
+
+// The vertex of t that is neither a nor b (-1 if none).
+inline std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (std::int32_t v : t)
+    if (v != a && v != b) return v;
+  return -1;
+}
+
+// Smallest angle of a triangle, radians.
+inline double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return std::acos(simplify_detail::min_angle_cos(a, b, c));
+}
+inline double min_angle(const SurfaceMesh& m, const Triangle& t) {
+  return min_angle(m.points[t[0]], m.points[t[1]], m.points[t[2]]);
+}
+
+// Unit normal and area of triangle (p, q, r); a zero normal for a degenerate one.
+inline std::pair<Vec3, double> normal_area(const Vec3& p, const Vec3& q, const Vec3& r) {
+  using simplify_detail::cross;
+  using simplify_detail::sub;
+  Vec3 n = cross(sub(q, p), sub(r, p));
+  const double len = simplify_detail::norm(n);
+  if (len > 0)
+    for (double& x : n) x /= len;
+  return {n, 0.5 * len};
+}
+
+// Wedge state of an edge: 0 = fewer than three triangles on it, 1 = in label order, 2 = in
+// order and every wedge at least min_wedge_rad wide; -1 = out of order. A change may be kept
+// when no edge it turns goes from >= 1 to -1, or from 2 to 1.
+class WedgeGuard {
+ public:
+  WedgeGuard(const SurfaceMesh& mesh, const LiveStars& stars, double min_wedge_rad)
+      : m_(mesh), stars_(stars), wedge_(min_wedge_rad) {}
+
+  void edge_triangles(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& out) {
+    stars_.gather(m_.triangles, a, star_);
+    out.clear();
+    for (std::int32_t t : star_)
+      if (has_vertex(m_.triangles[t], b)) out.push_back(t);
+  }
+
+  int state(std::int32_t a, std::int32_t b) {
+    edge_triangles(a, b, ids_);
+    if (ids_.size() < 3) return 0;
+    fan_.clear();
+    for (std::int32_t t : ids_)
+      fan_.push_back({m_.points[third(m_.triangles[t], a, b)], runs(m_.triangles[t], a, b), m_.labels[t]});
+    const Vec3 &pa = m_.points[a], &pb = m_.points[b];
+    if (!wedges_consistent(pa, pb, fan_)) return -1;
+    return wedge_ > 0 && wedges_consistent(pa, pb, fan_, wedge_) ? 2 : 1;
+  }
+
+  static bool allowed(int before, int after) { return before == 0 || (after >= 1 && (before < 2 || after == 2)); }
+
+ private:
+  const SurfaceMesh& m_;
+  const LiveStars& stars_;
+  double wedge_;
+  std::vector<std::int32_t> star_, ids_;
+  std::vector<EdgeFanEntry> fan_;
+};
+
+}  // namespace labelmesh::meshing::detail

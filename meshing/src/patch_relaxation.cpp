@@ -1,0 +1,236 @@
+// Tangential relaxation of interface-patch vertices (see patch_relaxation.h).
+#include "labelmesh/meshing/patch_relaxation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <vector>
+
+#include "labelmesh/meshing/validate.h"
+#include "patch_geometry.h"
+#include "triangle_distance.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+using simplify_detail::dot;
+using simplify_detail::kPi;
+using simplify_detail::sub;
+
+class Relaxer {
+ public:
+  Relaxer(SurfaceMesh& mesh, const PatchRelaxOptions& o)
+      : m_(mesh), o_(o), stars_(mesh), guard_(mesh, stars_, o.min_wedge_deg * kPi / 180),
+        reference_(mesh.points), cos_turn_(std::cos(o.max_normal_turn_deg * kPi / 180)),
+        cos_fold_(std::cos(o.max_star_fold_deg * kPi / 180)), gain_(o.min_gain_deg * kPi / 180) {}
+
+  PatchRelaxReport run() {
+    PatchRelaxReport report;
+    report.min_angle_deg_before = surface_min_angle_deg();
+    const auto n = static_cast<std::int32_t>(m_.points.size());
+    std::vector<std::uint8_t> eligible(m_.points.size(), 0), blocked(m_.points.size(), 0);
+    std::vector<std::uint8_t> locked(m_.points.size(), 0);
+    for (std::int32_t v = 0; v < n; ++v) eligible[v] = is_patch_interior(v);
+    std::vector<std::uint8_t> active(m_.points.size(), 1);  // round 0: every vertex
+    for (int round = 0; round < o_.max_rounds; ++round) {
+      // After the first round only the vertices next to a move can gain.
+      std::vector<std::pair<double, std::int32_t>> order;
+      for (std::int32_t v = 0; v < n; ++v)
+        if (eligible[v] && !locked[v] && active[v]) {
+          stars_.gather(m_.triangles, v, star_);
+          const double a = star_min_angle(star_);
+          if (a < kConsider) order.emplace_back(a, v);
+        }
+      std::sort(order.begin(), order.end());
+      std::fill(blocked.begin(), blocked.end(), 0);
+      std::vector<std::pair<std::int32_t, Vec3>> moved;  // vertex, position before this round
+      for (const auto& [angle, v] : order) {
+        if (blocked[v]) continue;
+        const Vec3 before = m_.points[v];
+        if (!try_move(v)) continue;
+        moved.emplace_back(v, before);
+        stars_.gather(m_.triangles, v, star_);
+        for (std::int32_t t : star_)
+          for (std::int32_t w : m_.triangles[t]) blocked[w] = 1;
+      }
+      if (moved.empty()) break;
+      report.rounds = round + 1;
+      report.moves_undone += undo_crossing(moved, locked);
+      report.moves += static_cast<std::int64_t>(moved.size());
+      std::fill(active.begin(), active.end(), 0);
+      for (const auto& [v, p] : moved) {
+        stars_.gather(m_.triangles, v, star_);
+        for (std::int32_t t : star_)
+          for (std::int32_t w : m_.triangles[t]) active[w] = 1;
+      }
+    }
+    for (std::int32_t v = 0; v < n; ++v) {
+      const Vec3 d = sub(m_.points[v], reference_[v]);
+      report.max_move_mm = std::max(report.max_move_mm, std::sqrt(dot(d, d)));
+    }
+    report.min_angle_deg_after = surface_min_angle_deg();
+    return report;
+  }
+
+ private:
+  static constexpr double kConsider = 45.0 * kPi / 180;  // stars with a smaller angle
+
+  double surface_min_angle_deg() const {
+    double best = kPi;
+    for (const Triangle& t : m_.triangles) best = std::min(best, detail::min_angle(m_, t));
+    return m_.triangles.empty() ? 0 : best * 180 / kPi;
+  }
+
+  double star_min_angle(const std::vector<std::int32_t>& star) const {
+    double best = kPi;
+    for (std::int32_t t : star) best = std::min(best, detail::min_angle(m_, m_.triangles[t]));
+    return best;
+  }
+
+  // Not frozen; every triangle of its star between the same two labels, the same way round; each
+  // edge from v in exactly two of them (a closed fan).
+  bool is_patch_interior(std::int32_t v) {
+    if (!m_.node_classes.empty() && m_.node_classes[v] == NodeClass::kFrozen) return false;
+    stars_.gather(m_.triangles, v, star_);
+    if (star_.size() < 3) return false;
+    std::vector<std::pair<std::int32_t, int>> count;  // neighbour, triangles
+    for (std::int32_t t : star_) {
+      if (m_.labels[t] != m_.labels[star_[0]]) return false;
+      for (std::int32_t w : m_.triangles[t]) {
+        if (w == v) continue;
+        auto it = std::find_if(count.begin(), count.end(), [&](const auto& p) { return p.first == w; });
+        if (it == count.end()) {
+          count.emplace_back(w, 1);
+        } else {
+          ++it->second;
+        }
+      }
+    }
+    return std::all_of(count.begin(), count.end(), [](const auto& p) { return p.second == 2; });
+  }
+
+  // Moves v if that improves its star; true when moved.
+  bool try_move(std::int32_t v) {
+    stars_.gather(m_.triangles, v, star_);
+    const std::vector<std::int32_t> star = star_;
+    const Vec3 p = m_.points[v];
+    Vec3 centroid{0, 0, 0}, normal{0, 0, 0};
+    double area = 0;
+    old_normals_.clear();
+    for (std::int32_t t : star) {
+      const Triangle& tr = m_.triangles[t];
+      const auto [nt, at] = detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]);
+      old_normals_.push_back(nt);
+      for (int d = 0; d < 3; ++d) {
+        centroid[d] += at * (m_.points[tr[0]][d] + m_.points[tr[1]][d] + m_.points[tr[2]][d]) / 3;
+        normal[d] += at * nt[d];
+      }
+      area += at;
+    }
+    const double nl = std::sqrt(dot(normal, normal));
+    if (!(area > 0) || !(nl > 0)) return false;
+    for (int d = 0; d < 3; ++d) {
+      centroid[d] /= area;
+      normal[d] /= nl;
+    }
+    for (const Vec3& nt : old_normals_)
+      if (dot(nt, normal) < cos_fold_) return false;  // a corner or crease: keep it
+    Vec3 step = sub(centroid, p);
+    const double along = dot(step, normal);
+    for (int d = 0; d < 3; ++d) step[d] = o_.step * (step[d] - along * normal[d]);
+    Vec3 target{p[0] + step[0], p[1] + step[1], p[2] + step[2]};
+    // Back onto the surface as it was: the closest point of v's star at the reference positions.
+    double best = -1;
+    Vec3 projected = target;
+    for (std::int32_t t : star) {
+      const Triangle& tr = m_.triangles[t];
+      const Vec3 q = detail::closest_point_on_triangle(target, reference_[tr[0]], reference_[tr[1]], reference_[tr[2]]);
+      const Vec3 e = sub(q, target);
+      const double d2 = dot(e, e);
+      if (best < 0 || d2 < best) {
+        best = d2;
+        projected = q;
+      }
+    }
+    const double before = star_min_angle(star);
+    // Junction edges whose fans the move turns: the far edges of the star.
+    sides_.clear();
+    for (std::int32_t t : star) {
+      const Triangle& tr = m_.triangles[t];
+      for (int c = 0; c < 3; ++c)
+        if (tr[c] == v) sides_.push_back({tr[(c + 1) % 3], tr[(c + 2) % 3]});
+    }
+    states_.clear();
+    for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
+    m_.points[v] = projected;
+    bool ok = star_min_angle(star) > before + gain_;
+    for (std::size_t i = 0; ok && i < star.size(); ++i) {
+      const Triangle& tr = m_.triangles[star[i]];
+      const auto [nt, at] = detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]);
+      ok = at > 0 && dot(nt, old_normals_[i]) >= cos_turn_;
+    }
+    for (std::size_t i = 0; ok && i < sides_.size(); ++i)
+      ok = detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]));
+    if (!ok) m_.points[v] = p;
+    return ok;
+  }
+
+  // Undoes the moves whose stars intersect another triangle (exact predicates), until none
+  // does; undone vertices are locked for the rest of the pass. Returns how many were undone.
+  std::int64_t undo_crossing(std::vector<std::pair<std::int32_t, Vec3>>& moved, std::vector<std::uint8_t>& locked) {
+    std::int64_t undone = 0;
+    for (int pass = 0; pass < 8 && !moved.empty(); ++pass) {
+      std::vector<std::int32_t> subset;
+      for (const auto& [v, p] : moved) {
+        stars_.gather(m_.triangles, v, star_);
+        subset.insert(subset.end(), star_.begin(), star_.end());
+      }
+      const auto crossings = find_self_intersections_among(m_, subset, o_.threads);
+      if (crossings.empty()) break;
+      std::set<std::int32_t> bad;
+      for (const auto& pr : crossings)
+        for (std::int32_t t : pr)
+          for (std::int32_t w : m_.triangles[t]) bad.insert(w);
+      std::vector<std::pair<std::int32_t, Vec3>> kept;
+      for (const auto& [v, p] : moved) {
+        if (bad.count(v)) {
+          m_.points[v] = p;
+          locked[v] = 1;
+          ++undone;
+        } else {
+          kept.emplace_back(v, p);
+        }
+      }
+      if (kept.size() == moved.size()) break;  // crossings that no move made
+      moved.swap(kept);
+    }
+    return undone;
+  }
+
+  SurfaceMesh& m_;
+  const PatchRelaxOptions& o_;
+  detail::LiveStars stars_;
+  detail::WedgeGuard guard_;
+  const std::vector<Vec3> reference_;
+  double cos_turn_, cos_fold_, gain_;
+  std::vector<std::int32_t> star_;
+  std::vector<Vec3> old_normals_;
+  std::vector<std::array<std::int32_t, 2>> sides_;
+  std::vector<int> states_;
+};
+
+}  // namespace
+
+StatusOr<PatchRelaxReport> relax_patch_vertices(SurfaceMesh& mesh, const PatchRelaxOptions& options) {
+  if (!(options.step > 0 && options.step <= 1))
+    return InvalidArgument("relax_patch_vertices: step must be in (0, 1]");
+  const auto n = static_cast<std::int64_t>(mesh.points.size());
+  if (mesh.labels.size() != mesh.triangles.size())
+    return InvalidArgument("relax_patch_vertices: one label pair per triangle is needed");
+  for (const Triangle& t : mesh.triangles)
+    for (std::int32_t v : t)
+      if (v < 0 || v >= n) return InvalidArgument("relax_patch_vertices: a triangle references a missing vertex");
+  return Relaxer(mesh, options).run();
+}
+
+}  // namespace labelmesh::meshing
