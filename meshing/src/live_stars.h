@@ -14,6 +14,20 @@ namespace labelmesh::meshing::detail {
 
 inline bool has_vertex(const Triangle& t, std::int32_t v) { return t[0] == v || t[1] == v || t[2] == v; }
 
+// Does triangle t run a -> b in its own vertex order?
+inline bool runs(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (int c = 0; c < 3; ++c)
+    if (t[c] == a && t[(c + 1) % 3] == b) return true;
+  return false;
+}
+
+// The vertex of t that is neither a nor b (-1 if none).
+inline std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
+  for (std::int32_t v : t)
+    if (v != a && v != b) return v;
+  return -1;
+}
+
 class LiveStars {
  public:
   // Built from the mesh as it is; alive flags start at 1 for every triangle.

@@ -16,20 +16,6 @@
 
 namespace labelmesh::meshing::detail {
 
-// Does triangle t run a -> b in its own vertex order?
-inline bool runs(const Triangle& t, std::int32_t a, std::int32_t b) {
-  for (int c = 0; c < 3; ++c)
-    if (t[c] == a && t[(c + 1) % 3] == b) return true;
-  return false;
-}
-
-// The vertex of t that is neither a nor b (-1 if none).
-inline std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
-  for (std::int32_t v : t)
-    if (v != a && v != b) return v;
-  return -1;
-}
-
 // Smallest angle of a triangle, radians.
 inline double min_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::acos(simplify_detail::min_angle_cos(a, b, c));

@@ -11,21 +11,19 @@
 #include <vector>
 
 #include "labelmesh/core/mesh_measures.h"
+#include "live_stars.h"
 
 namespace labelmesh::meshing {
 
 namespace {
 
-bool runs_forward(const Triangle& t, std::int32_t a, std::int32_t b) {
-  for (int k = 0; k < 3; ++k)
-    if (t[k] == a && t[(k + 1) % 3] == b) return true;
-  return false;
-}
+using detail::runs;
 
+// The third vertex of t on edge a-b; t[0] for a triangle that repeats a vertex (validation
+// reads meshes from other tools, which may hold such).
 std::int32_t third(const Triangle& t, std::int32_t a, std::int32_t b) {
-  for (std::int32_t v : t)
-    if (v != a && v != b) return v;
-  return t[0];
+  const std::int32_t c = detail::third(t, a, b);
+  return c < 0 ? t[0] : c;
 }
 
 struct FanItem {
@@ -96,7 +94,7 @@ bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_
   fan.reserve(tris.size());
   for (std::int32_t t : tris) {
     const Triangle& tr = mesh.triangles[t];
-    fan.push_back({mesh.points[third(tr, a, b)], runs_forward(tr, a, b), mesh.labels[t]});
+    fan.push_back({mesh.points[third(tr, a, b)], runs(tr, a, b), mesh.labels[t]});
   }
   return wedges_consistent(mesh.points[a], mesh.points[b], fan);
 }
@@ -153,7 +151,7 @@ std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg) {
     fan.clear();
     for (std::int32_t t : tris) {
       const Triangle& tr = mesh.triangles[t];
-      fan.push_back({mesh.points[third(tr, a, b)], runs_forward(tr, a, b), mesh.labels[t]});
+      fan.push_back({mesh.points[third(tr, a, b)], runs(tr, a, b), mesh.labels[t]});
     }
     if (!sort_fan(mesh.points[a], mesh.points[b], fan, items)) return;
     for (std::size_t i = 0; i < items.size(); ++i) {
