@@ -286,7 +286,9 @@ json effective_config(const CLI::App* app) {
 double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;
+  struct rusage c {};
+  getrusage(RUSAGE_CHILDREN, &c);  // TetGen runs in a child process (tetra/src/tetgen_driver.cpp)
+  return std::max(u.ru_maxrss, c.ru_maxrss) / 1024.0;
 }
 
 struct Run {

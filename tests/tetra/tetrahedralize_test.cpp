@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "quad_surface.h"
 #include "synthetic_volumes.h"
 
@@ -112,6 +114,23 @@ TEST(Tetrahedralize, CubeSplitIntoTwoLabels) {
   check_tetrahedralize(s.mesh(), options, {{1, 1.0}, {2, 1.0}});
   options.preserve_surface = true;
   check_tetrahedralize(s.mesh(), options, {{1, 1.0}, {2, 1.0}});
+}
+
+// TetGen's failed asserts abort the process it runs in; it runs in a child, so a run reports
+// the failure (kTetgenFailed, exit 5 in the CLI) and this process carries on.
+TEST(Tetrahedralize, TetgenAbortingIsAnErrorNotACrash) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  TetrahedralizeOptions options;
+  ::setenv("LABELMESH_TEST_TETGEN_ABORTS", "1", 1);
+  auto aborted = tetrahedralize(s.mesh(), options);
+  ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+  ASSERT_FALSE(aborted.ok());
+  EXPECT_EQ(aborted.status().code(), StatusCode::kTetgenFailed);
+  EXPECT_NE(aborted.status().message().find("aborted"), std::string::npos) << aborted.status().message();
+  auto again = tetrahedralize(s.mesh(), options);  // and TetGen works again afterwards
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_GT(again->tets.size(), 0u);
 }
 
 TEST(Tetrahedralize, CavityIsNotMeshed) {

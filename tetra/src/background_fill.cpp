@@ -99,7 +99,9 @@ StatusOr<TetMesh> fill_background(const SurfaceMesh& surface) {
       for (int k = 0; k < 4; ++k) result.tets[t][k] = out.tetrahedronlist[t * out.numberofcorners + k];
     result.labels.assign(result.tets.size(), 0);
   } catch (int code) {
-    return Status(StatusCode::kTetgenFailed, "TetGen failed on the background fill (code " + std::to_string(code) + ")");
+    return Status(StatusCode::kTetgenFailed, code == kTetgenAborted
+                                                 ? std::string("TetGen aborted on the background fill (an internal assertion)")
+                                                 : "TetGen failed on the background fill (code " + std::to_string(code) + ")");
   } catch (const std::bad_alloc&) {
     return Status(StatusCode::kTetgenFailed, "out of memory in the background fill");
   } catch (const std::exception& e) {

@@ -10,8 +10,12 @@ namespace labelmesh::tetra::internal {
 // TetGen keeps global state (exactinit's predicate constants): hold this lock around a call.
 std::mutex& tetgen_mutex();
 
-// Runs TetGen's stages for the switches in `b` (-p, -q, -a, -A, -Y, -O, -Q, -z) on `in`.
-// Throws TetGen's int codes; see tetgen_driver.cpp for why TetGen's own driver is not used.
+// Thrown by run_tetgen when TetGen aborted (an assertion, a crash) instead of throwing a code.
+constexpr int kTetgenAborted = 101;
+
+// Runs TetGen's stages for the switches in `b` (-p, -q, -a, -A, -Y, -O, -Q, -z) on `in`, in a
+// child process, filling `out`'s points, tets and tet attributes. Throws TetGen's int codes, or
+// kTetgenAborted; see tetgen_driver.cpp for why TetGen's own driver is not used.
 void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out);
 
 }  // namespace labelmesh::tetra::internal

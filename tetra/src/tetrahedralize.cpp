@@ -55,6 +55,9 @@ std::string explain_tetgen_code(int code) {
       return "TetGen found two very close (nearly coincident) facets (code 5); a surface that "
              "folds onto itself, or try preserve_surface (-Y)";
     case 10: return "TetGen rejected its input (code 10): invalid or degenerate facets";
+    case internal::kTetgenAborted:
+      return "TetGen aborted on an internal assertion: a degenerate configuration of surface points it cannot "
+             "resolve";
     default: return "TetGen failed with code " + std::to_string(code);
   }
 }
