@@ -339,7 +339,9 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // interior vertices, then flips again (what the relaxed triangles now favour). Junction
   // curves, label pairs and closed regions stay; each change is re-checked locally.
   json flip_json, relax_json;
-  if (options.patch_flips || options.patch_relaxation) {
+  const bool may_remesh = options.patch_flips || options.patch_relaxation;
+  const SurfaceMesh pre_remesh = may_remesh && options.tets ? surface : SurfaceMesh{};
+  if (may_remesh) {
     const auto volume_before = core::enclosed_volume_per_label(surface);
     // The closed pieces and their volumes before: flips and moves keep every triangle's labels
     // and the pieces' connectivity, so the same pieces hold afterwards.
@@ -434,104 +436,115 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     if (!relax_json.is_null()) relax_json["worst_volume_change_percent"] = worst;
   }
 
-  // Vertices smoothing laid on top of each other without an edge between them (TetGen would
-  // merge them and refuse the surface): moved apart, with a local intersection re-check.
-  json gap_json;
-  if (smoothed && options.min_vertex_gap_voxels > 0) {
-    meshing::VertexSeparationOptions vs;
-    vs.min_distance = options.min_vertex_gap_voxels * min_spacing;
-    vs.threads = options.threads;
-    auto sep = stages.run("separate", [&](auto) { return meshing::separate_close_vertices(surface, vs); });
-    if (!sep.ok()) return fail(sep.status());
-    gap_json = {{"min_distance_mm", vs.min_distance},
-                {"pairs_found", sep->pairs_found},
-                {"pairs_separated", sep->pairs_separated},
-                {"pairs_left", sep->pairs_left},
-                {"closest_before_mm", sep->closest_before_mm}};
-  }
+  const bool remeshed = options.tets && ((!flip_json.is_null() && flip_json["flips"].get<std::int64_t>() > 0) ||
+                                          (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0));
 
-  // Final validation of the surface the tets are built on. Degenerate triangles, wedge order and
-  // open edges are checked globally (cheap); self-intersections only where no earlier check
-  // covers the surface as it is now, or with options.full_validation.
-  const char* how = kCheckedGlobally;
-  if (!options.full_validation) {
-    if (options.simplify && options.simplify_options.check_self_intersections) {
-      how = kGuardedBySimplifier;
-    } else if (!options.simplify) {
-      how = smoothed ? kUnchangedSinceRepair : kRawByConstruction;
+  // The rest of the surface stages and the final validation, as a step of its own: when TetGen
+  // fails on the surface the flips and the relaxation made, it runs again on the surface as it
+  // was before them (see the fallback below).
+  std::map<Label, double> final_volume;
+  auto finish_surface = [&]() -> Status {
+    // Vertices smoothing laid on top of each other without an edge between them (TetGen would
+    // merge them and refuse the surface): moved apart, with a local intersection re-check.
+    json gap_json;
+    if (smoothed && options.min_vertex_gap_voxels > 0) {
+      meshing::VertexSeparationOptions vs;
+      vs.min_distance = options.min_vertex_gap_voxels * min_spacing;
+      vs.threads = options.threads;
+      auto sep = stages.run("separate", [&](auto) { return meshing::separate_close_vertices(surface, vs); });
+      if (!sep.ok()) return (sep.status());
+      gap_json = {{"min_distance_mm", vs.min_distance},
+                  {"pairs_found", sep->pairs_found},
+                  {"pairs_separated", sep->pairs_separated},
+                  {"pairs_left", sep->pairs_left},
+                  {"closest_before_mm", sep->closest_before_mm}};
     }
-  }
-  meshing::ValidateOptions final_vo = vo;
-  final_vo.check_self_intersections = how == kCheckedGlobally;
-  auto final_check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, final_vo); });
-  validation["final"] = validation_json(final_check, how);
-  report["surface"]["validation"] = validation;
-  const auto final_volume = core::enclosed_volume_per_label(surface);
-  const auto final_open = core::open_edges_per_label(surface);
-  {
-    json& s = report["surface"];
-    s["vertices"] = surface.points.size();
-    s["triangles"] = surface.triangles.size();
-    s["node_classes"] = node_class_json(surface);
-    s["open_edges"] = open_edges_json(final_open);
-    s["self_intersecting_pairs"] = final_check.self_intersecting_pairs;
-    s["self_intersections"] = how;
-    s["degenerate_triangles"] = final_check.degenerate_triangles;
-    s["wedge_violations"] = final_check.wedge_violations.size();
-    if (!zip_json.is_null()) s["junction_zip"] = zip_json;
-    if (!gap_json.is_null()) s["vertex_separation"] = gap_json;
-    if (!flip_json.is_null()) s["edge_flips"] = flip_json;
-    if (!relax_json.is_null()) s["vertex_relaxation"] = relax_json;
-    json per_pair = json::array();
-    for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
-      per_pair.push_back({{"labels", {lp[0], lp[1]}},
-                          {"names", {label_name(table, lp[0]), label_name(table, lp[1])}},
-                          {"triangles", n}});
+
+    // Final validation of the surface the tets are built on. Degenerate triangles, wedge order and
+    // open edges are checked globally (cheap); self-intersections only where no earlier check
+    // covers the surface as it is now, or with options.full_validation.
+    const char* how = kCheckedGlobally;
+    if (!options.full_validation) {
+      if (options.simplify && options.simplify_options.check_self_intersections) {
+        how = kGuardedBySimplifier;
+      } else if (!options.simplify) {
+        how = smoothed ? kUnchangedSinceRepair : kRawByConstruction;
+      }
     }
-    s["triangles_per_interface"] = per_pair;
-    json vols = json::array();
-    for (const auto& [l, n] : voxels) {
-      if (l == 0) continue;
-      auto get = [&](const std::map<Label, double>& m) { return m.count(l) ? m.at(l) : 0.0; };
-      const double vv = n * voxel_volume;
-      vols.push_back({{"label", l},
-                      {"name", label_name(table, l)},
-                      {"voxel_mm3", vv},
-                      {"raw_mm3", get(raw_volume)},
-                      {"smoothed_mm3", get(smoothed_volume)},
-                      {"repaired_mm3", get(repaired_volume)},
-                      {"final_mm3", get(final_volume)},
-                      {"smoothing_change_percent", vv > 0 ? 100.0 * (get(repaired_volume) - vv) / vv : 0.0},
-                      {"final_change_percent", vv > 0 ? 100.0 * (get(final_volume) - vv) / vv : 0.0}});
+    meshing::ValidateOptions final_vo = vo;
+    final_vo.check_self_intersections = how == kCheckedGlobally;
+    auto final_check = stages.run("validate", [&](auto) { return meshing::validate_surface(surface, final_vo); });
+    validation["final"] = validation_json(final_check, how);
+    report["surface"]["validation"] = validation;
+    final_volume = core::enclosed_volume_per_label(surface);
+    const auto final_open = core::open_edges_per_label(surface);
+    {
+      json& s = report["surface"];
+      s["vertices"] = surface.points.size();
+      s["triangles"] = surface.triangles.size();
+      s["node_classes"] = node_class_json(surface);
+      s["open_edges"] = open_edges_json(final_open);
+      s["self_intersecting_pairs"] = final_check.self_intersecting_pairs;
+      s["self_intersections"] = how;
+      s["degenerate_triangles"] = final_check.degenerate_triangles;
+      s["wedge_violations"] = final_check.wedge_violations.size();
+      if (!zip_json.is_null()) s["junction_zip"] = zip_json;
+      if (!gap_json.is_null()) s["vertex_separation"] = gap_json;
+      if (!flip_json.is_null()) s["edge_flips"] = flip_json;
+      if (!relax_json.is_null()) s["vertex_relaxation"] = relax_json;
+      json per_pair = json::array();
+      for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
+        per_pair.push_back({{"labels", {lp[0], lp[1]}},
+                            {"names", {label_name(table, lp[0]), label_name(table, lp[1])}},
+                            {"triangles", n}});
+      }
+      s["triangles_per_interface"] = per_pair;
+      json vols = json::array();
+      for (const auto& [l, n] : voxels) {
+        if (l == 0) continue;
+        auto get = [&](const std::map<Label, double>& m) { return m.count(l) ? m.at(l) : 0.0; };
+        const double vv = n * voxel_volume;
+        vols.push_back({{"label", l},
+                        {"name", label_name(table, l)},
+                        {"voxel_mm3", vv},
+                        {"raw_mm3", get(raw_volume)},
+                        {"smoothed_mm3", get(smoothed_volume)},
+                        {"repaired_mm3", get(repaired_volume)},
+                        {"final_mm3", get(final_volume)},
+                        {"smoothing_change_percent", vv > 0 ? 100.0 * (get(repaired_volume) - vv) / vv : 0.0},
+                        {"final_change_percent", vv > 0 ? 100.0 * (get(final_volume) - vv) / vv : 0.0}});
+      }
+      s["volume_per_label"] = vols;
     }
-    s["volume_per_label"] = vols;
-  }
-  if (!final_check.wedge_violations.empty()) {
-    const Vec3& p = surface.points[final_check.wedge_violations[0][0]];
-    return fail(Status(StatusCode::kValidationFailed,
-                       "the surface folds over itself around " + std::to_string(final_check.wedge_violations.size()) +
-                           " junction edges (first near " + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
-                           ", " + std::to_string(p[2]) + " mm)"));
-  }
-  if (final_check.self_intersecting_pairs > 0 || final_check.degenerate_triangles > 0) {
-    std::string where;
-    if (!final_check.intersecting_pairs.empty()) {
-      const auto& t = surface.triangles[final_check.intersecting_pairs[0][0]];
-      const Vec3& p = surface.points[t[0]];
-      where = " (first near " + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
-              std::to_string(p[2]) + " mm)";
+    if (!final_check.wedge_violations.empty()) {
+      const Vec3& p = surface.points[final_check.wedge_violations[0][0]];
+      return (Status(StatusCode::kValidationFailed,
+                         "the surface folds over itself around " + std::to_string(final_check.wedge_violations.size()) +
+                             " junction edges (first near " + std::to_string(p[0]) + ", " + std::to_string(p[1]) +
+                             ", " + std::to_string(p[2]) + " mm)"));
     }
-    return fail(Status(StatusCode::kValidationFailed,
-                       "the surface has " + std::to_string(final_check.self_intersecting_pairs) +
-                           " self-intersecting triangle pairs and " +
-                           std::to_string(final_check.degenerate_triangles) + " degenerate triangles" + where));
-  }
-  for (const auto& [l, n] : final_open) {
-    if (n > 0) {
-      return fail(Status(StatusCode::kValidationFailed,
-                         "the boundary of label " + std::to_string(l) + " has " + std::to_string(n) + " open edges"));
+    if (final_check.self_intersecting_pairs > 0 || final_check.degenerate_triangles > 0) {
+      std::string where;
+      if (!final_check.intersecting_pairs.empty()) {
+        const auto& t = surface.triangles[final_check.intersecting_pairs[0][0]];
+        const Vec3& p = surface.points[t[0]];
+        where = " (first near " + std::to_string(p[0]) + ", " + std::to_string(p[1]) + ", " +
+                std::to_string(p[2]) + " mm)";
+      }
+      return (Status(StatusCode::kValidationFailed,
+                         "the surface has " + std::to_string(final_check.self_intersecting_pairs) +
+                             " self-intersecting triangle pairs and " +
+                             std::to_string(final_check.degenerate_triangles) + " degenerate triangles" + where));
     }
-  }
+    for (const auto& [l, n] : final_open) {
+      if (n > 0) {
+        return (Status(StatusCode::kValidationFailed,
+                           "the boundary of label " + std::to_string(l) + " has " + std::to_string(n) + " open edges"));
+      }
+    }
+    return Status::Ok();
+  };
+  if (Status st = finish_surface(); !st.ok()) return fail(st);
 
   PipelineResult result;
   // 5. Tetrahedralisation.
@@ -540,6 +553,23 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     auto tets = stages.run("tets", [&](auto progress) {
       return tetra::tetrahedralize(surface, options.tetra_options, &tr, progress);
     });
+    if (!tets.ok() && remeshed) {
+      // TetGen 1.5 can fail (or abort) on exactly degenerate point sets that the relaxation
+      // can make in flat regions; the surface from before the flips and the relaxation is a
+      // valid surface too: use it rather than give up.
+      report["surface"]["remesh_fallback"] = {
+          {"reason", tets.status().message()},
+          {"note", "TetGen failed on the surface after the edge flips and the relaxation; the tets are built on the surface from before them"}};
+      surface = pre_remesh;
+      report["surface"].erase("edge_flips");
+      report["surface"].erase("vertex_relaxation");
+      flip_json = json();
+      relax_json = json();
+      if (Status st = finish_surface(); !st.ok()) return fail(st);
+      tets = stages.run("tets", [&](auto progress) {
+        return tetra::tetrahedralize(surface, options.tetra_options, &tr, progress);
+      });
+    }
     if (!tets.ok()) return fail(tets.status());
     result.tets = std::move(tets).value();
     json slivers = json::object();

@@ -196,6 +196,32 @@ TEST(FeQuality, PatchFlipsAndRelaxationReduceBadTets) {
   fs::remove_all(out);
 }
 
+// When TetGen fails on the surface the flips and the relaxation made (TetGen 1.5 aborts on some
+// exactly degenerate point sets), the run falls back to the surface from before them; when it
+// fails on that too, the run fails cleanly with exit 5 and report.failed.json.
+TEST(FeQuality, TetgenFailureAfterRemeshingFallsBackToTheSurfaceBefore) {
+  const fs::path out = temp_dir("fallback");
+  const RunResult once = run_command("LABELMESH_TEST_TETGEN_ABORTS=once " + std::string(LABELMESH_CLI) +
+                                     " demo --size 24 -q -o " + (out / "once").string());
+  ASSERT_EQ(once.code, 0) << once.output;
+  const json rep = read_json(out / "once" / "report.json");
+  ASSERT_TRUE(rep["surface"].contains("remesh_fallback")) << rep["surface"].dump();
+  EXPECT_NE(rep["surface"]["remesh_fallback"]["reason"].get<std::string>().find("aborted"), std::string::npos);
+  EXPECT_FALSE(rep["surface"].contains("edge_flips"));
+  EXPECT_GT(rep["tets"]["count"].get<int>(), 0);
+  EXPECT_TRUE(fs::exists(out / "once" / "tets.vtu"));
+  // The fallback surface is the one written and the one the tets fill.
+  for (const json& l : rep["tets"]["per_label"])
+    EXPECT_NEAR(l["volume_mm3"].get<double>(), l["surface_volume_mm3"].get<double>(), 1e-9 * l["surface_volume_mm3"].get<double>());
+  const RunResult always = run_command("LABELMESH_TEST_TETGEN_ABORTS=1 " + std::string(LABELMESH_CLI) +
+                                       " demo --size 24 -q -o " + (out / "always").string());
+  EXPECT_EQ(always.code, 5) << always.output;
+  EXPECT_NE(always.output.find("aborted"), std::string::npos) << always.output;
+  EXPECT_FALSE(fs::exists(out / "always" / "tets.vtu"));
+  EXPECT_TRUE(fs::exists(out / "always" / "report.failed.json"));
+  fs::remove_all(out);
+}
+
 TEST(FeQuality, RequireMinDihedralFailsWithExit5AndListsBadTets) {
   const fs::path out = temp_dir("require");
   const RunResult r = cli("demo --size 24 -q -o " + out.string() + " --require-min-dihedral 60");

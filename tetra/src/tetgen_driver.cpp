@@ -85,6 +85,13 @@ bool write_all(int fd, const void* data, std::size_t bytes) {
 // sends the mesh back through a pipe; a child killed by a signal becomes TetGen code
 // kTetgenAborted, which the callers report as a failed tetrahedralisation (exit 5).
 void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
+  // Test hook (tests/tetra/tetrahedralize_test.cpp, tests/pipelines/fe_test.cpp): "1" makes
+  // every child die as TetGen's failed asserts make it die, "once" only the next one.
+  bool test_abort = false;
+  if (const char* e = std::getenv("LABELMESH_TEST_TETGEN_ABORTS")) {
+    test_abort = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0;
+    if (std::strcmp(e, "once") == 0) ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+  }
   int fds[2];
   if (::pipe(fds) != 0) throw 2;
   std::fflush(nullptr);
@@ -96,9 +103,7 @@ void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
   }
   if (pid == 0) {  // the child: TetGen, then the result down the pipe, then _exit
     ::close(fds[0]);
-    // Test hook (tests/tetra/tetrahedralize_test.cpp): make the child die as TetGen's failed
-    // asserts make it die, so that the parent's handling of that can be tested.
-    if (const char* e = std::getenv("LABELMESH_TEST_TETGEN_ABORTS"); e && *e == '1') std::abort();
+    if (test_abort) std::abort();
     Header h{};
     try {
       run_stages(b, in, out);
