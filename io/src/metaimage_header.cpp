@@ -24,6 +24,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <vector>
 
 namespace labelmesh::io::detail {
 namespace {
@@ -152,11 +153,51 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     // A file pattern ("slice%03d.raw 1 40 1") or "LIST": MetaIO splits it into words of at most
     // 79 characters (MET_StringToWordArray, new char[80]) and overflows that buffer on a longer
     // one (found by fuzz_metaimage).
-    if (name.find('%') != std::string::npos || name.rfind("LIST", 0) == 0) {
-      std::istringstream words(name);
-      for (std::string w; words >> w;)
+    const bool pattern = name.find('%') != std::string::npos, list = !pattern && name.rfind("LIST", 0) == 0;
+    if (pattern || list) {
+      std::vector<std::string> words;
+      {
+        std::istringstream in(name);
+        for (std::string w; in >> w;) words.push_back(w);
+      }
+      for (const std::string& w : words)
         if (w.size() >= 80)
           return InvalidInput(path + ": ElementDataFile pattern has a word longer than the 79 characters MetaIO reads");
+      // MetaIO then prints file names with the pattern (sprintf) and steps from the first to
+      // the last index by the step; a step of 0 divided by zero (found by fuzz_metaimage) and
+      // any other conversion than one integer one would read memory that is not there. So:
+      // "NAME%0Nd.EXT FIRST LAST [STEP]" with 0 <= FIRST <= LAST, STEP >= 1, at most 100000
+      // files; or "LIST" or "LIST ND" with 1 <= N <= NDims.
+      const auto integer = [](const std::string& w, long long& v) {
+        if (w.empty() || w.size() > 9 || !std::all_of(w.begin(), w.end(), [](char c) { return c >= '0' && c <= '9'; }))
+          return false;
+        v = std::stoll(w);
+        return true;
+      };
+      if (pattern) {
+        const std::string& f = words.empty() ? name : words[0];
+        const auto at = f.find('%');
+        std::size_t k = at + 1;
+        while (k < f.size() && f[k] >= '0' && f[k] <= '9') ++k;
+        long long first = 0, last = 0, step = 1;
+        const bool ok_format = words.size() >= 3 && words.size() <= 4 && f.find('%', at + 1) == std::string::npos &&
+                               k < f.size() && f[k] == 'd' && k - at <= 3;
+        const bool ok_range = ok_format && integer(words[1], first) && integer(words[2], last) &&
+                              (words.size() < 4 || integer(words[3], step)) && step >= 1 && first <= last &&
+                              (last - first) / step < 100000;
+        if (!ok_range)
+          return InvalidInput(path + ": ElementDataFile '" + name.substr(0, 60) +
+                              "' is not a file pattern labelmesh reads (NAME%0Nd.EXT FIRST LAST [STEP], one integer field)");
+      } else {
+        long long nd = 0, dims = 0;
+        const bool ok = words[0] == "LIST" &&
+                        (words.size() == 1 ||
+                         (words.size() == 2 && words[1].size() >= 2 && (words[1].back() == 'D' || words[1].back() == 'd') &&
+                          integer(words[1].substr(0, words[1].size() - 1), nd) && keys.count("NDims") &&
+                          integer(keys["NDims"], dims) && nd >= 1 && nd <= dims));
+        if (!ok)
+          return InvalidInput(path + ": ElementDataFile '" + name.substr(0, 60) + "' is not LIST or LIST ND (N up to NDims)");
+      }
     }
   }
   if (!keys.count("ElementDataFile") || !keys.count("DimSize") || !keys.count("ElementType"))

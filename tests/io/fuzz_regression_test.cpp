@@ -125,7 +125,7 @@ const FuzzCase kCases[] = {
     "entType = MET_UCHAR\nElementDataFile = LOCAL\x90%\x01\x00\xd0`\x00\x00""b`\x04\x92\x0c"
     "@\x06""1\x03\xa9\\\x00\x0c\xf9\x00g",
          291),
-     StatusCode::kIoError},
+     StatusCode::kInvalidInput},  // its ElementDataFile "LOCAL\x90%..." is a malformed pattern
     {"metaimage-crash-d167dec9d5a3", ".mha",
      std::string(
     "\xff\xff\xff\xff\xff\xff\xff\xff\xffObjectType = Image\nNDims = 3\nB = 1 0 0 0 ing = 0"
@@ -136,6 +136,16 @@ const FuzzCase kCases[] = {
     "\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8auE\nBOCAL\nx\x9c""c```b`f`\x04\x92\x0c"
     "`\x12\xc4""f\x80\x8a""00\xd0\\\x16\x00\x19\x8c\x00g",
          270),
+     StatusCode::kInvalidInput},
+    {"metaimage-crash-578faa696262", ".mha",
+     std::string(
+    "\xff\xff\xff\xff\xff\xff\xff\xff\xffObjectType = Image\nNDims = 3\nB = 1 0 0 0 ing = 0"
+    ".5 0.5 1.2\nDimSize = 4 4 4\nElementType = MET_SHORT\nElementDataFile = L{{{{{{{{{{{{{"
+    "{{{{{%{{{{{{{{{{{{{\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a"
+    "\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8a\x8aims = 3\nB = 1 0 0"
+    " 0 ing = 0.5 0.5 1.2\nDimSize = 4 4 4\nEleme`b`f`\x04\x92\x0c`\x12\xc4""f\x80\x8a""00\xd0"
+    "\\\x16\x00\x19\x8c\x00g",
+         276),
      StatusCode::kInvalidInput},
 };
 
@@ -244,6 +254,36 @@ TEST(FuzzRegression, MetaImageHeaderSpelledAsMetaIOAllowsStillReads) {
   EXPECT_DOUBLE_EQ(img->volume.spacing[2], 2.0);
   EXPECT_EQ(img->volume.at(1, 2, 0), 2);
   EXPECT_EQ(img->volume.at(1, 2, 2), 7);
+}
+
+// metaimage-crash-578faa696262 (CI's fuzz run): an ElementDataFile "pattern" whose range words
+// are not numbers made MetaIO divide by zero. Malformed patterns and LISTs are refused; a slice
+// pattern and a LIST as MetaIO writes them still read.
+TEST(FuzzRegression, MetaImageFilePatternsAreCheckedAndGoodOnesRead) {
+  const std::string head = "ObjectType = Image\nNDims = 3\nBinaryData = True\nDimSize = 2 2 3\nElementType = MET_UCHAR\n";
+  for (const std::string bad : {"s%d.raw 1 3 0", "s%d.raw = 3", "s%s.raw 1 3 1", "s%d%d.raw 1 3 1", "s%d.raw 3 1 1",
+                                "s%d.raw", "s%00005d.raw 1 3 1", "LIST 0D", "LIST 9D", "LISTX", "LIST 2D extra"}) {
+    SCOPED_TRACE(bad);
+    expect_clean_error(".mhd", head + "ElementDataFile = " + bad + "\n", StatusCode::kInvalidInput, "ElementDataFile");
+  }
+  testing::TempDir dir;
+  for (int k = 1; k <= 3; ++k) {
+    std::string slice(4, '\0');
+    slice[k % 4] = static_cast<char>(k);
+    testing::write_bytes(dir.file("s0" + std::to_string(k) + ".raw"), slice);
+  }
+  const std::string pattern = dir.file("pattern.mhd"), list = dir.file("list.mhd");
+  testing::write_bytes(pattern, head + "ElementDataFile = s%02d.raw 1 3 1\n");
+  testing::write_bytes(list, head + "ElementDataFile = LIST 2D\ns01.raw\ns02.raw\ns03.raw\n");
+  for (const std::string& path : {pattern, list}) {
+    SCOPED_TRACE(path);
+    auto img = read_label_image(path);
+    ASSERT_TRUE(img.ok()) << img.status().message();
+    EXPECT_EQ(img->volume.dims[2], 3);
+    EXPECT_EQ(img->volume.at(1, 0, 0), 1);  // slice 1: byte 1
+    EXPECT_EQ(img->volume.at(0, 1, 1), 2);  // slice 2: byte 2
+    EXPECT_EQ(img->volume.at(1, 1, 2), 3);  // slice 3: byte 3
+  }
 }
 
 TEST(FuzzRegression, FoundInputsGiveACleanError) {
