@@ -88,8 +88,11 @@ MetaHeader scan_metaimage_header(std::istream& in) {
     // At the end of the file MetaIO still marks the key defined, with an empty value (an
     // "ElementDataFile = " at the very end made it open the header's folder as data).
     std::string value;
-    for (; c != EOF && c != '\n'; c = in.get()) value.push_back(static_cast<char>(c));
-    if (value.size() >= 500) header.overlong = true;
+    for (; c != EOF && c != '\n' && value.size() < 500; c = in.get()) value.push_back(static_cast<char>(c));
+    if (value.size() >= 500) {  // refused (see overlong); no need to read a binary blob to its end
+      header.overlong = true;
+      break;
+    }
     value.resize(std::strlen(value.c_str()));  // what MetaIO's C strings and >> see
     // MetaIO strips trailing white space and unprintable characters from string values.
     while (!value.empty() && (!std::isprint(static_cast<unsigned char>(value.back())) ||
