@@ -17,6 +17,8 @@
 #include "labelmesh/meshing/distance.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
 #include <array>
@@ -41,43 +43,60 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+struct Box {
+  Vec3 lo, hi;
+};
+inline Box box_of(const Vec3& a, const Vec3& b, const Vec3& c) {
+  Box r;
+  for (int i = 0; i < 3; ++i) {
+    r.lo[i] = std::min({a[i], b[i], c[i]});
+    r.hi[i] = std::max({a[i], b[i], c[i]});
+  }
+  return r;
+}
 
-// Uniform grid over the target's triangles, cells in one CSR array.
+
+// Uniform grid over the target's triangles, cells in one CSR array. The grid keeps only the ids
+// of the target's non-degenerate triangles and reads corners from the target's points: copying
+// corners and boxes (120 bytes a triangle) made the build page-fault bound (1.0 s of 1.6 s on a
+// 2 M-triangle surface).
 class DistanceGrid {
  public:
-  struct Tri {
-    Vec3 a, b, c;
-    Vec3 lo, hi;
-  };
-
   // False when `to` has no non-degenerate triangle.
   bool build(const SurfaceMesh& to) {
+    to_ = &to;
     tris_.clear();
     tris_.reserve(to.triangles.size());
     double edge_sum = 0;
-    for (const auto& t : to.triangles) {
-      const Vec3 &a = to.points[t[0]], &b = to.points[t[1]], &c = to.points[t[2]];
-      if (CGAL::collinear(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
+    Vec3 hi{0, 0, 0};
+    bool first = true;
+    for (std::size_t t = 0; t < to.triangles.size(); ++t) {
+      const auto& tri = to.triangles[t];
+      const Vec3 &a = to.points[tri[0]], &b = to.points[tri[1]], &c = to.points[tri[2]];
+      const Vec3 u = sub(b, a), v = sub(c, a);
+      const Vec3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+      // Far from collinear in doubles (the cross product's relative round-off is ~1e-15), or
+      // not collinear by the exact predicate.
+      const double uu = dot(u, u), vv = dot(v, v);
+      if (!(dot(n, n) > 1e-20 * uu * vv) &&
+          CGAL::collinear(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
                           K::Point_3(c[0], c[1], c[2]))) {
         continue;
       }
-      Tri r{a, b, c, a, a};
-      for (int i = 0; i < 3; ++i) {
-        r.lo[i] = std::min({a[i], b[i], c[i]});
-        r.hi[i] = std::max({a[i], b[i], c[i]});
+      const Box box = box_of(a, b, c);
+      if (first) {
+        lo_ = box.lo;
+        hi = box.hi;
+        first = false;
       }
-      edge_sum += std::sqrt(dot(sub(b, a), sub(b, a)));
-      tris_.push_back(r);
+      for (int i = 0; i < 3; ++i) {
+        lo_[i] = std::min(lo_[i], box.lo[i]);
+        hi[i] = std::max(hi[i], box.hi[i]);
+      }
+      edge_sum += std::sqrt(uu);
+      tris_.push_back(static_cast<std::int32_t>(t));
     }
     if (tris_.empty()) return false;
-    lo_ = tris_[0].lo;
-    Vec3 hi = tris_[0].hi;
-    for (const Tri& r : tris_) {
-      for (int i = 0; i < 3; ++i) {
-        lo_[i] = std::min(lo_[i], r.lo[i]);
-        hi[i] = std::max(hi[i], r.hi[i]);
-      }
-    }
     // Cells about 1.5 mean edges, but at most about 4 cells per triangle.
     const double n = static_cast<double>(tris_.size());
     const Vec3 ext = sub(hi, lo_);
@@ -99,7 +118,8 @@ class DistanceGrid {
     inv_ = 1.0 / h;
     const std::int64_t cells = dims_[0] * dims_[1] * dims_[2];
     begin_.assign(static_cast<std::size_t>(cells + 1), 0);
-    auto for_cells = [&](const Tri& r, auto&& f) {
+    auto for_cells = [&](std::int32_t t, auto&& f) {
+      const Box r = box(t);
       std::int64_t c0[3], c1[3];
       for (int i = 0; i < 3; ++i) {
         c0[i] = cell(r.lo[i], i);
@@ -109,12 +129,12 @@ class DistanceGrid {
         for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
           for (std::int64_t x = c0[0]; x <= c1[0]; ++x) f((z * dims_[1] + y) * dims_[0] + x);
     };
-    for (const Tri& r : tris_) for_cells(r, [&](std::int64_t c) { ++begin_[c + 1]; });
+    for (const std::int32_t t : tris_) for_cells(t, [&](std::int64_t c) { ++begin_[c + 1]; });
     for (std::int64_t c = 0; c < cells; ++c) begin_[c + 1] += begin_[c];
     refs_.resize(static_cast<std::size_t>(begin_[cells]));
     std::vector<std::int64_t> fill(begin_.begin(), begin_.end() - 1);
-    for (std::size_t t = 0; t < tris_.size(); ++t) {
-      for_cells(tris_[t], [&](std::int64_t c) { refs_[fill[c]++] = static_cast<std::int32_t>(t); });
+    for (std::size_t k = 0; k < tris_.size(); ++k) {
+      for_cells(tris_[k], [&](std::int64_t c) { refs_[fill[c]++] = static_cast<std::int32_t>(k); });
     }
     return true;
   }
@@ -149,14 +169,16 @@ class DistanceGrid {
         const std::int32_t t = refs_[k];
         if (seen[t] == stamp) continue;
         seen[t] = stamp;
-        const Tri& r = tris_[t];
+        const auto& tri = to_->triangles[tris_[t]];
+        const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
+        const Box r = box_of(ta, tb, tc);
         double b2 = 0;
         for (int i = 0; i < 3; ++i) {
           const double d = p[i] < r.lo[i] ? r.lo[i] - p[i] : (p[i] > r.hi[i] ? p[i] - r.hi[i] : 0.0);
           b2 += d * d;
         }
         if (b2 >= best) continue;
-        best = std::min(best, detail::squared_distance_to_triangle(p, r.a, r.b, r.c));
+        best = std::min(best, detail::squared_distance_to_triangle(p, ta, tb, tc));
       }
     };
     visit_cell(pc[0], pc[1], pc[2]);
@@ -208,12 +230,17 @@ class DistanceGrid {
   }
 
  private:
+  Box box(std::int32_t t) const {
+    const auto& tri = to_->triangles[t];
+    return box_of(to_->points[tri[0]], to_->points[tri[1]], to_->points[tri[2]]);
+  }
   std::int64_t cell(double x, int i) const {
     const double c = std::floor((x - lo_[i]) * inv_);
     return static_cast<std::int64_t>(std::clamp(c, 0.0, static_cast<double>(dims_[i] - 1)));
   }
 
-  std::vector<Tri> tris_;
+  const SurfaceMesh* to_ = nullptr;
+  std::vector<std::int32_t> tris_;  // ids of the target's non-degenerate triangles
   Vec3 lo_{0, 0, 0};
   double h_ = 1, inv_ = 1;
   std::int64_t dims_[3] = {1, 1, 1};
@@ -256,10 +283,20 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
   const std::int64_t chunks = (total + kChunk - 1) / kChunk;
   std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
   std::atomic<double> shared_worst{0.0};  // squared; only ever a distance some sample has
+  // Visited-triangle marks, one array per worker thread, reused by all its chunks (one array per
+  // chunk was a fresh allocation of the target's size per 4096 samples: on a 13.7 M-triangle
+  // atlas surface that zero-filled ~160 GB and took 159 s of page faults).
+  struct Scratch {
+    std::vector<std::uint32_t> seen;
+    std::uint32_t stamp = 0;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
   core::parallel_for_chunks(
       0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
-        std::vector<std::uint32_t> seen(grid.triangles(), 0);
-        std::uint32_t stamp = 0;
+        Scratch& local = scratch.local();
+        if (local.seen.size() != grid.triangles()) local.seen.assign(grid.triangles(), 0);
+        std::vector<std::uint32_t>& seen = local.seen;
+        std::uint32_t& stamp = local.stamp;
         for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
           const std::int64_t end = std::min(total, (ch + 1) * kChunk);
           Vec3 prev{0, 0, 0};
