@@ -81,19 +81,58 @@ double score(const Range& r) {
 InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::array<std::int32_t, 3>>& surface_faces,
                                       const InsertionOptions& options) {
   InsertionReport report;
+  auto shape = [&](const Tet& v) {
+    return dihedral_range(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]);
+  };
+  auto is_very_bad = [](const Range& s) { return !(s.det > 0) || s.min_deg < 5.0; };
+  auto is_bad = [&](const Range& s) {
+    return !(s.det > 0) || s.min_deg < options.min_dihedral_deg || s.max_deg > options.max_dihedral_deg;
+  };
+  const auto n_tets = static_cast<std::int64_t>(mesh.tets.size());
+  const std::size_t n_points = mesh.points.size();
+
+  // The work happens near the bad tets (0.6% of an atlas's 1.5 M tets): only the tets within two
+  // vertex rings of them (the `region`) get face and vertex adjacency. Indexing every face of
+  // every tet was a hash map of 4 x 7 M faces and most of the pass's time and memory on an atlas.
+  // A cavity is a ring of face neighbours of a bad tet (inside the region: ring 1 shares a vertex
+  // with the tet, ring 2 with ring 1) or the star of one of its vertices, which is moved; a
+  // vertex is only moved when all of its tets are in the region (`complete`), so the re-placed
+  // star is the vertex's whole star. New tets, made in a cavity, are in the region too.
+  std::vector<char> alive(mesh.tets.size(), 1);
+  std::vector<char> mark(n_points, 0);  // 1: vertex of a bad tet, 2: vertex of a ring-1 tet
+  for (std::int64_t t = 0; t < n_tets; ++t) {
+    if (!is_bad(shape(mesh.tets[t]))) continue;
+    for (std::int32_t x : mesh.tets[t]) mark[x] = 1;
+  }
+  for (std::int64_t t = 0; t < n_tets; ++t) {
+    const Tet& v = mesh.tets[t];
+    if (mark[v[0]] != 1 && mark[v[1]] != 1 && mark[v[2]] != 1 && mark[v[3]] != 1) continue;
+    for (std::int32_t x : v) mark[x] = mark[x] == 1 ? 1 : 2;
+  }
+  std::vector<std::int64_t> region;
+  for (std::int64_t t = 0; t < n_tets; ++t) {
+    const Tet& v = mesh.tets[t];
+    if (mark[v[0]] || mark[v[1]] || mark[v[2]] || mark[v[3]]) region.push_back(t);
+  }
+  // complete[x]: every tet of x is in the region (x is a vertex of a bad or a ring-1 tet).
+  std::vector<char> complete(n_points, 0);
+  for (std::size_t x = 0; x < n_points; ++x) complete[x] = mark[x] != 0;
+  mark.clear();
+  mark.shrink_to_fit();
+
   std::unordered_set<FaceKey, KeyHash> on_surface;
-  std::vector<char> surface_point(mesh.points.size(), 0);
+  std::vector<char> surface_point(n_points, 0);
   for (const auto& f : surface_faces) {
     on_surface.insert(sorted(f[0], f[1], f[2]));
     for (std::int32_t v : f) surface_point[v] = 1;
   }
-  std::vector<std::vector<std::int64_t>> vertex_tets(mesh.points.size());
-  std::vector<char> alive(mesh.tets.size(), 1);
+  std::unordered_map<std::int32_t, std::vector<std::int64_t>> vertex_tets;
   std::unordered_map<FaceKey, std::array<std::int64_t, 2>, KeyHash> faces;
-  faces.reserve(mesh.tets.size() * 3);
+  faces.reserve(region.size() * 3);
   auto add_tet = [&](std::int64_t t) {
     const Tet& v = mesh.tets[t];
-    for (std::int32_t x : v) vertex_tets[x].push_back(t);
+    for (std::int32_t x : v)
+      if (complete[x]) vertex_tets[x].push_back(t);
     for (const auto& f : kFace) {
       auto [it, fresh] = faces.try_emplace(sorted(v[f[0]], v[f[1]], v[f[2]]), std::array<std::int64_t, 2>{-1, -1});
       (it->second[0] < 0 ? it->second[0] : it->second[1]) = t;
@@ -110,18 +149,11 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
     }
     alive[t] = 0;
   };
-  for (std::int64_t t = 0; t < static_cast<std::int64_t>(mesh.tets.size()); ++t) add_tet(t);
-  auto shape = [&](const Tet& v) {
-    return dihedral_range(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]);
-  };
-  auto is_very_bad = [](const Range& s) { return !(s.det > 0) || s.min_deg < 5.0; };
-  auto is_bad = [&](const Range& s) {
-    return !(s.det > 0) || s.min_deg < options.min_dihedral_deg || s.max_deg > options.max_dihedral_deg;
-  };
+  for (std::int64_t t : region) add_tet(t);
 
   for (int round = 0; round < options.rounds; ++round) {
     std::vector<std::pair<double, std::int64_t>> bad;
-    for (std::int64_t t = 0; t < static_cast<std::int64_t>(mesh.tets.size()); ++t) {
+    for (std::int64_t t : region) {
       if (!alive[t]) continue;
       const Range s = shape(mesh.tets[t]);
       if (is_bad(s)) bad.push_back({score(s), t});
@@ -137,7 +169,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
       // vertex), then the tet with 1 and 2 rings of neighbours (a new vertex).
       std::vector<std::int32_t> interior;
       for (std::int32_t x : mesh.tets[t])
-        if (!surface_point[x]) interior.push_back(x);
+        if (!surface_point[x] && complete[x]) interior.push_back(x);
       const int attempts = static_cast<int>(interior.size()) + 2;
       for (int attempt = 0; attempt < attempts && !done; ++attempt) {
         std::vector<std::int64_t> cavity;
@@ -266,14 +298,15 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         const auto pid = static_cast<std::int32_t>(mesh.points.size());
         mesh.points.push_back(best_p);
         surface_point.push_back(0);
-        vertex_tets.emplace_back();
+        complete.push_back(1);
         const Label label = mesh.labels[t];
         for (std::int64_t c : cavity) remove_tet(c);
         for (const auto& f : bfaces) {
           mesh.tets.push_back({f[0], f[2], f[1], pid});
           mesh.labels.push_back(label);
           alive.push_back(1);
-          add_tet(static_cast<std::int64_t>(mesh.tets.size()) - 1);
+          region.push_back(static_cast<std::int64_t>(mesh.tets.size()) - 1);
+          add_tet(region.back());
         }
         ++report.replaced;
         ++replaced_this_round;

@@ -62,36 +62,78 @@ double det(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
 }
 
+// Tet point ids of the surface triangles' corners, found by position (-Y keeps surface points
+// bit-exact): one sorted array of the tet points and a binary search per corner, instead of a
+// std::map of every point. Empty when a corner is not a tet point (`missing` is then its triangle).
+std::vector<std::array<std::int32_t, 3>> surface_face_ids(const SurfaceMesh& surface, const TetMesh& mesh,
+                                                          std::int64_t& missing) {
+  std::vector<std::int32_t> order(mesh.points.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::int32_t>(i);
+  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+    return mesh.points[a] < mesh.points[b] || (mesh.points[a] == mesh.points[b] && a < b);
+  });
+  std::vector<std::array<std::int32_t, 3>> out;
+  out.reserve(surface.triangles.size());
+  missing = -1;
+  for (std::size_t s = 0; s < surface.triangles.size(); ++s) {
+    std::array<std::int32_t, 3> id{};
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = surface.points[surface.triangles[s][k]];
+      auto it = std::lower_bound(order.begin(), order.end(), p,
+                                 [&](std::int32_t a, const Vec3& q) { return mesh.points[a] < q; });
+      if (it == order.end() || mesh.points[*it] != p) {
+        missing = static_cast<std::int64_t>(s);
+        return {};
+      }
+      id[k] = *it;  // the first of equal points, as std::map::emplace kept
+    }
+    out.push_back(id);
+  }
+  return out;
+}
+
 // Checks that every surface triangle is a face of `mesh` with labels[0] behind and labels[1] in
-// front (background = no tet), that tets are positive, and returns "" or what is wrong.
-std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh) {
-  std::map<Vec3, std::int32_t> by_position;
-  for (std::size_t i = 0; i < mesh.points.size(); ++i) by_position.emplace(mesh.points[i], static_cast<std::int32_t>(i));
-  std::unordered_map<FaceKey, std::vector<std::pair<std::int32_t, int>>, KeyHash> faces;
+// front (background = no tet), that tets are positive, and returns "" or what is wrong. Only the
+// surface's faces are indexed (a hash map of ~1/20 of the tet faces), and each tet face is looked
+// up in it. `ids`: the surface triangles as tet point ids, for the insertion.
+std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh,
+                             std::vector<std::array<std::int32_t, 3>>* ids = nullptr) {
+  std::int64_t missing = -1;
+  std::vector<std::array<std::int32_t, 3>> face_ids = surface_face_ids(surface, mesh, missing);
+  if (missing >= 0) return "surface point of triangle " + std::to_string(missing) + " is not a tet vertex";
+  std::unordered_map<FaceKey, std::int32_t, KeyHash> index;
+  index.reserve(face_ids.size());
+  for (std::size_t s = 0; s < face_ids.size(); ++s) {
+    const auto& f = face_ids[s];
+    index.emplace(sorted(f[0], f[1], f[2]), static_cast<std::int32_t>(s));
+  }
+  // Per surface triangle, the (tet, face) pairs that have it: at most 2 are stored, `count` counts.
+  std::vector<std::array<std::pair<std::int64_t, int>, 2>> owners(face_ids.size(), {{{-1, 0}, {-1, 0}}});
+  std::vector<std::int32_t> count(face_ids.size(), 0);
   static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     const Tet& v = mesh.tets[t];
     if (!(det(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) > 0))
       return "tet " + std::to_string(t) + " is not positively oriented";
-    for (int f = 0; f < 4; ++f)
-      faces[sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]])].push_back({static_cast<std::int32_t>(t), f});
-  }
-  for (std::size_t s = 0; s < surface.triangles.size(); ++s) {
-    std::array<std::int32_t, 3> id{};
-    for (int k = 0; k < 3; ++k) {
-      auto it = by_position.find(surface.points[surface.triangles[s][k]]);
-      if (it == by_position.end()) return "surface point of triangle " + std::to_string(s) + " is not a tet vertex";
-      id[k] = it->second;
+    for (int f = 0; f < 4; ++f) {
+      auto it = index.find(sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]));
+      if (it == index.end()) continue;
+      const std::int32_t s = it->second;
+      if (count[s] < 2) owners[s][count[s]] = {static_cast<std::int64_t>(t), f};
+      ++count[s];
     }
-    auto it = faces.find(sorted(id[0], id[1], id[2]));
-    if (it == faces.end()) return "surface triangle " + std::to_string(s) + " is not a tet face";
+  }
+  for (std::size_t s = 0; s < face_ids.size(); ++s) {
+    const auto& id = face_ids[s];
+    if (count[s] == 0) return "surface triangle " + std::to_string(s) + " is not a tet face";
     const LabelPair lp = surface.labels[s];
-    const std::size_t expected = lp[1] == 0 ? 1 : 2;
-    if (it->second.size() != expected)
-      return "surface triangle " + std::to_string(s) + " has " + std::to_string(it->second.size()) + " tets, expected " +
+    const std::int32_t expected = lp[1] == 0 ? 1 : 2;
+    if (count[s] != expected)
+      return "surface triangle " + std::to_string(s) + " has " + std::to_string(count[s]) + " tets, expected " +
              std::to_string(expected);
     const Vec3 &A = mesh.points[id[0]], &B = mesh.points[id[1]], &C = mesh.points[id[2]];
-    for (const auto& [t, f] : it->second) {
+    for (std::int32_t o = 0; o < count[s]; ++o) {
+      const auto [t, f] = owners[s][o];
       const Vec3& D = mesh.points[mesh.tets[t][f]];
       const Label want = det(A, B, C, D) > 0 ? lp[1] : lp[0];
       if (mesh.labels[t] != want)
@@ -99,6 +141,7 @@ std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh) {
                std::to_string(mesh.labels[t]) + ", expected " + std::to_string(want);
     }
   }
+  if (ids) *ids = std::move(face_ids);
   return "";
 }
 
@@ -149,7 +192,8 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   SliverPassReport& r = report ? *report : local;
   r = SliverPassReport{};
   r.tets_before = static_cast<std::int64_t>(tets.tets.size());
-  if (std::string bad = check_conformity(surface, tets); !bad.empty()) {
+  std::vector<std::array<std::int32_t, 3>> surface_faces;
+  if (std::string bad = check_conformity(surface, tets, &surface_faces); !bad.empty()) {
     // TetGen does not always keep every surface triangle as a face (itk_KmeansT1PrelimSeg, 10k
     // pieces): the pass then has no surface to keep, and leaves the tets as they are.
     r.kept_input = true;
@@ -159,15 +203,22 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   }
 
   // Bad tets and the target edge length.
+  // The edge lengths only set CGAL's target (their median); the insertion does not need them.
+  const bool cgal = options.method != SliverMethod::kInsertion;
   std::vector<double> lengths;
-  lengths.reserve(tets.tets.size() * 6);
+  if (cgal) lengths.reserve(tets.tets.size() * 6);
   std::vector<Vec3> bad_centroids;
   double min_before = 180, max_before = 0;
-  for (const Tet& t : tets.tets) {
+  std::vector<double> volume_before;  // per label, indexed by label (labels are > 0, checked below)
+  for (std::size_t i = 0; i < tets.tets.size(); ++i) {
+    const Tet& t = tets.tets[i];
     const TetShape s = tet_shape(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
+    const auto l = static_cast<std::size_t>(std::max<Label>(0, tets.labels[i]));
+    if (volume_before.size() <= l) volume_before.resize(l + 1, 0.0);
+    volume_before[l] += s.volume;
     min_before = std::min(min_before, s.min_dihedral_deg);
     max_before = std::max(max_before, s.max_dihedral_deg);
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < 4 && cgal; ++i)
       for (int j = i + 1; j < 4; ++j) {
         const Vec3 &a = tets.points[t[i]], &b = tets.points[t[j]];
         lengths.push_back(std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])));
@@ -189,20 +240,16 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
     r.note = "no bad tets";
     return tets;
   }
-  std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
-  const double target = options.target_edge_length > 0 ? options.target_edge_length : lengths[lengths.size() / 2];
+  double target = options.target_edge_length;
+  if (cgal && !(target > 0)) {
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    target = lengths[lengths.size() / 2];
+  }
   lengths.clear();
   lengths.shrink_to_fit();
 
   TetMesh result;
-  if (options.method == SliverMethod::kInsertion) {
-    std::map<Vec3, std::int32_t> by_position;
-    for (std::size_t i = 0; i < tets.points.size(); ++i) by_position.emplace(tets.points[i], static_cast<std::int32_t>(i));
-    std::vector<std::array<std::int32_t, 3>> surface_faces;
-    surface_faces.reserve(surface.triangles.size());
-    for (const auto& tri : surface.triangles)  // conformity was checked above: all are found
-      surface_faces.push_back({by_position.at(surface.points[tri[0]]), by_position.at(surface.points[tri[1]]),
-                               by_position.at(surface.points[tri[2]])});
+  if (!cgal) {
     result = tets;
     internal::InsertionOptions io;
     io.min_dihedral_deg = options.min_dihedral_deg;
@@ -299,24 +346,37 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
     return tets;
   };
   if (std::string bad = check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
-  const TetMeasures before = measure_tets(tets), after = measure_tets(result);
-  for (const auto& [l, v] : before.volume_per_label) {
-    const double w = after.volume_per_label.count(l) ? after.volume_per_label.at(l) : 0.0;
+  // One pass over the result: volume per label, worst angles (over positive tets, as
+  // measure_tets), and the bad count.
+  std::vector<double> volume_after(volume_before.size(), 0.0);
+  double min_after = 180, max_after = 0;
+  std::int64_t bad_after = 0;
+  for (std::size_t i = 0; i < result.tets.size(); ++i) {
+    const Tet& t = result.tets[i];
+    const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
+    const Label l = result.labels[i];
+    if (l < 0 || static_cast<std::size_t>(l) >= volume_after.size())
+      return keep_input("remeshed tets rejected: a tet has label " + std::to_string(l) + ", which the input has not");
+    volume_after[static_cast<std::size_t>(l)] += sh.volume;
+    if (sh.volume > 0) {
+      min_after = std::min(min_after, sh.min_dihedral_deg);
+      max_after = std::max(max_after, sh.max_dihedral_deg);
+    }
+    if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) ++bad_after;
+  }
+  for (std::size_t l = 0; l < volume_before.size(); ++l) {
+    const double v = volume_before[l], w = volume_after[l];
     if (std::abs(w - v) > 1e-9 * std::abs(v))
       return keep_input("remeshed tets rejected: label " + std::to_string(l) + " volume changed from " +
                         std::to_string(v) + " to " + std::to_string(w) + " mm^3");
   }
-  if (score(after.min_dihedral_deg, after.max_dihedral_deg) < score(min_before, max_before))
-    return keep_input("remeshed tets rejected: the worst dihedral angles got worse (" + std::to_string(after.min_dihedral_deg) +
-                      "/" + std::to_string(after.max_dihedral_deg) + " deg, " + std::to_string(result.tets.size()) + " tets)");
+  if (score(min_after, max_after) < score(min_before, max_before))
+    return keep_input("remeshed tets rejected: the worst dihedral angles got worse (" + std::to_string(min_after) +
+                      "/" + std::to_string(max_after) + " deg, " + std::to_string(result.tets.size()) + " tets)");
   r.tets_after = static_cast<std::int64_t>(result.tets.size());
-  r.bad_after = 0;
-  for (const Tet& t : result.tets) {
-    const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
-    if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) ++r.bad_after;
-  }
-  r.min_dihedral_after = after.min_dihedral_deg;
-  r.max_dihedral_after = after.max_dihedral_deg;
+  r.bad_after = bad_after;
+  r.min_dihedral_after = min_after;
+  r.max_dihedral_after = max_after;
   return result;
 }
 
