@@ -60,6 +60,7 @@
 #include <utility>
 #include <vector>
 
+#include "simplify/blocks.h"
 #include "simplify/simplifier.h"
 
 namespace labelmesh::meshing {
@@ -216,6 +217,11 @@ Verdict Simplifier::check(Placement& pl) {
   if (o_.preserve_volume && kind_[r] == kFree && kind_[k] == kFree) {
     preserve_volume(pl);
     if (o_.max_error > 0 && pl.error > o_.max_error) return Verdict::kError;
+  }
+  // A block of the block-wise run keeps every vertex it moves inside its slab.
+  if (carry_ && carry_->axis >= 0 && pl.p != P_[k] &&
+      !(pl.p[carry_->axis] >= carry_->slab_lo && pl.p[carry_->axis] < carry_->slab_hi)) {
+    return Verdict::kGeometry;
   }
 
   // Geometry of the new star of k.
@@ -611,6 +617,18 @@ void Simplifier::compact(SimplifyReport& report) {
   }
   P_.resize(np);
   if (!m_.node_classes.empty()) m_.node_classes.resize(np);
+  if (carry_) {
+    std::vector<std::int32_t> ids(static_cast<std::size_t>(np));
+    carry_->quadrics_out.resize(static_cast<std::size_t>(np));
+    carry_->weights_out.resize(static_cast<std::size_t>(np));
+    for (std::size_t v = 0; v < remap.size(); ++v) {
+      if (remap[v] < 0) continue;
+      ids[remap[v]] = carry_->point_ids.empty() ? static_cast<std::int32_t>(v) : carry_->point_ids[v];
+      carry_->quadrics_out[remap[v]] = quadric_[v];
+      carry_->weights_out[remap[v]] = weight_[v];
+    }
+    carry_->point_ids = std::move(ids);
+  }
   for (auto& tr : T_) {
     for (auto& x : tr) x = remap[x];
   }
@@ -726,6 +744,10 @@ StatusOr<SimplifyReport> simplify_surface(SurfaceMesh& mesh, const SimplifyOptio
   if (!(options.feature_weight >= 0)) return InvalidArgument("feature_weight must be >= 0");
   if (!(options.crease_angle_deg >= 0 && options.crease_angle_deg < 180)) {
     return InvalidArgument("crease_angle_deg must be in [0, 180)");
+  }
+  if (options.block_triangles < 0) return InvalidArgument("block_triangles must be >= 0");
+  if (options.block_triangles > 0 && static_cast<std::int64_t>(mesh.triangles.size()) > options.block_triangles) {
+    return simplify_detail::simplify_in_blocks(mesh, options, progress);
   }
   try {
     Simplifier s(mesh, options);

@@ -532,5 +532,93 @@ TEST(Simplify, LiverPhantomRatio10PercentWithinOneVoxel) {
   simplify_and_check(before, o, tol);
 }
 
+// ---------------------------------------------------------------------------------------------
+// Block-wise simplification (SimplifyOptions::block_triangles; simplify/blocks.h).
+
+TEST(SimplifyBlocks, LiverPhantomInSlabsKeepsEveryGuarantee) {
+  // 81000 triangles in 9 slabs: every guarantee of the one-piece run (closed regions, label pairs,
+  // patches, volumes, no self-intersection, angle guard, fixed vertices, node classes) holds, and
+  // the result stays as close to the input as the one-piece run's.
+  const SurfaceMesh before = extract(core::make_liver_phantom(64), true);
+  SimplifyOptions o;
+  o.target_ratio = 0.1;
+  o.block_triangles = 9000;
+  Tolerances tol;
+  tol.volume_rel = 0.03;
+  tol.hausdorff = 1.0;
+  SurfaceMesh blocked = before;
+  auto rb = simplify_surface(blocked, o);
+  ASSERT_TRUE(rb.ok()) << rb.status().message();
+  EXPECT_GE(rb->blocks, 8);
+  const SurfaceMesh checked = simplify_and_check(before, o, tol);
+  EXPECT_EQ(checked.triangles, blocked.triangles);
+  // The target is met as in one piece (the last run sees the whole surface; a collapse removes up
+  // to two triangles, or more where several patches share the edge).
+  const auto target = static_cast<std::int64_t>(std::floor(0.1 * double(before.triangles.size())));
+  EXPECT_LE(rb->triangles_after, target);
+  EXPECT_GE(rb->triangles_after, target - 4);
+  SurfaceMesh whole = before;
+  SimplifyOptions one = o;
+  one.block_triangles = 0;
+  auto rw = simplify_surface(whole, one);
+  ASSERT_TRUE(rw.ok());
+  EXPECT_EQ(rw->blocks, 1);
+  const double h_blocked = meshing::hausdorff_distance(before, blocked).symmetric;
+  const double h_whole = meshing::hausdorff_distance(before, whole).symmetric;
+  std::printf("Hausdorff to the input: in slabs %.3f mm, in one piece %.3f mm\n", h_blocked, h_whole);
+  EXPECT_LT(h_blocked, 1.5 * h_whole + 0.05) << "blocked " << h_blocked << " mm, whole " << h_whole << " mm";
+}
+
+TEST(SimplifyBlocks, NestedShellsAndEightLabelsInSlabs) {
+  // Slab cuts through thin shells and through the point where eight labels meet.
+  SimplifyOptions o;
+  o.target_ratio = 0.1;
+  o.block_triangles = 3000;
+  Tolerances tol;
+  tol.volume_rel = 0.03;
+  tol.hausdorff = 1.0;
+  simplify_and_check(extract(nested_balls(24), true), o, tol);
+  simplify_and_check(extract(eight_octants(20), true), o, tol);
+  simplify_and_check(extract(thin_sheet(20), true), o, tol);
+}
+
+TEST(SimplifyBlocks, SameResultForAnyThreadCount) {
+  const SurfaceMesh before = extract(core::make_liver_phantom(40), true);
+  SimplifyOptions o;
+  o.block_triangles = 4000;
+  std::vector<SurfaceMesh> out;
+  for (int threads : {1, 2, 5}) {
+    SurfaceMesh m = before;
+    o.threads = threads;
+    auto r = simplify_surface(m, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_GT(r->blocks, 1);
+    out.push_back(std::move(m));
+  }
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].points, out[0].points);
+    EXPECT_EQ(out[i].triangles, out[0].triangles);
+    EXPECT_EQ(out[i].labels, out[0].labels);
+    EXPECT_EQ(out[i].node_classes, out[0].node_classes);
+  }
+}
+
+TEST(SimplifyBlocks, MaxErrorHoldsAcrossTheSeams) {
+  // The last run measures against the original planes (quadrics carried over from the blocks),
+  // so the error bound holds for the whole run, not per phase.
+  const SurfaceMesh before = octa_sphere(6, 10.0);  // 32768 triangles
+  SurfaceMesh a = before;
+  SimplifyOptions o;
+  o.target_ratio = 0.01;
+  o.max_error = 0.02;
+  o.block_triangles = 4000;
+  auto r = simplify_surface(a, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(r->blocks, 1);
+  EXPECT_LE(r->max_collapse_error, 0.02);
+  EXPECT_LT(meshing::hausdorff_distance(before, a).symmetric, 0.2);
+  EXPECT_LT(r->triangles_after, static_cast<std::int64_t>(before.triangles.size()));
+}
+
 }  // namespace
 }  // namespace labelmesh

@@ -209,13 +209,19 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   if (cgal) lengths.reserve(tets.tets.size() * 6);
   std::vector<Vec3> bad_centroids;
   double min_before = 180, max_before = 0;
-  std::vector<double> volume_before;  // per label, indexed by label (labels are > 0, checked below)
+  // Volume per label, over the input's distinct labels (any int32 value; a label indexes nothing).
+  std::vector<Label> labels(tets.labels.begin(), tets.labels.end());
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  auto label_index = [&](Label l) -> std::ptrdiff_t {
+    auto it = std::lower_bound(labels.begin(), labels.end(), l);
+    return it != labels.end() && *it == l ? it - labels.begin() : -1;
+  };
+  std::vector<double> volume_before(labels.size(), 0.0);
   for (std::size_t i = 0; i < tets.tets.size(); ++i) {
     const Tet& t = tets.tets[i];
     const TetShape s = tet_shape(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
-    const auto l = static_cast<std::size_t>(std::max<Label>(0, tets.labels[i]));
-    if (volume_before.size() <= l) volume_before.resize(l + 1, 0.0);
-    volume_before[l] += s.volume;
+    volume_before[static_cast<std::size_t>(label_index(tets.labels[i]))] += s.volume;
     min_before = std::min(min_before, s.min_dihedral_deg);
     max_before = std::max(max_before, s.max_dihedral_deg);
     for (int i = 0; i < 4 && cgal; ++i)
@@ -354,9 +360,10 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   for (std::size_t i = 0; i < result.tets.size(); ++i) {
     const Tet& t = result.tets[i];
     const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
-    const Label l = result.labels[i];
-    if (l < 0 || static_cast<std::size_t>(l) >= volume_after.size())
-      return keep_input("remeshed tets rejected: a tet has label " + std::to_string(l) + ", which the input has not");
+    const std::ptrdiff_t l = label_index(result.labels[i]);
+    if (l < 0)
+      return keep_input("remeshed tets rejected: a tet has label " + std::to_string(result.labels[i]) +
+                        ", which the input has not");
     volume_after[static_cast<std::size_t>(l)] += sh.volume;
     if (sh.volume > 0) {
       min_after = std::min(min_after, sh.min_dihedral_deg);
@@ -367,7 +374,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   for (std::size_t l = 0; l < volume_before.size(); ++l) {
     const double v = volume_before[l], w = volume_after[l];
     if (std::abs(w - v) > 1e-9 * std::abs(v))
-      return keep_input("remeshed tets rejected: label " + std::to_string(l) + " volume changed from " +
+      return keep_input("remeshed tets rejected: label " + std::to_string(labels[l]) + " volume changed from " +
                         std::to_string(v) + " to " + std::to_string(w) + " mm^3");
   }
   if (score(min_after, max_after) < score(min_before, max_before))

@@ -154,6 +154,10 @@ void Simplifier::classify() {
       }
     }
   }
+  if (carry_ && !carry_->quadrics_in.empty()) {
+    quadric_ = carry_->quadrics_in;
+    weight_ = carry_->weights_in;
+  }
   heap_.clear();
   heap_.reserve(edges.size() + edges.size() / 2 + 64);
   for (const auto& e : edges) push_edge(e.a, e.b, false);

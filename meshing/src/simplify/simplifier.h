@@ -30,10 +30,25 @@ struct Placement {
 
 enum class Verdict { kOk, kTopology, kGeometry, kIntersection, kError };
 
+// What the block-wise driver (simplify_blocks.cpp) passes through a run besides the mesh:
+// per point, an id that follows the points through compaction, and the quadrics with their area
+// weights. quadrics_in, when not empty, replaces the quadrics classify() computes (a second run
+// on blocks already simplified keeps measuring against the original planes); a slab, for a block's
+// run, keeps every moved vertex in the block's slab; after the run
+// point_ids, quadrics_out and weights_out hold one entry per remaining point.
+struct Carry {
+  // A block's slab, [slab_lo, slab_hi) along `axis` (-1: no slab): no vertex is placed outside.
+  int axis = -1;
+  double slab_lo = 0, slab_hi = 0;
+  std::vector<std::int32_t> point_ids;
+  std::vector<Quadric> quadrics_in, quadrics_out;
+  std::vector<double> weights_in, weights_out;
+};
+
 class Simplifier {
  public:
-  Simplifier(SurfaceMesh& mesh, const SimplifyOptions& options)
-      : m_(mesh), o_(options), P_(mesh.points), T_(mesh.triangles) {}
+  Simplifier(SurfaceMesh& mesh, const SimplifyOptions& options, Carry* carry = nullptr)
+      : m_(mesh), o_(options), P_(mesh.points), T_(mesh.triangles), carry_(carry) {}
 
   SimplifyReport run(const ProgressCallback& progress);
 
@@ -69,6 +84,7 @@ class Simplifier {
   const SimplifyOptions& o_;
   std::vector<Vec3>& P_;
   std::vector<Triangle>& T_;
+  Carry* carry_ = nullptr;
 
   std::vector<std::uint8_t> alive_;
   std::int64_t alive_count_ = 0;

@@ -43,6 +43,14 @@ struct SimplifyOptions {
   // Reject collapses whose new triangles intersect nearby triangles (uniform-grid search, exact
   // predicates). Turning it off is faster but may produce self-intersections.
   bool check_self_intersections = true;
+  // Surfaces of more triangles than this are simplified block by block: cut into slabs along the
+  // longest axis, each simplified on its own in parallel with the vertices next to its cuts
+  // fixed, then one last run over the whole surface finishes the seams (meshing/src/simplify/
+  // blocks.h). Every guarantee below holds as in one piece, and the result does not depend on
+  // the thread count. 0 = always in one piece.
+  std::int64_t block_triangles = 250'000;
+  // Worker threads for the blocks; 0 = the current TBB arena's concurrency.
+  int threads = 0;
 };
 
 struct SimplifyReport {
@@ -54,6 +62,7 @@ struct SimplifyReport {
   std::int64_t rejected_intersection = 0;  // of which by the self-intersection check
   double min_angle_deg_after = 0;      // smallest triangle angle of the output (degrees)
   double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
+  std::int64_t blocks = 1;             // slabs simplified on their own before the last run
 };
 
 // Simplifies `mesh` in place. Guarantees, for a valid input (every region closed and consistently

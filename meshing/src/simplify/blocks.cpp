@@ -1,0 +1,249 @@
+// Block-wise simplification: the surface is cut into slabs along its longest axis, each slab is
+// simplified on its own (in parallel), and one last run over the merged surface finishes the
+// seams. See blocks.h for why the slabs cannot interfere.
+#include "blocks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <mutex>
+
+#include "labelmesh/core/parallel.h"
+#include "simplifier.h"
+
+namespace labelmesh::meshing::simplify_detail {
+
+namespace {
+
+// Each block keeps twice its share of the target, so that the last run, which orders every
+// collapse left by its error over the whole surface, makes the final choices. With exact shares
+// (1.0) slabs of fine detail had to give up as many triangles as flat ones: on the half-size
+// atlas phantom the Hausdorff distance doubled (0.071 -> 0.131 mm) and volume errors tripled.
+// Measured (Hausdorff to the input; simplification wall time on 2 threads):
+//   slack                         1.0      1.5      2.0      2.5      one piece
+//   liver phantom 64, 9 slabs     -        1.51 mm  0.59 mm  0.47 mm  0.48 mm
+//   liver 320 (2.07 M), 9 slabs   10.5 s   11.8 s   12.3 s   15.3 s   24.4 s
+constexpr double kBlockSlack = 2.0;
+
+struct BlockResult {
+  SurfaceMesh mesh;  // simplified sub-mesh (local ids)
+  Carry carry;       // point_ids: global id per local point; quadrics of the remaining points
+  SimplifyReport report;
+  std::string error;
+};
+
+}  // namespace
+
+StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOptions& options,
+                                            const ProgressCallback& progress) {
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  const auto np = static_cast<std::int64_t>(mesh.points.size());
+  const std::int64_t blocks = (nt + options.block_triangles - 1) / options.block_triangles;
+
+  // The final target, as Simplifier::run computes it.
+  std::int64_t target = 0;
+  if (options.target_triangles > 0) target = options.target_triangles;
+  if (options.target_ratio > 0) {
+    const auto by_ratio = static_cast<std::int64_t>(std::floor(options.target_ratio * double(nt)));
+    target = options.target_triangles > 0 ? std::min(target, by_ratio) : by_ratio;
+  }
+
+  // Slabs along the longest axis, cut at quantiles of the triangle centroids.
+  Vec3 lo = mesh.points.empty() ? Vec3{0, 0, 0} : mesh.points[0], hi = lo;
+  for (const Vec3& p : mesh.points) {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], p[i]);
+      hi[i] = std::max(hi[i], p[i]);
+    }
+  }
+  int axis = 0;
+  for (int i = 1; i < 3; ++i)
+    if (hi[i] - lo[i] > hi[axis] - lo[axis]) axis = i;
+  auto centroid = [&](const Triangle& t) {
+    return (mesh.points[t[0]][axis] + mesh.points[t[1]][axis] + mesh.points[t[2]][axis]) / 3.0;
+  };
+  std::vector<double> cuts;  // slab j = [cuts[j-1], cuts[j]), with -inf and +inf at the ends
+  {
+    std::vector<double> c(static_cast<std::size_t>(nt));
+    for (std::int64_t t = 0; t < nt; ++t) c[t] = centroid(mesh.triangles[t]);
+    for (std::int64_t j = 1; j < blocks; ++j) {
+      auto q = c.begin() + static_cast<std::ptrdiff_t>(j * nt / blocks);
+      std::nth_element(c.begin(), q, c.end());
+      cuts.push_back(*q);
+    }
+    std::sort(cuts.begin(), cuts.end());
+    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  }
+  const auto slabs = static_cast<std::int64_t>(cuts.size()) + 1;
+  auto slab_of = [&](double x) {
+    return static_cast<std::int32_t>(std::upper_bound(cuts.begin(), cuts.end(), x) - cuts.begin());
+  };
+  std::vector<std::int32_t> slab(static_cast<std::size_t>(np));
+  for (std::int64_t v = 0; v < np; ++v) slab[v] = slab_of(mesh.points[v][axis]);
+  // A vertex of a triangle whose corners lie in different slabs is pinned in every block: it is
+  // next to another slab's vertex, which that block may move.
+  std::vector<std::uint8_t> crossing(static_cast<std::size_t>(np), 0);
+  for (const Triangle& t : mesh.triangles) {
+    if (slab[t[0]] != slab[t[1]] || slab[t[0]] != slab[t[2]]) {
+      for (std::int32_t v : t) crossing[v] = 1;
+    }
+  }
+
+  std::vector<BlockResult> results(static_cast<std::size_t>(slabs));
+  std::mutex progress_mutex;
+  std::int64_t done = 0;
+  core::parallel_for_chunks(0, slabs, 1, options.threads, [&](std::int64_t j, std::int64_t, std::int64_t) {
+    BlockResult& out = results[static_cast<std::size_t>(j)];
+    const double x0 = j == 0 ? -HUGE_VAL : cuts[j - 1];
+    const double x1 = j + 1 == slabs ? HUGE_VAL : cuts[j];
+    // Every triangle that reaches into the slab (closed): all a new triangle could meet, and the
+    // whole star of every vertex in the slab.
+    std::vector<std::int32_t> local(static_cast<std::size_t>(np), -1);
+    SurfaceMesh& sub = out.mesh;
+    Carry& carry = out.carry;
+    for (std::int64_t t = 0; t < nt; ++t) {
+      const Triangle& tr = mesh.triangles[t];
+      double a = mesh.points[tr[0]][axis], b = a;
+      for (int c = 1; c < 3; ++c) {
+        a = std::min(a, mesh.points[tr[c]][axis]);
+        b = std::max(b, mesh.points[tr[c]][axis]);
+      }
+      if (b < x0 || a > x1) continue;
+      Triangle lt;
+      for (int c = 0; c < 3; ++c) {
+        std::int32_t& id = local[tr[c]];
+        if (id < 0) {
+          id = static_cast<std::int32_t>(sub.points.size());
+          sub.points.push_back(mesh.points[tr[c]]);
+          carry.point_ids.push_back(tr[c]);
+        }
+        lt[c] = id;
+      }
+      sub.triangles.push_back(lt);
+      sub.labels.push_back(mesh.labels[t]);
+    }
+    if (sub.triangles.empty()) return;
+    // Pinned (frozen for this run): outside the slab, or next to a vertex outside it.
+    sub.node_classes.resize(sub.points.size());
+    for (std::size_t v = 0; v < sub.points.size(); ++v) {
+      const std::int32_t g = carry.point_ids[v];
+      const bool pinned = slab[g] != j || crossing[g];
+      sub.node_classes[v] = pinned ? NodeClass::kFrozen
+                                   : (mesh.node_classes.empty() ? NodeClass::kInterface : mesh.node_classes[g]);
+    }
+    // Triangles whose centroid lies in another slab have a corner there, so all their corners are
+    // pinned: the block keeps them, and they count towards that slab's share. Of its own, the
+    // block keeps its share of the target, and leaves the triangles it cannot touch (all corners
+    // pinned, along the cuts) for the last run to simplify at the same ratio.
+    std::int64_t elsewhere = 0, own = 0, own_frozen = 0;
+    for (const Triangle& lt : sub.triangles) {
+      const double x = (sub.points[lt[0]][axis] + sub.points[lt[1]][axis] + sub.points[lt[2]][axis]) / 3.0;
+      if (slab_of(x) != j) {
+        ++elsewhere;
+        continue;
+      }
+      ++own;
+      if (sub.node_classes[lt[0]] == NodeClass::kFrozen && sub.node_classes[lt[1]] == NodeClass::kFrozen &&
+          sub.node_classes[lt[2]] == NodeClass::kFrozen) {
+        ++own_frozen;
+      }
+    }
+    const double ratio = std::min(1.0, kBlockSlack * double(target) / double(std::max<std::int64_t>(1, nt)));
+    SimplifyOptions o = options;
+    o.block_triangles = 0;
+    o.target_ratio = 0;
+    o.target_triangles = std::max<std::int64_t>(
+        1, elsewhere + static_cast<std::int64_t>(std::floor(ratio * double(own) + (1 - ratio) * double(own_frozen))));
+    carry.axis = axis;
+    carry.slab_lo = x0;
+    carry.slab_hi = x1;
+    try {
+      Simplifier s(sub, o, &carry);
+      out.report = s.run({});
+    } catch (const std::exception& e) {
+      out.error = e.what();
+    }
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(0.8 * double(++done) / double(slabs));
+    }
+  });
+  for (const BlockResult& r : results) {
+    if (!r.error.empty()) return InternalError("simplify_surface: " + r.error);
+  }
+
+  // Merge. A slab's own points (and quadrics) come from its block; every other point is pinned
+  // there and unchanged. A triangle is taken from the block whose slab holds its centroid: new
+  // triangles have every corner in their slab, unchanged ones are in each block they reach into.
+  SurfaceMesh merged;
+  merged.points = mesh.points;
+  Carry carry;
+  carry.quadrics_in.resize(static_cast<std::size_t>(np));
+  carry.weights_in.resize(static_cast<std::size_t>(np), 0.0);
+  std::vector<std::uint8_t> have_quadric(static_cast<std::size_t>(np), 0);
+  for (std::int64_t j = 0; j < slabs; ++j) {
+    const BlockResult& r = results[static_cast<std::size_t>(j)];
+    for (std::size_t v = 0; v < r.mesh.points.size(); ++v) {
+      const std::int32_t g = r.carry.point_ids[v];
+      if (slab[g] != j) continue;
+      merged.points[g] = r.mesh.points[v];
+      carry.quadrics_in[g] = r.carry.quadrics_out[v];
+      carry.weights_in[g] = r.carry.weights_out[v];
+      have_quadric[g] = 1;
+    }
+  }
+  SimplifyReport report;
+  report.triangles_before = nt;
+  report.points_before = np;
+  for (std::int64_t j = 0; j < slabs; ++j) {
+    const BlockResult& r = results[static_cast<std::size_t>(j)];
+    for (std::size_t t = 0; t < r.mesh.triangles.size(); ++t) {
+      Triangle g;
+      for (int c = 0; c < 3; ++c) g[c] = r.carry.point_ids[r.mesh.triangles[t][c]];
+      const double x = (merged.points[g[0]][axis] + merged.points[g[1]][axis] + merged.points[g[2]][axis]) / 3.0;
+      if (slab_of(x) != j) continue;
+      merged.triangles.push_back(g);
+      merged.labels.push_back(r.mesh.labels[t]);
+    }
+    report.collapses += r.report.collapses;
+    report.rejected_topology += r.report.rejected_topology;
+    report.rejected_geometry += r.report.rejected_geometry;
+    report.rejected_intersection += r.report.rejected_intersection;
+    report.max_collapse_error = std::max(report.max_collapse_error, r.report.max_collapse_error);
+  }
+  results.clear();
+  // Every point a merged triangle uses lies in some slab and got its block's quadric; a point no
+  // block kept (removed) is used by no triangle and dropped by the last run's compaction.
+  for (const Triangle& t : merged.triangles) {
+    for (std::int32_t v : t) {
+      if (!have_quadric[v]) return InternalError("simplify_surface: block merge lost a vertex's quadric");
+    }
+  }
+  merged.node_classes = mesh.node_classes;
+
+  // The seams: one run over the merged surface, measuring against the original planes.
+  SimplifyOptions o = options;
+  o.block_triangles = 0;
+  o.target_ratio = 0;
+  o.target_triangles = std::max<std::int64_t>(1, target);
+  SimplifyReport last;
+  try {
+    Simplifier s(merged, o, &carry);
+    last = s.run(progress ? ProgressCallback([&](double f) { progress(0.8 + 0.2 * f); }) : ProgressCallback{});
+  } catch (const std::exception& e) {
+    return InternalError(std::string("simplify_surface: ") + e.what());
+  }
+  report.collapses += last.collapses;
+  report.rejected_topology += last.rejected_topology;
+  report.rejected_geometry += last.rejected_geometry;
+  report.rejected_intersection += last.rejected_intersection;
+  report.max_collapse_error = std::max(report.max_collapse_error, last.max_collapse_error);
+  report.triangles_after = last.triangles_after;
+  report.points_after = last.points_after;
+  report.min_angle_deg_after = last.min_angle_deg_after;
+  report.blocks = slabs;
+  mesh = std::move(merged);
+  return report;
+}
+
+}  // namespace labelmesh::meshing::simplify_detail

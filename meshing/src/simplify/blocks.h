@@ -1,0 +1,31 @@
+// Block-wise simplification (internal to meshing; simplify_surface calls it for surfaces of more
+// than SimplifyOptions::block_triangles triangles).
+//
+// The surface is cut into slabs along its longest axis at quantiles of the triangle centroids
+// (the cut depends on the surface and block_triangles only, never on the thread count). Each
+// slab's block holds every triangle that reaches into the slab; a vertex is pinned (frozen for
+// that run) when it lies outside the slab or shares a triangle with a vertex outside it. Then:
+// - a collapse removes a free vertex, whose neighbours all lie in the slab, joins its neighbours
+//   to the kept one and places that one inside the slab (a placement outside it is refused): a
+//   free vertex never leaves the slab nor gains a neighbour outside it, so
+//   every triangle a block makes has all its corners in the slab (half-open along the axis),
+//   and blocks' new triangles cannot meet;
+// - every triangle that could meet a new triangle reaches into the slab, so it is in the block
+//   (as it was, or as the block changed it), and the self-intersection guard sees it; so do the
+//   wedge-order and link checks, as every star they read is whole;
+// - a triangle is taken from the block whose slab holds its centroid, so each one appears once.
+// Each block stops at its share of the target; one last run over the merged surface, with
+// every vertex's quadric carried over from its block (errors keep being measured against the
+// original planes), removes the seams' excess. The blocks run in parallel (core::parallel_for_chunks).
+#pragma once
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+#include "labelmesh/meshing/simplify.h"
+
+namespace labelmesh::meshing::simplify_detail {
+
+StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOptions& options,
+                                            const ProgressCallback& progress);
+
+}  // namespace labelmesh::meshing::simplify_detail
