@@ -10,7 +10,8 @@
 #   lm smooth  `labelmesh mesh --no-tets --no-simplify` (40 Taubin pairs, default): .smooth, and
 #              .validate (the global self-intersection check of the smoothed surface)
 # CGAL Mesh_3 and meshoptimizer are not run (not packaged for this script yet).
-#   bench/compare.sh [SIZES...]        e.g. bench/compare.sh 128 256 512   (default: 128 256)
+#   bench/compare.sh [SIZES...]        e.g. bench/compare.sh 128 256 512 atlas   (default: 128 256)
+# "atlas" is the atlas-sized phantom (bench/make_atlas_phantom.py: 140 parcels, 318 x 388 x 310).
 # Environment: RUNS (3), THREADS (2), LABELMESH (build/pipelines/labelmesh), WORK (/tmp/labelmesh_compare).
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -31,9 +32,15 @@ print(v)" "$1" "$2"; }
 printf '%-6s %-11s %10s %12s\n' size tool median_s triangles
 for n in "${sizes[@]}"; do
   vol=$work/phantom_$n.mha
-  [ -f "$vol" ] || $py "$here/bench/make_phantom.py" "$n" "$vol"
+  labels=8
+  if [ "$n" = atlas ]; then
+    labels=140
+    [ -f "$vol" ] || $py "$here/bench/make_atlas_phantom.py" "$vol" "$labels"
+  else
+    [ -f "$vol" ] || $py "$here/bench/make_phantom.py" "$n" "$vol"
+  fi
   : > "$work/vtk_$n.txt"
-  for ((i = 0; i < runs; ++i)); do $py "$here/bench/vtk_anchor.py" "$vol" 8 "$threads" >> "$work/vtk_$n.txt"; done
+  for ((i = 0; i < runs; ++i)); do $py "$here/bench/vtk_anchor.py" "$vol" "$labels" "$threads" >> "$work/vtk_$n.txt"; done
   vtk_fe=$($py -c "import json,sys; [print(json.loads(l)['fe_s']) for l in open(sys.argv[1])]" "$work/vtk_$n.txt" | median)
   vtk_sinc=$($py -c "import json,sys; [print(json.loads(l)['sinc_s']) for l in open(sys.argv[1])]" "$work/vtk_$n.txt" | median)
   vtk_read=$($py -c "import json,sys; [print(json.loads(l)['read_s']) for l in open(sys.argv[1])]" "$work/vtk_$n.txt" | median)
