@@ -7,6 +7,9 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <utility>
+
+#include <tbb/enumerable_thread_specific.h>
 
 #include "labelmesh/core/parallel.h"
 #include "simplifier.h"
@@ -89,6 +92,38 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     }
   }
 
+  // Triangles by the slabs they reach into (closed ranges), in id order: a block reads its own
+  // list instead of scanning the whole surface.
+  std::vector<std::int64_t> bucket_begin(static_cast<std::size_t>(slabs) + 1, 0);
+  std::vector<std::int32_t> bucket;
+  {
+    auto range = [&](const Triangle& tr) {
+      double a = mesh.points[tr[0]][axis], b = a;
+      for (int c = 1; c < 3; ++c) {
+        a = std::min(a, mesh.points[tr[c]][axis]);
+        b = std::max(b, mesh.points[tr[c]][axis]);
+      }
+      // Slab j = [cuts[j-1], cuts[j]] (closed) overlaps [a, b] for j_lo <= j <= j_hi.
+      const auto j_lo = std::lower_bound(cuts.begin(), cuts.end(), a) - cuts.begin();
+      const auto j_hi = std::upper_bound(cuts.begin(), cuts.end(), b) - cuts.begin();
+      return std::pair<std::int64_t, std::int64_t>{j_lo, j_hi};
+    };
+    for (const Triangle& tr : mesh.triangles) {
+      const auto [j0, j1] = range(tr);
+      for (std::int64_t j = j0; j <= j1; ++j) ++bucket_begin[static_cast<std::size_t>(j) + 1];
+    }
+    for (std::int64_t j = 0; j < slabs; ++j) bucket_begin[j + 1] += bucket_begin[j];
+    bucket.resize(static_cast<std::size_t>(bucket_begin[slabs]));
+    std::vector<std::int64_t> fill(bucket_begin.begin(), bucket_begin.end() - 1);
+    for (std::int64_t t = 0; t < nt; ++t) {
+      const auto [j0, j1] = range(mesh.triangles[t]);
+      for (std::int64_t j = j0; j <= j1; ++j) bucket[fill[j]++] = static_cast<std::int32_t>(t);
+    }
+  }
+  // Global -> block point ids, one array per worker, reset after each block (not allocated per
+  // block: 55 slabs of a 6.8 M-point atlas surface would zero-fill 1.5 GB).
+  tbb::enumerable_thread_specific<std::vector<std::int32_t>> local_ids;
+
   std::vector<BlockResult> results(static_cast<std::size_t>(slabs));
   std::mutex progress_mutex;
   std::int64_t done = 0;
@@ -98,17 +133,13 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     const double x1 = j + 1 == slabs ? HUGE_VAL : cuts[j];
     // Every triangle that reaches into the slab (closed): all a new triangle could meet, and the
     // whole star of every vertex in the slab.
-    std::vector<std::int32_t> local(static_cast<std::size_t>(np), -1);
+    std::vector<std::int32_t>& local = local_ids.local();
+    if (local.size() != static_cast<std::size_t>(np)) local.assign(static_cast<std::size_t>(np), -1);
     SurfaceMesh& sub = out.mesh;
     Carry& carry = out.carry;
-    for (std::int64_t t = 0; t < nt; ++t) {
+    for (std::int64_t k = bucket_begin[j]; k < bucket_begin[j + 1]; ++k) {
+      const std::int32_t t = bucket[k];
       const Triangle& tr = mesh.triangles[t];
-      double a = mesh.points[tr[0]][axis], b = a;
-      for (int c = 1; c < 3; ++c) {
-        a = std::min(a, mesh.points[tr[c]][axis]);
-        b = std::max(b, mesh.points[tr[c]][axis]);
-      }
-      if (b < x0 || a > x1) continue;
       Triangle lt;
       for (int c = 0; c < 3; ++c) {
         std::int32_t& id = local[tr[c]];
@@ -122,6 +153,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
       sub.triangles.push_back(lt);
       sub.labels.push_back(mesh.labels[t]);
     }
+    for (const std::int32_t g : carry.point_ids) local[g] = -1;
     if (sub.triangles.empty()) return;
     // Pinned (frozen for this run): outside the slab, or next to a vertex outside it.
     sub.node_classes.resize(sub.points.size());
