@@ -2,7 +2,10 @@
 // the raw and the smoothed surface of the built-in liver phantom.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <map>
+#include <vector>
 
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/phantom.h"
@@ -57,6 +60,25 @@ BENCHMARK(BM_FindSelfIntersections)
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// A local re-check as the flips, the relaxation, the repair and the vertex separation make one
+// per round: `state.range(1)` triangles spread over the whole smoothed surface.
+void BM_FindSelfIntersectionsAmong(benchmark::State& state) {
+  const SurfaceMesh& mesh = phantom_surface(static_cast<int>(state.range(0)), true);
+  const auto n = static_cast<std::int64_t>(mesh.triangles.size());
+  const std::int64_t k = std::max<std::int64_t>(1, state.range(1));
+  std::vector<std::int32_t> subset;
+  for (std::int64_t i = 0; i < k; ++i) subset.push_back(static_cast<std::int32_t>(i * n / k));
+  std::size_t pairs = 0;
+  for (auto _ : state) {
+    pairs = meshing::find_self_intersections_among(mesh, subset, 1).size();
+    benchmark::DoNotOptimize(pairs);
+  }
+  state.counters["triangles"] = static_cast<double>(n);
+  state.counters["pairs"] = static_cast<double>(pairs);
+}
+// Args: phantom size, subset size.
+BENCHMARK(BM_FindSelfIntersectionsAmong)->Args({256, 2000})->Args({256, 50000})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ValidateSurface(benchmark::State& state) {
   const SurfaceMesh& mesh = phantom_surface(static_cast<int>(state.range(0)), true);

@@ -274,57 +274,128 @@ std::vector<TriBox> make_boxes(const SurfaceMesh& mesh, const std::vector<std::i
   return boxes;
 }
 
-// The boxes of `candidates` that overlap a cell of a uniform grid that some query box covers:
-// a local re-check after changes spread over the whole surface then tests the triangles near
-// the changes, not all triangles inside their common bounding box. Returns `candidates` as they
-// are when the queries are too large for the grid to help.
-std::vector<TriBox> near_queries(const std::vector<TriBox>& queries, std::vector<TriBox> candidates) {
-  if (queries.size() < 16) return candidates;
-  std::vector<float> extent;
-  extent.reserve(queries.size());
-  for (const TriBox& b : queries)
-    extent.push_back(std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]}));
-  std::nth_element(extent.begin(), extent.begin() + extent.size() / 2, extent.end());
-  const double cell = 2.0 * extent[extent.size() / 2];
-  if (!(cell > 0)) return candidates;
-  const TriBox& first = queries.front();
-  const auto key = [&](double x, int d) { return static_cast<std::int64_t>(std::floor((x - first.lo[d]) / cell)); };
-  const auto pack = [](std::int64_t i, std::int64_t j, std::int64_t k) {
-    return (static_cast<std::uint64_t>(i + (1 << 20)) << 42) ^ (static_cast<std::uint64_t>(j + (1 << 20)) << 21) ^
-           static_cast<std::uint64_t>(k + (1 << 20));
-  };
-  constexpr std::int64_t kMaxCells = 512;  // per box; a larger one makes the filter pointless
-  std::unordered_set<std::uint64_t> cells;
-  for (const TriBox& b : queries) {
-    std::int64_t lo[3], hi[3];
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = key(b.lo[d], d);
-      hi[d] = key(b.hi[d], d);
-      if (lo[d] < -(1 << 19) || hi[d] > (1 << 19)) return candidates;
+// The cells of a uniform grid (hashed) that the query boxes cover: a local re-check after
+// changes spread over the whole surface then tests the triangles near the changes, not all
+// triangles inside their common bounding box. `usable` is false when the queries are too few or
+// too large for the grid to help.
+class QueryCells {
+ public:
+  QueryCells(const std::vector<TriBox>& queries, const TriBox& clip) {
+    if (queries.size() < 16) return;
+    std::vector<float> extent;
+    extent.reserve(queries.size());
+    for (const TriBox& b : queries)
+      extent.push_back(std::max({b.hi[0] - b.lo[0], b.hi[1] - b.lo[1], b.hi[2] - b.lo[2]}));
+    std::nth_element(extent.begin(), extent.begin() + extent.size() / 2, extent.end());
+    cell_ = 2.0 * extent[extent.size() / 2];
+    if (!(cell_ > 0)) return;
+    for (int d = 0; d < 3; ++d) origin_[d] = queries.front().lo[d];
+    for (const TriBox& b : queries) {
+      std::int64_t lo[3], hi[3];
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = key(b.lo[d], d);
+        hi[d] = key(b.hi[d], d);
+        if (lo[d] < -(1 << 19) || hi[d] > (1 << 19)) return;
+      }
+      if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) return;
+      for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+        for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+          for (std::int64_t k = lo[2]; k <= hi[2]; ++k) cells_.insert(pack(i, j, k));
     }
-    if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) return candidates;
-    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
-      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
-        for (std::int64_t k = lo[2]; k <= hi[2]; ++k) cells.insert(pack(i, j, k));
+    // A dense byte map of coarser cells over `clip` answers most misses without hashing: cells
+    // `scale` fine cells wide, at most 2^24 of them.
+    std::int64_t n[3];
+    for (scale_ = 1;; scale_ *= 2) {
+      for (int d = 0; d < 3; ++d) n[d] = coarse(clip.hi[d], d) - coarse(clip.lo[d], d) + 1;
+      if (n[0] * n[1] * n[2] <= (1 << 24)) break;
+    }
+    for (int d = 0; d < 3; ++d) {
+      coarse_lo_[d] = coarse(clip.lo[d], d);
+      coarse_n_[d] = n[d];
+    }
+    coarse_map_.assign(static_cast<std::size_t>(n[0] * n[1] * n[2]), 0);
+    for (const TriBox& b : queries) for_coarse(b, [&](std::size_t c) { coarse_map_[c] = 1; return false; });
+    usable_ = true;
   }
-  std::vector<TriBox> kept;
-  for (const TriBox& b : candidates) {
+  bool usable() const { return usable_; }
+  // Does box b (a TriBox, or any box with lo[3], hi[3]) overlap a query cell? (A target too
+  // large to walk its cells counts as a hit.)
+  template <class Box>
+  bool hit(const Box& b) const {
+    if (!for_coarse(b, [&](std::size_t c) { return coarse_map_[c] != 0; })) return false;
     std::int64_t lo[3], hi[3];
     for (int d = 0; d < 3; ++d) {
       lo[d] = std::max<std::int64_t>(key(b.lo[d], d), -(1 << 19));
       hi[d] = std::min<std::int64_t>(key(b.hi[d], d), 1 << 19);
     }
-    if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) {
-      kept.push_back(b);  // a large target: keep it rather than walk its cells
-      continue;
-    }
-    bool hit = false;
-    for (std::int64_t i = lo[0]; i <= hi[0] && !hit; ++i)
-      for (std::int64_t j = lo[1]; j <= hi[1] && !hit; ++j)
-        for (std::int64_t k = lo[2]; k <= hi[2] && !hit; ++k) hit = cells.count(pack(i, j, k)) > 0;
-    if (hit) kept.push_back(b);
+    if ((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1) > kMaxCells) return true;
+    for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+          if (cells_.count(pack(i, j, k))) return true;
+    return false;
   }
-  return kept;
+
+ private:
+  static constexpr std::int64_t kMaxCells = 512;  // per box; a larger one makes the filter pointless
+  std::int64_t key(double x, int d) const { return static_cast<std::int64_t>(std::floor((x - origin_[d]) / cell_)); }
+  static std::uint64_t pack(std::int64_t i, std::int64_t j, std::int64_t k) {
+    return (static_cast<std::uint64_t>(i + (1 << 20)) << 42) ^ (static_cast<std::uint64_t>(j + (1 << 20)) << 21) ^
+           static_cast<std::uint64_t>(k + (1 << 20));
+  }
+  std::int64_t coarse(double x, int d) const {
+    const std::int64_t k = key(x, d);
+    return k >= 0 ? k / scale_ : -((-k + scale_ - 1) / scale_);  // floor division
+  }
+  // Calls f on the coarse cells (clamped to the map) that box b covers; true as soon as f is.
+  template <class Box, class F>
+  bool for_coarse(const Box& b, F&& f) const {
+    std::int64_t lo[3], hi[3];
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::max<std::int64_t>(coarse(b.lo[d], d) - coarse_lo_[d], 0);
+      hi[d] = std::min<std::int64_t>(coarse(b.hi[d], d) - coarse_lo_[d], coarse_n_[d] - 1);
+      if (lo[d] > hi[d]) return false;
+    }
+    for (std::int64_t k = lo[2]; k <= hi[2]; ++k)
+      for (std::int64_t j = lo[1]; j <= hi[1]; ++j)
+        for (std::int64_t i = lo[0]; i <= hi[0]; ++i)
+          if (f(static_cast<std::size_t>((k * coarse_n_[1] + j) * coarse_n_[0] + i))) return true;
+    return false;
+  }
+  bool usable_ = false;
+  double cell_ = 0;
+  std::int64_t scale_ = 1, coarse_lo_[3] = {0, 0, 0}, coarse_n_[3] = {1, 1, 1};
+  std::vector<std::uint8_t> coarse_map_;
+  double origin_[3] = {0, 0, 0};
+  std::unordered_set<std::uint64_t> cells_;
+};
+
+// Boxes of the non-degenerate triangles that overlap `clip` and, when `near` is usable, a
+// query cell. The cheap tests come first and nothing is stored for the triangles they drop (a
+// local re-check on a 1.3 M-triangle surface built 37 MB of boxes and ran the exact degeneracy
+// test on every triangle before filtering: 360 ms a call).
+std::vector<TriBox> near_boxes(const SurfaceMesh& mesh, const TriBox& clip, const QueryCells& near) {
+  struct Exact {  // the triangle's box in doubles, for the filters (no rounding to floats yet)
+    double lo[3], hi[3];
+  };
+  std::vector<TriBox> boxes;
+  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
+    const auto t = static_cast<std::int32_t>(k);
+    const Triangle& tr = mesh.triangles[t];
+    if (!ids_valid(tr, mesh.points.size())) continue;
+    Exact e;
+    bool overlap = true;
+    for (int d = 0; d < 3 && overlap; ++d) {
+      const double a = mesh.points[tr[0]][d], b = mesh.points[tr[1]][d], c = mesh.points[tr[2]][d];
+      e.lo[d] = std::min({a, b, c});
+      e.hi[d] = std::max({a, b, c});
+      overlap = e.lo[d] <= clip.hi[d] && e.hi[d] >= clip.lo[d];
+    }
+    if (!overlap || (near.usable() && !near.hit(e))) continue;
+    if (is_degenerate(mesh, tr)) continue;
+    boxes.push_back(make_box(mesh, t));
+  }
+  return boxes;
 }
 
 // All intersecting pairs between `queries` and `targets` (self: the two are the same list and
@@ -431,7 +502,7 @@ std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(
       clip.hi[d] = std::max(clip.hi[d], b.hi[d]);
     }
   }
-  const std::vector<TriBox> targets = near_queries(queries, make_boxes(mesh, nullptr, &clip));
+  const std::vector<TriBox> targets = near_boxes(mesh, clip, QueryCells(queries, clip));
   return intersecting_pairs(mesh, queries, targets, /*self=*/false, threads);
 }
 
