@@ -12,6 +12,8 @@ import sys
 import numpy as np
 from scipy.spatial import cKDTree
 
+from make_phantom import write_mha  # the same uncompressed .mha writer as the ball phantom
+
 
 def atlas(nx, ny, nz, labels, seed):
     rng = np.random.default_rng(seed)
@@ -43,19 +45,6 @@ def atlas(nx, ny, nz, labels, seed):
         sl[inside] = (idx + 1).astype(np.uint8)
         out[k] = sl.reshape(ny, nx)
     return out
-
-
-def write_mha(path, vol):
-    nz, ny, nx = vol.shape
-    header = (
-        "ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
-        "CompressedData = False\nTransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = 0 0 0\n"
-        "CenterOfRotation = 0 0 0\nElementSpacing = 1 1 1\n"
-        f"DimSize = {nx} {ny} {nz}\nElementType = MET_UCHAR\nElementDataFile = LOCAL\n"
-    )
-    with open(path, "wb") as f:
-        f.write(header.encode())
-        f.write(np.ascontiguousarray(vol).tobytes())
 
 
 if __name__ == "__main__":

@@ -18,7 +18,6 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
 #include <array>
@@ -29,6 +28,7 @@
 #include <vector>
 
 #include "labelmesh/core/parallel.h"
+#include "simplify/geometry.h"
 #include "triangle_distance.h"
 
 namespace labelmesh::meshing {
@@ -43,17 +43,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-struct Box {
-  Vec3 lo, hi;
-};
-inline Box box_of(const Vec3& a, const Vec3& b, const Vec3& c) {
-  Box r;
-  for (int i = 0; i < 3; ++i) {
-    r.lo[i] = std::min({a[i], b[i], c[i]});
-    r.hi[i] = std::max({a[i], b[i], c[i]});
-  }
-  return r;
-}
+using simplify_detail::Box;
+using simplify_detail::tri_box;
 
 
 // Uniform grid over the target's triangles, cells in one CSR array. The grid keeps only the ids
@@ -83,7 +74,7 @@ class DistanceGrid {
                           K::Point_3(c[0], c[1], c[2]))) {
         continue;
       }
-      const Box box = box_of(a, b, c);
+      const Box box = tri_box(a, b, c);
       if (first) {
         lo_ = box.lo;
         hi = box.hi;
@@ -171,7 +162,7 @@ class DistanceGrid {
         seen[t] = stamp;
         const auto& tri = to_->triangles[tris_[t]];
         const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
-        const Box r = box_of(ta, tb, tc);
+        const Box r = tri_box(ta, tb, tc);
         double b2 = 0;
         for (int i = 0; i < 3; ++i) {
           const double d = p[i] < r.lo[i] ? r.lo[i] - p[i] : (p[i] > r.hi[i] ? p[i] - r.hi[i] : 0.0);
@@ -232,7 +223,7 @@ class DistanceGrid {
  private:
   Box box(std::int32_t t) const {
     const auto& tri = to_->triangles[t];
-    return box_of(to_->points[tri[0]], to_->points[tri[1]], to_->points[tri[2]]);
+    return tri_box(to_->points[tri[0]], to_->points[tri[1]], to_->points[tri[2]]);
   }
   std::int64_t cell(double x, int i) const {
     const double c = std::floor((x - lo_[i]) * inv_);

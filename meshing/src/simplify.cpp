@@ -219,7 +219,7 @@ Verdict Simplifier::check(Placement& pl) {
     if (o_.max_error > 0 && pl.error > o_.max_error) return Verdict::kError;
   }
   // A block of the block-wise run keeps every vertex it moves inside its slab.
-  if (carry_ && carry_->axis >= 0 && pl.p != P_[k] &&
+  if (carry_ && carry_->axis >= 0 &&
       !(pl.p[carry_->axis] >= carry_->slab_lo && pl.p[carry_->axis] < carry_->slab_hi)) {
     return Verdict::kGeometry;
   }
