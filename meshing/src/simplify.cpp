@@ -156,6 +156,11 @@ void Simplifier::push_edge(std::int32_t a, std::int32_t b, bool ordered) {
   Placement pl;
   if (!placement(a, b, pl)) return;
   if (o_.max_error > 0 && pl.error > o_.max_error) return;
+  if (sizing_) {  // only edges shorter than 4/5 of their target
+    const double target = edge_target(size_[a], size_[b]);
+    const Vec3 d = sub(P_[a], P_[b]);
+    if (!(target > 0) || dot(d, d) >= kSizingShortFactor * kSizingShortFactor * target * target) return;
+  }
   const HeapEntry e{static_cast<float>(pl.cost), a, b, pack_versions(version_[a], version_[b])};
   if (ordered) {
     heap_.push(e);
@@ -286,6 +291,7 @@ Verdict Simplifier::check(Placement& pl) {
                                [&](std::int32_t x) { return x == r || x == k; }),
                 common_.end());
   if (common_ != opposite_) return Verdict::kTopology;
+  if (sizing_ && !sizes_ok(pl)) return Verdict::kGeometry;
   // Merged edges (k, a) keep their label-pair multiset.
   for (std::int32_t a : opposite_) {
     keys_old_.clear();
@@ -331,6 +337,26 @@ Verdict Simplifier::check(Placement& pl) {
     return Verdict::kIntersection;
   }
   return Verdict::kOk;
+}
+
+// Sizing mode: no edge of the new star of k longer than 4/3 of its target (the removed vertex's
+// target passes to k). Needs nb_r_ and nb_k_ from check().
+bool Simplifier::sizes_ok(const Placement& pl) const {
+  const std::int32_t r = pl.remove, k = pl.keep;
+  const double own = edge_target(size_[r], size_[k]);
+  const bool moved = pl.p != P_[k];
+  auto ok = [&](const std::vector<std::int32_t>& nb, bool changed) {
+    if (!changed) return true;
+    for (std::int32_t x : nb) {
+      if (x == r || x == k) continue;
+      const double target = edge_target(own, size_[x]);
+      if (!(target > 0)) continue;
+      const Vec3 d = sub(pl.p, P_[x]);
+      if (dot(d, d) > kSizingLongFactor * kSizingLongFactor * target * target) return false;
+    }
+    return true;
+  };
+  return ok(nb_r_, true) && ok(nb_k_, moved);
 }
 
 // Moves the placement of a free-free collapse along the gradient of the star's enclosed volume
@@ -555,6 +581,7 @@ void Simplifier::apply(const Placement& pl) {
   }
   quadric_[k] += quadric_[r];
   weight_[k] += weight_[r];
+  if (sizing_) size_[k] = edge_target(size_[r], size_[k]);
   P_[k] = pl.p;
   for (std::int32_t t : on_edge_) {
     alive_[t] = 0;
@@ -657,6 +684,12 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
     target = o_.target_triangles > 0 ? std::min(target, by_ratio) : by_ratio;
   }
 
+  sizing_ = o_.sizing.enabled();
+  if (sizing_) {
+    target = 0;  // the sizing decides which edges go
+    size_ = point_edge_lengths(m_, o_.sizing);
+  }
+
   rebuild_stars();
   classify();
   if (o_.check_self_intersections) {
@@ -746,6 +779,10 @@ StatusOr<SimplifyReport> simplify_surface(SurfaceMesh& mesh, const SimplifyOptio
     return InvalidArgument("crease_angle_deg must be in [0, 180)");
   }
   if (options.block_triangles < 0) return InvalidArgument("block_triangles must be >= 0");
+  if (!(options.sizing.edge_length >= 0)) return InvalidArgument("sizing.edge_length must be >= 0");
+  for (const auto& [l, v] : options.sizing.per_label) {
+    if (!(v > 0)) return InvalidArgument("sizing: edge length of label " + std::to_string(l) + " must be > 0");
+  }
   if (options.block_triangles > 0 && static_cast<std::int64_t>(mesh.triangles.size()) > options.block_triangles) {
     return simplify_detail::simplify_in_blocks(mesh, options, progress);
   }

@@ -86,6 +86,7 @@ struct CliSettings {
   bool flatten_layers = false;
   std::string nifti_transform = "auto";
   std::vector<std::string> max_volume_label;
+  std::vector<std::string> edge_length_label;
   std::string preset;
   std::string config;
   bool no_html = false;
@@ -144,6 +145,15 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--max-error-voxels", o.max_error_voxels,
                   "Also bound the simplification error by this many voxels (smallest spacing); 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--edge-length", o.sizing.edge_length,
+                  "Target edge length of the surface and the tets, mm: replaces --target-ratio/--target-triangles "
+                  "(edges over 4/3 of it split, under 4/5 of it collapsed; tets up to the regular tet's volume) (0 = off)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--sizing-max-error-voxels", o.sizing_max_error_voxels,
+                  "With --edge-length: the simplification error bound in voxels (smallest spacing), in place of --max-error-voxels; 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--edge-length-label", s.edge_length_label,
+                  "Target edge length for one label, LABEL:MM (repeatable); where labels meet the smaller one holds");
   app->add_option("--min-angle", o.simplify_options.min_angle_deg, "Smallest triangle angle a collapse may create, degrees")
       ->capture_default_str()->check(CLI::Range(0.0, 60.0));
   // Tetrahedralisation (TetGen).
@@ -323,6 +333,27 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
     } catch (const std::exception&) {
       return fail("--max-volume-label '" + spec + "': expected LABEL:MM3 with LABEL > 0 and MM3 > 0", kExitUsage);
     }
+  }
+  for (const auto& spec : s.edge_length_label) {
+    const auto colon = spec.find(':');
+    try {
+      if (colon == std::string::npos) throw std::invalid_argument(spec);
+      std::size_t used = 0;
+      const long label = std::stol(spec.substr(0, colon), &used);
+      if (used != colon) throw std::invalid_argument(spec);
+      const std::string len_text = spec.substr(colon + 1);
+      const double len = std::stod(len_text, &used);
+      if (used != len_text.size() || label <= 0 || label > 2147483647L || !(len > 0) || !std::isfinite(len)) {
+        throw std::invalid_argument(spec);
+      }
+      o.sizing.per_label[static_cast<Label>(label)] = len;
+    } catch (const std::exception&) {
+      return fail("--edge-length-label '" + spec + "': expected LABEL:MM with LABEL > 0 and MM > 0", kExitUsage);
+    }
+  }
+  if (o.sizing.enabled() && !o.simplify) {
+    return fail("--edge-length/--edge-length-label need the simplification stage (it collapses the short edges): drop --no-simplify",
+                kExitUsage);
   }
   std::vector<std::string> formats;
   {

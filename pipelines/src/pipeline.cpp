@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -24,6 +25,7 @@
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/core/volume_correction.h"
 #include "labelmesh/meshing/cap_removal.h"
+#include "labelmesh/meshing/edge_split.h"
 #include "labelmesh/meshing/junction_welding.h"
 #include "labelmesh/meshing/patch_flips.h"
 #include "labelmesh/meshing/patch_relaxation.h"
@@ -185,6 +187,32 @@ constexpr const char* kGuardedBySimplifier =
     "not checked globally: every collapse, edge flip and relaxation move was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
 
+// The tets follow the sizing: a label's largest tet volume is that of the regular tetrahedron of
+// its target edge length, where the options set none of their own.
+tetra::TetrahedralizeOptions sized_tetra_options(const PipelineOptions& options) {
+  tetra::TetrahedralizeOptions t = options.tetra_options;
+  const meshing::EdgeSizing& s = options.sizing;
+  if (!s.enabled()) return t;
+  auto regular = [](double l) { return l * l * l / (6.0 * std::sqrt(2.0)); };
+  if (t.max_volume <= 0 && s.edge_length > 0) t.max_volume = regular(s.edge_length);
+  for (const auto& [l, len] : s.per_label)
+    if (!t.max_volume_per_label.count(l)) t.max_volume_per_label[l] = regular(len);
+  return t;
+}
+
+json sizing_json(const meshing::EdgeSizing& s, const tetra::TetrahedralizeOptions& t, const json& split) {
+  json per = json::array();
+  for (const auto& [l, len] : s.per_label) {
+    per.push_back({{"label", l}, {"edge_length_mm", len},
+                   {"max_tet_volume_mm3", t.max_volume_per_label.count(l) ? t.max_volume_per_label.at(l) : 0.0}});
+  }
+  return {{"edge_length_mm", s.edge_length},
+          {"max_tet_volume_mm3", t.max_volume},
+          {"per_label", per},
+          {"bounds", {meshing::kSizingShortFactor, meshing::kSizingLongFactor}},
+          {"split", split}};
+}
+
 }  // namespace
 
 namespace {
@@ -203,6 +231,17 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     }
     return s;
   };
+
+  if (options.sizing.enabled() && !options.simplify) {
+    return fail(InvalidArgument("a target edge length needs the simplification stage (it collapses the short edges): drop --no-simplify"));
+  }
+  if (!(options.sizing.edge_length >= 0)) return fail(InvalidArgument("the target edge length must be >= 0 mm"));
+  for (const auto& [l, v] : options.sizing.per_label) {
+    if (l <= 0 || !(v > 0)) {
+      return fail(InvalidArgument("target edge length of label " + std::to_string(l) + ": the label must be > 0 and the length > 0 mm"));
+    }
+  }
+  const tetra::TetrahedralizeOptions tetra_options = sized_tetra_options(options);
 
   // Voxel counts per label.
   std::map<Label, std::int64_t> voxels;
@@ -290,12 +329,22 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
 
   const auto repaired_volume = core::enclosed_volume_per_label(surface);
 
-  // 4. Simplification.
+  // 4. Simplification (to a sizing, when one is given: long edges split first).
   if (options.simplify) {
     const SurfaceMesh before = surface;
+    json split_json;
+    if (options.sizing.enabled()) {
+      meshing::EdgeSplitOptions eso;
+      eso.sizing = options.sizing;
+      auto split = stages.run("split", [&](auto) { return meshing::split_long_edges(surface, eso); });
+      if (!split.ok()) return fail(split.status());
+      split_json = {{"splits", split->splits}, {"rounds", split->rounds}, {"long_edges_left", split->long_edges_left}};
+    }
     meshing::SimplifyOptions so_simplify = options.simplify_options;
-    if (options.max_error_voxels > 0) {
-      const double bound = options.max_error_voxels * min_spacing;
+    so_simplify.sizing = options.sizing;
+    const double error_voxels = options.sizing.enabled() ? options.sizing_max_error_voxels : options.max_error_voxels;
+    if (error_voxels > 0) {
+      const double bound = error_voxels * min_spacing;
       so_simplify.max_error = so_simplify.max_error > 0 ? std::min(so_simplify.max_error, bound) : bound;
     }
     auto simplified = stages.run("simplify", [&](auto progress) {
@@ -326,6 +375,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"hausdorff_simplified_to_smoothed_mm", h.b_to_a},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};
+    if (options.sizing.enabled()) report["simplification"]["sizing"] = sizing_json(options.sizing, tetra_options, split_json);
     // The simplifier's angle guard is relative (a collapse may keep a small angle it found), so
     // caps can survive it or come out of it: zip those too.
     if (smoothed && options.zip_voxels > 0) {
@@ -551,7 +601,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   if (options.tets) {
     tetra::TetrahedralizeReport tr;
     auto tets = stages.run("tets", [&](auto progress) {
-      return tetra::tetrahedralize(surface, options.tetra_options, &tr, progress);
+      return tetra::tetrahedralize(surface, tetra_options, &tr, progress);
     });
     if (!tets.ok() && remeshed) {
       // TetGen 1.5 can fail (or abort) on exactly degenerate point sets that the relaxation
@@ -567,7 +617,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       relax_json = json();
       if (Status st = finish_surface(); !st.ok()) return fail(st);
       tets = stages.run("tets", [&](auto progress) {
-        return tetra::tetrahedralize(surface, options.tetra_options, &tr, progress);
+        return tetra::tetrahedralize(surface, tetra_options, &tr, progress);
       });
     }
     if (!tets.ok()) return fail(tets.status());

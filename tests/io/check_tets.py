@@ -2,7 +2,8 @@
 """Independent reader for the tet-mesh files labelmesh writes; prints JSON for the C++ tests.
 
 Usage: check_tets.py <kind> <path> (dihedral: [LO_DEG HI_DEG], the "outside" count's bounds)
-kinds: vtu (vtkXMLUnstructuredGridReader), vtu-meshio, dihedral (meshio + numpy: dihedral angles), msh (meshio), gmsh (the gmsh binary:
+kinds: vtu (vtkXMLUnstructuredGridReader), vtu-meshio, dihedral (meshio + numpy: dihedral angles),
+edges (meshio + numpy: edge lengths per label), msh (meshio), gmsh (the gmsh binary:
 -check, then re-save with -0 and read that with meshio), medit (meshio), inp (meshio), feb
 (xml.etree), tetgen (meshio for .node/.ele, a plain parse of .face; path = base name).
 Common output: points, tets, volume_per_label {label: volume}, min_tet_volume (signed, > 0 for
@@ -260,11 +261,31 @@ def check_dihedral(path, lo_deg=10.0, hi_deg=165.0):
             "outside": int(((lo < lo_deg) | (hi > hi_deg)).sum()), "per_label": per}
 
 
+def check_edges(path):
+    """Edge lengths of a tets.vtu read with meshio: per label, the median, min and max length of
+    the distinct edges of that label's tets."""
+    import meshio
+    m = meshio.read(path, file_format="vtu")
+    p = np.asarray(m.points, dtype=float)
+    idx = [i for i, c in enumerate(m.cells) if c.type == "tetra"]
+    t = np.concatenate([np.asarray(m.cells[i].data) for i in idx]).astype(np.int64)
+    mat = np.concatenate([np.asarray(m.cell_data["material"][i]).reshape(-1) for i in idx])
+    per = {}
+    for l in np.unique(mat):
+        tl = t[mat == l]
+        e = np.concatenate([tl[:, [i, j]] for i in range(4) for j in range(i + 1, 4)])
+        e = np.unique(np.sort(e, axis=1), axis=0)
+        length = np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1)
+        per[str(int(l))] = {"median": float(np.median(length)), "min": float(length.min()),
+                            "max": float(length.max()), "edges": int(len(e)), "tets": int(len(tl))}
+    return {"tets": int(len(t)), "per_label": per}
+
+
 def main():
     kind, path = sys.argv[1], sys.argv[2]
     fn = {"vtu": check_vtu, "vtu-meshio": check_vtu_meshio, "msh": check_msh,
           "gmsh": check_gmsh, "medit": check_medit, "inp": check_inp, "feb": check_feb,
-          "tetgen": check_tetgen, "dihedral": check_dihedral}[kind]
+          "tetgen": check_tetgen, "dihedral": check_dihedral, "edges": check_edges}[kind]
     try:
         out = fn(path, *[float(x) for x in sys.argv[3:5]]) if kind == "dihedral" else fn(path)
         out["ok"] = True

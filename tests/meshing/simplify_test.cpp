@@ -18,6 +18,7 @@
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/distance.h"
+#include "labelmesh/meshing/edge_split.h"
 #include "labelmesh/meshing/validate.h"
 
 namespace labelmesh {
@@ -618,6 +619,169 @@ TEST(SimplifyBlocks, MaxErrorHoldsAcrossTheSeams) {
   EXPECT_LE(r->max_collapse_error, 0.02);
   EXPECT_LT(meshing::hausdorff_distance(before, a).symmetric, 0.2);
   EXPECT_LT(r->triangles_after, static_cast<std::int64_t>(before.triangles.size()));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sizing (meshing/sizing.h): long edges split, short ones collapsed, per label.
+
+double edge_length(const SurfaceMesh& m, std::int32_t a, std::int32_t b) {
+  const Vec3 &p = m.points[a], &q = m.points[b];
+  return std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+}
+
+// Median length of the edges of the triangles for which `select(pair)` holds.
+template <class Select>
+double median_edge(const SurfaceMesh& m, Select select) {
+  std::vector<double> len;
+  for (const auto& [e, tris] : edge_triangles(m)) {
+    bool any = false;
+    for (auto t : tris) any = any || select(m.labels[t]);
+    if (any) len.push_back(edge_length(m, e.first, e.second));
+  }
+  EXPECT_FALSE(len.empty());
+  if (len.empty()) return 0;
+  std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
+  return len[len.size() / 2];
+}
+
+std::map<LabelPair, double> area_per_pair(const SurfaceMesh& m) {
+  std::map<LabelPair, double> out;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const Vec3 &a = m.points[m.triangles[t][0]], &b = m.points[m.triangles[t][1]], &c = m.points[m.triangles[t][2]];
+    const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const Vec3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    out[m.labels[t]] += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  return out;
+}
+
+// Splits a copy of `before` to `sizing` and checks that nothing but the sampling changed.
+SurfaceMesh split_and_check(const SurfaceMesh& before, const meshing::EdgeSizing& sizing) {
+  SurfaceMesh after = before;
+  meshing::EdgeSplitOptions o;
+  o.sizing = sizing;
+  auto r = meshing::split_long_edges(after, o);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  if (!r.ok()) return after;
+  EXPECT_GT(r->splits, 0);
+  EXPECT_EQ(r->long_edges_left, 0);
+  EXPECT_EQ(after.points.size(), before.points.size() + static_cast<std::size_t>(r->splits));
+  EXPECT_EQ(after.labels.size(), after.triangles.size());
+  EXPECT_EQ(after.node_classes.size(), after.points.size());
+  // No edge longer than 4/3 of its target (the smaller target of its end points' labels).
+  std::vector<double> target(after.points.size(), 0);
+  for (std::size_t t = 0; t < after.triangles.size(); ++t)
+    for (Label l : after.labels[t]) {
+      if (l == 0) continue;
+      const double s = sizing.for_label(l);
+      for (auto v : after.triangles[t])
+        if (s > 0) target[v] = target[v] > 0 ? std::min(target[v], s) : s;
+    }
+  for (const auto& [e, tris] : edge_triangles(after)) {
+    const double a = target[e.first], b = target[e.second];
+    const double t = a > 0 && b > 0 ? std::min(a, b) : std::max(a, b);
+    if (t > 0) EXPECT_LE(edge_length(after, e.first, e.second), 4.0 / 3.0 * t + 1e-9);
+  }
+  // The same surface, only sampled more finely.
+  for (const auto& [label, open] : core::open_edges_per_label(after)) EXPECT_EQ(open, 0) << "label " << label;
+  EXPECT_EQ(patches(before), patches(after));
+  const auto vb = core::enclosed_volume_per_label(before), va = core::enclosed_volume_per_label(after);
+  for (const auto& [label, vol] : vb) EXPECT_NEAR(va.at(label), vol, 1e-9 * std::abs(vol)) << "label " << label;
+  const auto ab = area_per_pair(before), aa = area_per_pair(after);
+  for (const auto& [pair, area] : ab) EXPECT_NEAR(aa.at(pair), area, 1e-9 * area);
+  EXPECT_TRUE(meshing::find_self_intersections(after, 1).empty());
+  EXPECT_TRUE(meshing::find_degenerate_triangles(after).empty());
+  std::set<Vec3> positions(after.points.begin(), after.points.end());
+  for (const auto& p : fixed_positions(before)) EXPECT_TRUE(positions.count(p));
+  const auto derived = derived_classes(after);
+  std::int64_t wrong = 0;
+  for (std::size_t v = 0; v < after.points.size(); ++v) wrong += derived[v] != after.node_classes[v];
+  EXPECT_EQ(wrong, 0) << "new points whose node class does not fit their triangles";
+  return after;
+}
+
+TEST(SplitLongEdges, RawAndSmoothedSurfacesKeepTheirShapeVolumesAndClasses) {
+  // Eight labels meeting in one point (raw voxel faces: junction curves and the 8-label corner
+  // split like any edge), nested shells and a one-voxel sheet (smoothed).
+  meshing::EdgeSizing fine;
+  fine.edge_length = 0.3;
+  split_and_check(extract(eight_octants(12), false), fine);
+  split_and_check(extract(nested_balls(16), true), fine);
+  // Per label: only the sheet (label 3) and where it meets the others is refined.
+  meshing::EdgeSizing sheet;
+  sheet.per_label[3] = 0.25;
+  const SurfaceMesh before = extract(thin_sheet(14), true);
+  const SurfaceMesh after = split_and_check(before, sheet);
+  // Triangles with no corner on label 3 are untouched (old points keep their ids).
+  std::vector<char> near_sheet(before.points.size(), 0);
+  for (std::size_t t = 0; t < before.triangles.size(); ++t)
+    if (before.labels[t][0] == 3 || before.labels[t][1] == 3)
+      for (auto v : before.triangles[t]) near_sheet[v] = 1;
+  std::set<std::pair<Triangle, LabelPair>> kept;
+  for (std::size_t t = 0; t < after.triangles.size(); ++t) kept.insert({after.triangles[t], after.labels[t]});
+  std::int64_t away = 0;
+  for (std::size_t t = 0; t < before.triangles.size(); ++t) {
+    const Triangle& tr = before.triangles[t];
+    if (near_sheet[tr[0]] || near_sheet[tr[1]] || near_sheet[tr[2]]) continue;
+    ++away;
+    EXPECT_TRUE(kept.count({tr, before.labels[t]})) << "triangle " << t << " away from the sheet changed";
+  }
+  EXPECT_GT(away, 100);
+  EXPECT_LE(median_edge(after, [](const LabelPair& p) { return p[0] == 3 || p[1] == 3; }), 0.25 * 4.0 / 3.0);
+}
+
+TEST(SplitLongEdges, RejectsBadOptions) {
+  SurfaceMesh m = extract(eight_octants(8), false);
+  meshing::EdgeSplitOptions o;
+  o.sizing.edge_length = -1;
+  EXPECT_FALSE(meshing::split_long_edges(m, o).ok());
+  o.sizing.edge_length = 1;
+  o.long_factor = 1;
+  EXPECT_FALSE(meshing::split_long_edges(m, o).ok());
+  o.long_factor = 4.0 / 3.0;
+  o.sizing.per_label[2] = 0;
+  EXPECT_FALSE(meshing::split_long_edges(m, o).ok());
+  o.sizing.per_label.clear();
+  m.labels.pop_back();
+  EXPECT_FALSE(meshing::split_long_edges(m, o).ok());
+}
+
+TEST(SimplifySizing, EdgesFollowTheTargetPerLabel) {
+  // Liver phantom, 5 mm voxels: 10 mm edges everywhere but in the vessel (label 9), 5 mm there.
+  // Every guarantee of the ratio-driven run holds; each label's median edge is within 30% of its
+  // target (the bound).
+  const LabelVolume vol = core::make_liver_phantom(40);
+  const SurfaceMesh before = extract(vol, true);
+  SimplifyOptions o;
+  o.sizing.edge_length = 10;
+  o.sizing.per_label[9] = 5;
+  o.max_error = 0.5 * vol.spacing[0];
+  Tolerances tol;
+  tol.volume_rel = 0.03;
+  tol.hausdorff = vol.spacing[0];
+  for (std::int64_t blocks : {std::int64_t{0}, std::int64_t{6000}}) {
+    o.block_triangles = blocks;
+    const SurfaceMesh after = simplify_and_check(before, o, tol);
+    const double vessel = median_edge(after, [](const LabelPair& p) { return p[0] == 9 || p[1] == 9; });
+    const double rest = median_edge(after, [](const LabelPair& p) { return p[0] != 9 && p[1] != 9; });
+    EXPECT_NEAR(vessel, 5.0, 0.3 * 5.0) << "blocks " << blocks;
+    EXPECT_NEAR(rest, 10.0, 0.3 * 10.0) << "blocks " << blocks;
+    // No collapse made an edge longer than 4/3 of its target where it had a choice: the longest
+    // edges stay near that bound (the input's edges are all far shorter).
+    double longest = 0;
+    for (const auto& [e, tris] : edge_triangles(after)) longest = std::max(longest, edge_length(after, e.first, e.second));
+    EXPECT_LE(longest, 4.0 / 3.0 * 10.0 + 1e-9);
+  }
+}
+
+TEST(SimplifySizing, RejectsBadSizing) {
+  SurfaceMesh m = extract(eight_octants(8), false);
+  SimplifyOptions o;
+  o.sizing.edge_length = -2;
+  EXPECT_FALSE(simplify_surface(m, o).ok());
+  o.sizing.edge_length = 2;
+  o.sizing.per_label[1] = -1;
+  EXPECT_FALSE(simplify_surface(m, o).ok());
 }
 
 }  // namespace

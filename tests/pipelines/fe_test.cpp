@@ -151,6 +151,46 @@ TEST(FeQuality, ReportMatchesTheVtuAndCalculixSolvesTheDemo) {
   fs::remove_all(out);
 }
 
+// Sizing (--edge-length, --edge-length-label): each label's median tet edge, computed from
+// tets.vtu with numpy, is within 30% of its target, and halving every length gives about 8x the
+// tets. Demo at 48^3: 4.17 mm voxels; 8 mm edges, 4 mm in the vessel (label 9), then half that.
+TEST(FeQuality, EdgeLengthSetsTheElementSizePerLabel) {
+  const fs::path out = temp_dir("sizing");
+  std::map<double, json> edges;
+  for (double len : {8.0, 4.0}) {
+    const fs::path dir = out / std::to_string(int(len));
+    const std::string args = "demo --size 48 -q --formats vtu -o " + dir.string() + " --edge-length " +
+                             std::to_string(len) + " --edge-length-label 9:" + std::to_string(len / 2);
+    const RunResult r = cli(args);
+    ASSERT_EQ(r.code, 0) << r.output;
+    edges[len] = script("io/check_tets.py", "edges " + (dir / "tets.vtu").string());
+    ASSERT_TRUE(edges[len]["ok"].get<bool>()) << edges[len].dump();
+    for (const auto& [label, e] : edges[len]["per_label"].items()) {
+      const double target = label == "9" ? len / 2 : len;
+      EXPECT_NEAR(e["median"].get<double>(), target, 0.3 * target) << "label " << label << ", --edge-length " << len;
+    }
+    const json rep = read_json(dir / "report.json");
+    EXPECT_EQ(rep["simplification"]["sizing"]["edge_length_mm"].get<double>(), len);
+    EXPECT_EQ(rep["simplification"]["sizing"]["per_label"][0]["label"], 9);
+    // Every label keeps its volume (tets against the voxels).
+    for (const json& l : rep["surface"]["volume_per_label"]) {
+      if (l["voxel_mm3"].get<double>() < 1000 * rep["input"]["voxel_volume_mm3"].get<double>()) continue;
+      EXPECT_LT(std::abs(l["final_change_percent"].get<double>()), 1.0) << "label " << l["label"];
+    }
+  }
+  const double ratio = edges[4.0]["tets"].get<double>() / edges[8.0]["tets"].get<double>();
+  EXPECT_GT(ratio, 5.5);
+  EXPECT_LT(ratio, 11.0);
+  // A bad value is a usage error naming the option.
+  const RunResult bad = cli("demo --size 16 -q -o " + (out / "bad").string() + " --edge-length-label 9:-1");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--edge-length-label '9:-1'"), std::string::npos) << bad.output;
+  const RunResult off = cli("demo --size 16 -q -o " + (out / "off").string() + " --edge-length 5 --no-simplify");
+  EXPECT_EQ(off.code, 2) << off.output;
+  EXPECT_FALSE(fs::exists(out / "bad" / "report.json"));
+  fs::remove_all(out);
+}
+
 TEST(FeQuality, SliverPassReducesBadTets) {
   const fs::path out = temp_dir("slivers");
   ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);

@@ -78,6 +78,7 @@ class Simplifier {
   bool intersects_nearby();
   bool wedges_ok(std::int32_t r, std::int32_t k, const Vec3& p);
   bool planar_collapse(const Placement& pl) const;
+  bool sizes_ok(const Placement& pl) const;
   void compact(SimplifyReport& report);
 
   SurfaceMesh& m_;
@@ -98,6 +99,8 @@ class Simplifier {
   std::vector<std::uint32_t> version_;
   std::vector<Quadric> quadric_;
   std::vector<double> weight_;  // area (mm^2) behind each vertex's face quadrics
+  std::vector<double> size_;    // sizing mode: each vertex's target edge length (0 = none)
+  bool sizing_ = false;
 
   QuadHeap heap_;
 

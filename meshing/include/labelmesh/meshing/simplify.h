@@ -7,6 +7,7 @@
 
 #include "labelmesh/core/status.h"
 #include "labelmesh/core/types.h"
+#include "labelmesh/meshing/sizing.h"
 
 namespace labelmesh::meshing {
 
@@ -51,6 +52,12 @@ struct SimplifyOptions {
   std::int64_t block_triangles = 250'000;
   // Worker threads for the blocks; 0 = the current TBB arena's concurrency.
   int threads = 0;
+  // Sizing mode (sizing.h). When sizing.enabled(), target_triangles and target_ratio are not
+  // used: every edge shorter than 4/5 of its target (edge_target of its end points'
+  // point_edge_lengths) is collapsed where the guards allow, and no collapse makes an edge
+  // longer than 4/3 of its target. Edges without a target are collapsed only as far as they must
+  // to follow their neighbours. max_error and every guard below still hold.
+  EdgeSizing sizing;
 };
 
 struct SimplifyReport {

@@ -49,6 +49,18 @@ struct PipelineOptions {
   meshing::RepairOptions repair_options;
   bool simplify = true;              // QEM simplification before tetrahedralisation
   meshing::SimplifyOptions simplify_options;
+  // Element size (meshing/sizing.h): a target edge length in mm, for everything and per label.
+  // When set, it replaces the simplification's triangle targets: edges longer than 4/3 of the
+  // target are split (meshing::split_long_edges), those shorter than 4/5 of it collapsed (the
+  // simplifier's sizing mode, with all its guards); then the flips and the relaxation as
+  // always. The tets follow: a label's largest tet volume (TetGen's regional -a) is that of the
+  // regular tet of its edge length, unless tetra_options sets its own. Needs simplify.
+  meshing::EdgeSizing sizing;
+  // With a sizing, the error bound of max_error_voxels is replaced by this one (voxels, times
+  // the smallest spacing): there the target length, not a triangle count, says how far to go,
+  // and the tighter bound keeps the Hausdorff distance to the smoothed surface under half a
+  // voxel. Demo at 3 mm: 0.74 voxel with 0.5, 0.49 with 0.25, for 0.7% more triangles.
+  double sizing_max_error_voxels = 0.25;
   // Also bound the simplification error by this many voxels (times the smallest spacing); the
   // stricter of this and simplify_options.max_error wins. Keeps small or detailed inputs from
   // being simplified beyond their shape when the ratio target alone would. 0 = off.
