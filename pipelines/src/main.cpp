@@ -152,6 +152,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--sizing-max-error-voxels", o.sizing_max_error_voxels,
                   "With --edge-length: the simplification error bound in voxels (smallest spacing), in place of --max-error-voxels; 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--elements-across", o.sizing_elements_across,
+                  "With --edge-length: a label thinner than this many target lengths (thickness 4 V / A) gets a finer length of its own; 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--edge-length-label", s.edge_length_label,
                   "Target edge length for one label, LABEL:MM (repeatable); where labels meet the smaller one holds");
   app->add_option("--min-angle", o.simplify_options.min_angle_deg, "Smallest triangle angle a collapse may create, degrees")

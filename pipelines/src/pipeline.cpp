@@ -189,9 +189,9 @@ constexpr const char* kGuardedBySimplifier =
 
 // The tets follow the sizing: a label's largest tet volume is that of the regular tetrahedron of
 // its target edge length, where the options set none of their own.
-tetra::TetrahedralizeOptions sized_tetra_options(const PipelineOptions& options) {
-  tetra::TetrahedralizeOptions t = options.tetra_options;
-  const meshing::EdgeSizing& s = options.sizing;
+tetra::TetrahedralizeOptions sized_tetra_options(const tetra::TetrahedralizeOptions& options,
+                                                 const meshing::EdgeSizing& s) {
+  tetra::TetrahedralizeOptions t = options;
   if (!s.enabled()) return t;
   auto regular = [](double l) { return l * l * l / (6.0 * std::sqrt(2.0)); };
   if (t.max_volume <= 0 && s.edge_length > 0) t.max_volume = regular(s.edge_length);
@@ -200,13 +200,17 @@ tetra::TetrahedralizeOptions sized_tetra_options(const PipelineOptions& options)
   return t;
 }
 
-json sizing_json(const meshing::EdgeSizing& s, const tetra::TetrahedralizeOptions& t, const json& split) {
+json sizing_json(const meshing::EdgeSizing& asked, const meshing::EdgeSizing& s, const std::map<Label, double>& thickness,
+                 double elements_across, const tetra::TetrahedralizeOptions& t, const json& split) {
   json per = json::array();
   for (const auto& [l, len] : s.per_label) {
     per.push_back({{"label", l}, {"edge_length_mm", len},
+                   {"from", asked.per_label.count(l) ? "option" : "thickness"},
+                   {"thickness_mm", thickness.count(l) ? thickness.at(l) : 0.0},
                    {"max_tet_volume_mm3", t.max_volume_per_label.count(l) ? t.max_volume_per_label.at(l) : 0.0}});
   }
   return {{"edge_length_mm", s.edge_length},
+          {"elements_across", elements_across},
           {"max_tet_volume_mm3", t.max_volume},
           {"per_label", per},
           {"bounds", {meshing::kSizingShortFactor, meshing::kSizingLongFactor}},
@@ -241,7 +245,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       return fail(InvalidArgument("target edge length of label " + std::to_string(l) + ": the label must be > 0 and the length > 0 mm"));
     }
   }
-  const tetra::TetrahedralizeOptions tetra_options = sized_tetra_options(options);
+  tetra::TetrahedralizeOptions tetra_options = options.tetra_options;
 
   // Voxel counts per label.
   std::map<Label, std::int64_t> voxels;
@@ -330,18 +334,23 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   const auto repaired_volume = core::enclosed_volume_per_label(surface);
 
   // 4. Simplification (to a sizing, when one is given: long edges split first).
+  meshing::EdgeSizing sizing = options.sizing;
+  std::map<Label, double> thickness;
   if (options.simplify) {
     const SurfaceMesh before = surface;
     json split_json;
     if (options.sizing.enabled()) {
+      // Thin labels get a finer size (cap_by_thickness), measured on the smoothed surface.
+      sizing = meshing::cap_by_thickness(surface, options.sizing, options.sizing_elements_across, &thickness);
+      tetra_options = sized_tetra_options(options.tetra_options, sizing);
       meshing::EdgeSplitOptions eso;
-      eso.sizing = options.sizing;
+      eso.sizing = sizing;
       auto split = stages.run("split", [&](auto) { return meshing::split_long_edges(surface, eso); });
       if (!split.ok()) return fail(split.status());
       split_json = {{"splits", split->splits}, {"rounds", split->rounds}, {"long_edges_left", split->long_edges_left}};
     }
     meshing::SimplifyOptions so_simplify = options.simplify_options;
-    so_simplify.sizing = options.sizing;
+    so_simplify.sizing = sizing;
     const double error_voxels = options.sizing.enabled() ? options.sizing_max_error_voxels : options.max_error_voxels;
     if (error_voxels > 0) {
       const double bound = error_voxels * min_spacing;
@@ -375,7 +384,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"hausdorff_simplified_to_smoothed_mm", h.b_to_a},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};
-    if (options.sizing.enabled()) report["simplification"]["sizing"] = sizing_json(options.sizing, tetra_options, split_json);
+    if (options.sizing.enabled()) {
+      report["simplification"]["sizing"] =
+          sizing_json(options.sizing, sizing, thickness, options.sizing_elements_across, tetra_options, split_json);
+    }
     // The simplifier's angle guard is relative (a collapse may keep a small angle it found), so
     // caps can survive it or come out of it: zip those too.
     if (smoothed && options.zip_voxels > 0) {

@@ -12,6 +12,7 @@
 #include <tuple>
 #include <vector>
 
+#include "labelmesh/core/analytic_phantoms.h"
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
@@ -772,6 +773,37 @@ TEST(SimplifySizing, EdgesFollowTheTargetPerLabel) {
     for (const auto& [e, tris] : edge_triangles(after)) longest = std::max(longest, edge_length(after, e.first, e.second));
     EXPECT_LE(longest, 4.0 / 3.0 * 10.0 + 1e-9);
   }
+}
+
+TEST(SimplifySizing, ThinLabelsKeepSeveralElementsAcross) {
+  // A tube of radius 3 voxels (1 mm) beside nothing else, asked for 10 mm edges: its thickness
+  // 4 V / A is its diameter, so it gets a third of that, and keeps that size after simplification
+  // instead of being flattened; an explicit length of its own is left alone.
+  const core::AnalyticPhantom tube = core::make_tube_phantom(48, 3.0);
+  const SurfaceMesh before = extract(tube.volume, true);
+  meshing::EdgeSizing asked;
+  asked.edge_length = 10;
+  std::map<Label, double> thickness;
+  const meshing::EdgeSizing capped = meshing::cap_by_thickness(before, asked, 3, &thickness);
+  ASSERT_TRUE(thickness.count(1));
+  EXPECT_NEAR(thickness.at(1), 6.0, 0.15 * 6.0);  // capsule caps make it a little less than 2 r
+  ASSERT_TRUE(capped.per_label.count(1));
+  EXPECT_NEAR(capped.per_label.at(1), thickness.at(1) / 3, 1e-12);
+  SimplifyOptions o;
+  o.sizing = capped;
+  o.max_error = 0.25;
+  Tolerances tol;
+  tol.volume_rel = 0.02;
+  const SurfaceMesh after = simplify_and_check(before, o, tol);
+  EXPECT_NEAR(median_edge(after, [](const LabelPair&) { return true; }), capped.per_label.at(1), 0.3 * capped.per_label.at(1));
+  // Explicit per-label lengths win; no cap without a global length or with elements_across 0.
+  meshing::EdgeSizing own = asked;
+  own.per_label[1] = 7;
+  EXPECT_EQ(meshing::cap_by_thickness(before, own, 3).per_label.at(1), 7);
+  EXPECT_TRUE(meshing::cap_by_thickness(before, asked, 0).per_label.empty());
+  meshing::EdgeSizing coarse;
+  coarse.edge_length = 1;  // already fine enough: no cap
+  EXPECT_TRUE(meshing::cap_by_thickness(before, coarse, 3).per_label.empty());
 }
 
 TEST(SimplifySizing, RejectsBadSizing) {

@@ -159,7 +159,7 @@ TEST(FeQuality, EdgeLengthSetsTheElementSizePerLabel) {
   std::map<double, json> edges;
   for (double len : {8.0, 4.0}) {
     const fs::path dir = out / std::to_string(int(len));
-    const std::string args = "demo --size 48 -q --formats vtu -o " + dir.string() + " --edge-length " +
+    const std::string args = "demo --size 48 -q --formats vtu --elements-across 0 -o " + dir.string() + " --edge-length " +
                              std::to_string(len) + " --edge-length-label 9:" + std::to_string(len / 2);
     const RunResult r = cli(args);
     ASSERT_EQ(r.code, 0) << r.output;

@@ -38,6 +38,15 @@ inline constexpr double kSizingLongFactor = 4.0 / 3.0;
 // point's edges are then left as they are). Points in no triangle get 0.
 std::vector<double> point_edge_lengths(const SurfaceMesh& mesh, const EdgeSizing& sizing);
 
+// Thin labels keep several elements across: each label without a target of its own in
+// `sizing.per_label` gets min(edge_length, thickness / elements_across), where its thickness is
+// 4 V / A (V the volume its boundary encloses, A that boundary's area: the diameter of a long
+// tube, twice a sheet's thickness, two thirds of a ball's diameter). Labels whose cap is not
+// below edge_length are left to it. `thickness`, when given, receives every label's thickness.
+// Returns `sizing` unchanged when edge_length is 0 or elements_across <= 0.
+EdgeSizing cap_by_thickness(const SurfaceMesh& mesh, const EdgeSizing& sizing, double elements_across,
+                            std::map<Label, double>* thickness = nullptr);
+
 // An edge's target from its end points' targets: the smaller one that is set, 0 if neither is.
 inline double edge_target(double a, double b) {
   if (a <= 0) return b;
