@@ -121,9 +121,15 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
   mark.shrink_to_fit();
 
   std::unordered_set<FaceKey, KeyHash> on_surface;
+  std::unordered_set<std::uint64_t> surface_edge;
+  auto edge_key = [](std::int32_t a, std::int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+  };
   std::vector<char> surface_point(n_points, 0);
   for (const auto& f : surface_faces) {
     on_surface.insert(sorted(f[0], f[1], f[2]));
+    for (int c = 0; c < 3; ++c) surface_edge.insert(edge_key(f[c], f[(c + 1) % 3]));
     for (std::int32_t v : f) surface_point[v] = 1;
   }
   std::unordered_map<std::int32_t, std::vector<std::int64_t>> vertex_tets;
@@ -150,6 +156,30 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
     alive[t] = 0;
   };
   for (std::int64_t t : region) add_tet(t);
+  // The tets around edge (a, b) of tet t, walking through the faces that hold the edge; empty
+  // when the walk leaves the indexed region or meets a face with no tet beyond it.
+  auto edge_ring = [&](std::int64_t t, std::int32_t a, std::int32_t b, std::vector<std::int64_t>& ring) {
+    ring.clear();
+    std::int64_t cur = t;
+    std::int32_t from = -1;  // the third vertex of the face we entered cur through
+    for (int guard = 0; guard < 64; ++guard) {
+      ring.push_back(cur);
+      const Tet& v = mesh.tets[cur];
+      std::int32_t others[2], n_others = 0;
+      for (std::int32_t x : v)
+        if (x != a && x != b) others[n_others++] = x;
+      if (n_others != 2) return false;
+      const std::int32_t exit_vertex = others[0] == from ? others[1] : others[0];
+      const auto it = faces.find(sorted(a, b, exit_vertex));
+      if (it == faces.end()) return false;
+      const std::int64_t next = it->second[0] == cur ? it->second[1] : it->second[0];
+      if (next < 0 || !alive[next] || mesh.labels[next] != mesh.labels[t]) return false;
+      if (next == t) return true;
+      from = exit_vertex;
+      cur = next;
+    }
+    return false;
+  };
 
   for (int round = 0; round < options.rounds; ++round) {
     std::vector<std::pair<double, std::int64_t>> bad;
@@ -166,16 +196,35 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
       ++report.attempts;
       bool done = false;
       // Cavities tried in turn: the star of each interior vertex of the tet (re-placing the
-      // vertex), then the tet with 1 and 2 rings of neighbours (a new vertex).
+      // vertex), the tets around each of its edges that are not surface edges (a new vertex,
+      // starting from the edge's mid-point, which sees every face of that ring: the flat tets
+      // spanning two nearly coplanar surface triangles go this way), then the tet with 1 and 2
+      // rings of neighbours (a new vertex).
       std::vector<std::int32_t> interior;
       for (std::int32_t x : mesh.tets[t])
         if (!surface_point[x] && complete[x]) interior.push_back(x);
-      const int attempts = static_cast<int>(interior.size()) + 2;
+      std::vector<std::array<std::int32_t, 2>> inner_edges;
+      {
+        const Tet& v = mesh.tets[t];
+        for (int i = 0; i < 4; ++i)
+          for (int j = i + 1; j < 4; ++j)
+            if (!surface_edge.count(edge_key(v[i], v[j]))) inner_edges.push_back({v[i], v[j]});
+      }
+      const int n_vertex = static_cast<int>(interior.size()), n_edge = static_cast<int>(inner_edges.size());
+      const int attempts = n_vertex + n_edge + 2;
+      std::vector<std::int64_t> ring;
       for (int attempt = 0; attempt < attempts && !done; ++attempt) {
         std::vector<std::int64_t> cavity;
         std::unordered_set<std::int64_t> in_cavity;
-        const int rings = attempt < static_cast<int>(interior.size()) ? 0 : attempt - static_cast<int>(interior.size()) + 1;
-        if (rings == 0) {
+        const bool vertex_star = attempt < n_vertex;
+        const bool around_edge = !vertex_star && attempt < n_vertex + n_edge;
+        const int rings = vertex_star || around_edge ? 0 : attempt - n_vertex - n_edge + 1;
+        if (around_edge) {
+          const auto& e = inner_edges[attempt - n_vertex];
+          if (!edge_ring(t, e[0], e[1], ring)) continue;
+          for (std::int64_t c : ring)
+            if (in_cavity.insert(c).second) cavity.push_back(c);
+        } else if (vertex_star) {
           auto& star = vertex_tets[interior[attempt]];
           star.erase(std::remove_if(star.begin(), star.end(), [&](std::int64_t c) { return !alive[c]; }), star.end());
           for (std::int64_t c : star)
@@ -256,7 +305,12 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         Vec3 best_p = centroid;
         double best = -1e300;
         std::vector<Vec3> starts{centroid, vertex_mean, tet_centroid};
-        if (rings == 0) starts.push_back(mesh.points[interior[attempt]]);
+        if (vertex_star) starts.push_back(mesh.points[interior[attempt]]);
+        if (around_edge) {
+          const auto& e = inner_edges[attempt - n_vertex];
+          const Vec3 &p = mesh.points[e[0]], &q = mesh.points[e[1]];
+          starts.push_back({(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2});
+        }
         for (const Vec3& start : starts) {
           Vec3 p = start;
           double q = quality_at(p, std::max(worst_old, best));

@@ -282,9 +282,14 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
           return n;
         };
         const double wedge = 180.0 - std::acos(std::clamp(dot(normal(f), normal(g)), -1.0, 1.0)) * 180.0 / kPi;
-        if (wedge < options.min_dihedral_deg || wedge > options.max_dihedral_deg)
+        // A narrow wedge bounds every tet in it; a wide one only this tet, which an interior point
+        // on the wedge would split (the sliver pass tries that, around the tet's inner edges).
+        if (wedge < options.min_dihedral_deg)
           b.reason = "2 faces on the surface meeting at " + fmt(wedge) +
                      " deg: that angle is fixed by the surface (needs surface remeshing)";
+        else if (wedge > options.max_dihedral_deg)
+          b.reason = "2 faces on the surface meeting at " + fmt(wedge) +
+                     " deg: one tet fills that wide wedge, which an interior point would split; " + none;
         else
           b.reason = "2 faces on the surface (meeting at " + fmt(wedge) + " deg); " + none;
       } else if (b.surface_vertices == 4) {
