@@ -341,8 +341,13 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     json split_json;
     if (options.sizing.enabled()) {
       // Thin labels get a finer size (cap_by_thickness), measured on the smoothed surface.
-      sizing = meshing::cap_by_thickness(surface, options.sizing, options.sizing_elements_across, &thickness);
-      tetra_options = sized_tetra_options(options.tetra_options, sizing);
+      sizing = meshing::cap_by_thickness(surface, options.sizing, options.sizing_elements_across, 0.5 * min_spacing, &thickness);
+      // The tets' volume bound follows the lengths asked for, not the thickness caps: a cap comes
+      // from a label's mean thickness, and a thick label with many small pieces (a noisy
+      // segmentation) would otherwise fill its whole interior with tets of its thinnest parts
+      // (itk_KmeansT1PrelimSeg at 3 mm: 14.5 M tets). Near a thin label the surface's small
+      // triangles grade the tets anyway.
+      tetra_options = sized_tetra_options(options.tetra_options, options.sizing);
       meshing::EdgeSplitOptions eso;
       eso.sizing = sizing;
       auto split = stages.run("split", [&](auto) { return meshing::split_long_edges(surface, eso); });

@@ -784,7 +784,7 @@ TEST(SimplifySizing, ThinLabelsKeepSeveralElementsAcross) {
   meshing::EdgeSizing asked;
   asked.edge_length = 10;
   std::map<Label, double> thickness;
-  const meshing::EdgeSizing capped = meshing::cap_by_thickness(before, asked, 3, &thickness);
+  const meshing::EdgeSizing capped = meshing::cap_by_thickness(before, asked, 3, 0, &thickness);
   ASSERT_TRUE(thickness.count(1));
   EXPECT_NEAR(thickness.at(1), 6.0, 0.15 * 6.0);  // capsule caps make it a little less than 2 r
   ASSERT_TRUE(capped.per_label.count(1));
@@ -804,6 +804,17 @@ TEST(SimplifySizing, ThinLabelsKeepSeveralElementsAcross) {
   meshing::EdgeSizing coarse;
   coarse.edge_length = 1;  // already fine enough: no cap
   EXPECT_TRUE(meshing::cap_by_thickness(before, coarse, 3).per_label.empty());
+  EXPECT_EQ(meshing::cap_by_thickness(before, asked, 3, 2.5).per_label.at(1), 2.5);  // the floor
+  // Specks do not make a thick label thin: a 12-voxel-wide block of label 1 with 40 lone voxels
+  // of label 1 around it keeps its thickness (volume-weighted median over its pieces).
+  LabelVolume noisy = make_volume(32, 32, 32);
+  for (int k = 10; k < 22; ++k)
+    for (int j = 10; j < 22; ++j)
+      for (int i = 10; i < 22; ++i) noisy.labels[noisy.index(i, j, k)] = 1;
+  for (int s = 0; s < 40; ++s) noisy.labels[noisy.index(2 + (s % 8) * 3, 2 + (s / 8) * 3, 3)] = 1;
+  std::map<Label, double> d;
+  meshing::cap_by_thickness(extract(noisy, false), asked, 3, 0, &d);
+  EXPECT_NEAR(d.at(1), 4.0 * 12 * 12 * 12 / (6.0 * 12 * 12), 1e-9);  // the block's 4 V / A = 8
 }
 
 TEST(SimplifySizing, RejectsBadSizing) {

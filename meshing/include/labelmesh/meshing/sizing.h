@@ -39,13 +39,16 @@ inline constexpr double kSizingLongFactor = 4.0 / 3.0;
 std::vector<double> point_edge_lengths(const SurfaceMesh& mesh, const EdgeSizing& sizing);
 
 // Thin labels keep several elements across: each label without a target of its own in
-// `sizing.per_label` gets min(edge_length, thickness / elements_across), where its thickness is
-// 4 V / A (V the volume its boundary encloses, A that boundary's area: the diameter of a long
-// tube, twice a sheet's thickness, two thirds of a ball's diameter). Labels whose cap is not
-// below edge_length are left to it. `thickness`, when given, receives every label's thickness.
-// Returns `sizing` unchanged when edge_length is 0 or elements_across <= 0.
+// `sizing.per_label` gets min(edge_length, max(thickness / elements_across, floor)). A closed
+// piece's thickness is 4 V / A (V its volume, A its boundary's area: the diameter of a long tube,
+// twice a sheet's thickness, two thirds of a ball's diameter); a label's is the volume-weighted
+// median over its pieces, so that the specks of a noisy segmentation leave a thick label alone.
+// `floor` (mm) keeps the caps from refining below what the input resolves (the pipeline passes
+// half the smallest voxel spacing, the raw surface's edge length). `thickness`, when given,
+// receives every label's thickness. Returns `sizing` unchanged when edge_length is 0 or
+// elements_across <= 0.
 EdgeSizing cap_by_thickness(const SurfaceMesh& mesh, const EdgeSizing& sizing, double elements_across,
-                            std::map<Label, double>* thickness = nullptr);
+                            double floor = 0, std::map<Label, double>* thickness = nullptr);
 
 // An edge's target from its end points' targets: the smaller one that is set, 0 if neither is.
 inline double edge_target(double a, double b) {

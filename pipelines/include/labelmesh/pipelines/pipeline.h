@@ -62,7 +62,8 @@ struct PipelineOptions {
   // voxel. Demo at 3 mm: 0.74 voxel with 0.5, 0.49 with 0.25, for 0.7% more triangles.
   double sizing_max_error_voxels = 0.25;
   // With a sizing, labels without a length of their own keep at least this many elements across
-  // their thickness (meshing::cap_by_thickness: 4 V / A, the diameter of a tube); 0 = off.
+  // their thickness (meshing::cap_by_thickness: 4 V / A, the diameter of a tube) on the surface;
+  // their tets' volume bound stays that of the global length. 0 = off.
   double sizing_elements_across = 3;
   // Also bound the simplification error by this many voxels (times the smallest spacing); the
   // stricter of this and simplify_options.max_error wins. Keeps small or detailed inputs from
