@@ -39,21 +39,34 @@ std::int64_t find(std::vector<std::int64_t>& parent, std::int64_t x) {
 
 SideComponents side_components(const SurfaceMesh& mesh) {
   const std::int64_t nt = static_cast<std::int64_t>(mesh.triangles.size());
-  std::vector<EdgeUse> uses;
-  uses.reserve(static_cast<std::size_t>(3 * nt));
+  // The edge uses in (a, b, tri) order: bucketed by their lower vertex a (a counting sort, as
+  // the uses of one vertex are few), then each bucket sorted. A global sort of the 3 n uses was
+  // most of this function's time.
+  const std::size_t np = mesh.points.size();
+  std::vector<std::int64_t> start(np + 1, 0);
   for (std::int64_t t = 0; t < nt; ++t) {
     const auto& v = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t p = v[k], q = v[(k + 1) % 3], r = v[(k + 2) % 3];
-      if (p == q) continue;
-      uses.push_back({std::min(p, q), std::max(p, q), static_cast<std::int32_t>(t), r, p < q});
+    for (int k = 0; k < 3; ++k)
+      if (v[k] != v[(k + 1) % 3]) ++start[std::min(v[k], v[(k + 1) % 3]) + 1];
+  }
+  for (std::size_t i = 0; i < np; ++i) start[i + 1] += start[i];
+  std::vector<EdgeUse> uses(static_cast<std::size_t>(start[np]));
+  {
+    std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+    for (std::int64_t t = 0; t < nt; ++t) {
+      const auto& v = mesh.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t p = v[k], q = v[(k + 1) % 3], r = v[(k + 2) % 3];
+        if (p == q) continue;
+        uses[fill[std::min(p, q)]++] = {std::min(p, q), std::max(p, q), static_cast<std::int32_t>(t), r, p < q};
+      }
     }
   }
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    if (x.a != y.a) return x.a < y.a;
-    if (x.b != y.b) return x.b < y.b;
-    return x.tri < y.tri;
-  });
+  for (std::size_t a = 0; a < np; ++a) {
+    std::sort(uses.begin() + start[a], uses.begin() + start[a + 1], [](const EdgeUse& x, const EdgeUse& y) {
+      return x.b < y.b || (x.b == y.b && x.tri < y.tri);
+    });
+  }
   std::vector<std::int64_t> parent(static_cast<std::size_t>(2 * nt));
   std::iota(parent.begin(), parent.end(), std::int64_t{0});
   auto unite = [&](std::int64_t x, std::int64_t y) {

@@ -109,9 +109,8 @@ Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(N
 // Following only curve edges keeps a staircased junction curve a chain: the raw surface also has
 // junction-to-junction chords across a patch, and averaging over those squeezes the patch's first
 // row of triangles into slivers.
-Csr sinc_neighbors(const SurfaceMesh& mesh, const Csr& all) {
+Csr sinc_neighbors(const SurfaceMesh& mesh, const Csr& all, const Csr& tris) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
-  const Csr tris = vertex_triangles(mesh);
   Csr nb;
   nb.offsets.assign(static_cast<std::size_t>(n + 1), 0);
   nb.ids.reserve(all.ids.size());
@@ -280,11 +279,25 @@ void respace_curves(std::vector<Vec3>& points, const std::vector<NodeClass>& cla
 // neighbours within its tangent plane (normal from the area vectors of its triangles), which
 // evens out the triangles, above all along re-spaced curves, without changing the shape to first
 // order. Jacobi steps over fixed chunks.
+// `next` and `normals` are work buffers (reused: no fresh memory per call).
 void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& all,
-                        const Csr& tris, int iterations, double factor, int threads) {
+                        const Csr& tris, int iterations, double factor, int threads,
+                        std::vector<Vec3>& next, std::vector<Vec3>& normals) {
   const std::int64_t n = static_cast<std::int64_t>(points.size());
-  std::vector<Vec3> next = points;
+  const std::int64_t nt = static_cast<std::int64_t>(mesh.triangles.size());
+  next.resize(points.size());
+  normals.resize(mesh.triangles.size());
   for (int it = 0; it < iterations; ++it) {
+    // Each triangle's (unnormalised) normal once, not once per corner.
+    parallel_for_chunks(0, nt, 8192, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t) {
+        const auto& tr = mesh.triangles[t];
+        const Vec3 &p = points[tr[0]], &q = points[tr[1]], &r = points[tr[2]];
+        const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
+        const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
+        normals[t] = {uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
+      }
+    });
     parallel_for_chunks(0, n, 8192, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
       for (std::int64_t v = b; v < e; ++v) {
         const NodeClass c = mesh.node_classes[v];
@@ -294,13 +307,10 @@ void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, cons
         if (lo == hi) continue;
         Vec3 normal{0, 0, 0};
         for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
-          const auto& t = mesh.triangles[tris.ids[k]];
-          const Vec3 &p = points[t[0]], &q = points[t[1]], &r = points[t[2]];
-          const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
-          const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
-          normal[0] += uy * vz - uz * vy;
-          normal[1] += uz * vx - ux * vz;
-          normal[2] += ux * vy - uy * vx;
+          const Vec3& tn = normals[tris.ids[k]];
+          normal[0] += tn[0];
+          normal[1] += tn[1];
+          normal[2] += tn[2];
         }
         const double nl = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
         if (!(nl > 0)) continue;
@@ -318,18 +328,34 @@ void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, cons
   }
 }
 
-void windowed_sinc(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options) {
-  const Csr nb = sinc_neighbors(mesh, all);
-  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
-  std::vector<std::int32_t> moving;  // vertices with neighbours; the others stay
-  for (std::int64_t v = 0; v < n; ++v)
-    if (nb.offsets[v + 1] > nb.offsets[v]) moving.push_back(static_cast<std::int32_t>(v));
-  const std::vector<double> coef = sinc_coefficients(std::max(options.iterations, 1), options.pass_band);
+// What both windowed-sinc runs (the strong filter and the guard's gentle one) share: the
+// adjacency, built once, and the work buffers, allocated once.
+struct SincSetup {
+  Csr tris;                           // vertex -> triangles
+  Csr nb;                             // sinc_neighbors
+  std::vector<std::int32_t> moving;   // vertices with neighbours; the others stay
   SincBuffers buf;
-  sinc_filter(mesh.points, moving, nb, coef, options.threads, buf);
-  respace_curves(mesh.points, mesh.node_classes, nb);
-  const Csr tris = vertex_triangles(mesh);
-  relax_tangentially(mesh.points, mesh, all, tris, 10, 0.5, options.threads);
+  std::vector<Vec3> relax_next, relax_normals;
+};
+
+void sinc_setup(const SurfaceMesh& mesh, const Csr& all, SincSetup& s) {
+  s.tris = vertex_triangles(mesh);
+  s.nb = sinc_neighbors(mesh, all, s.tris);
+  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
+  s.moving.clear();
+  for (std::int64_t v = 0; v < n; ++v)
+    if (s.nb.offsets[v + 1] > s.nb.offsets[v]) s.moving.push_back(static_cast<std::int32_t>(v));
+}
+
+// The filter of degree `degree` and pass band `pass_band` applied to `points` (positions of
+// mesh's vertices; mesh gives the triangles and node classes), then the curves respaced and the
+// patches relaxed tangentially.
+void windowed_sinc(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& all, int degree, double pass_band,
+                   int threads, SincSetup& s) {
+  const std::vector<double> coef = sinc_coefficients(std::max(degree, 1), pass_band);
+  sinc_filter(points, s.moving, s.nb, coef, threads, s.buf);
+  respace_curves(points, mesh.node_classes, s.nb);
+  relax_tangentially(points, mesh, all, s.tris, 10, 0.5, threads, s.relax_next, s.relax_normals);
 }
 
 void lambda_mu(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options,
@@ -499,20 +525,18 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
   }
   const Csr all = vertex_neighbors(mesh);
   if (options.method == SmoothMethod::kWindowedSinc) {
-    windowed_sinc(mesh, all, options);
+    SincSetup setup;
+    sinc_setup(mesh, all, setup);
+    windowed_sinc(mesh.points, mesh, all, options.iterations, options.pass_band, options.threads, setup);
     if (guard) {
       // The gentle filter; where the strong one departs from it by over guard_start_voxels it is
       // flattening a small structure: blend towards the gentle result there, and towards the raw
       // positions where even the gentle one moves that far.
-      SurfaceMesh gentle = mesh;
-      gentle.points = raw;
-      SmoothOptions go = options;
-      go.pass_band = options.guard_pass_band;
-      go.iterations = options.guard_iterations;
-      windowed_sinc(gentle, all, go);
+      std::vector<Vec3> gentle = raw;
+      windowed_sinc(gentle, mesh, all, options.guard_iterations, options.guard_pass_band, options.threads, setup);
       bool any = false;
-      const std::vector<double> w = guard_weights(mesh.points, gentle.points, all, frame, &any);
-      if (any) blend(mesh.points, gentle.points, w);
+      const std::vector<double> w = guard_weights(mesh.points, gentle, all, frame, &any);
+      if (any) blend(mesh.points, gentle, w);
       // Pieces of a few voxels are all high frequency even for the gentle filter, which shrinks
       // them towards a point, where no normal is left for the volume correction to inflate them
       // along: blend them back halfway to their raw positions (under 8 voxels), tapering off by
