@@ -262,6 +262,23 @@ TEST(ReportHtml, GradesAgainstThresholdsAndPutsTheWorstFirst) {
   EXPECT_EQ(count(render(rep, o), "<img src=\"data:image/png;base64,"), 3 + 3 * 3 + 4);
 }
 
+TEST(ReportHtml, ShowsTheSizingReachedAndWarnsFarFromTheTarget) {
+  // Tet edges have a median of 1.0 mm on every label (add_sections); a sizing of 1.1 mm holds for
+  // labels 1 and 3, label 2 asked for 2 mm: only label 2 gets the warning.
+  json rep = base_report(meshed());
+  add_sections(rep);
+  rep["simplification"]["sizing"] = {{"edge_length_mm", 1.1},
+                                     {"per_label", json::array({{{"label", 2}, {"edge_length_mm", 2.0}, {"from", "option"}}})}};
+  const std::string html = render(rep);
+  EXPECT_NE(html.find("<th>Target edge mm</th>"), std::string::npos);
+  EXPECT_EQ(count(html, "median edge 1.00 mm, target 2.00 mm"), 1);
+  EXPECT_EQ(count(html, "target 1.10 mm"), 0);
+  // Without a sizing the target column is empty and nothing warns about edges.
+  json plain = base_report(meshed());
+  add_sections(plain);
+  EXPECT_EQ(count(render(plain), "median edge"), 0);
+}
+
 TEST(ReportHtml, RejectsAReportThatIsNotJson) {
   const Meshed& m = meshed();
   auto r = pipelines::render_report_html("{oops", m.volume, m.result.surface, m.result.tets, {}, {});

@@ -126,6 +126,7 @@ struct Row {
   double volume_mm3 = 0;
   std::optional<double> dice, vol_diff, hd95_mm, hd95_vox, mean_mm, max_mm, min_dihedral;
   std::optional<double> in_components, out_components, lost, tets;
+  std::optional<double> edge_median, edge_target;  // tet edges (quality section); the sizing's target
   bool missing = false;
   Verdict verdict = Verdict::kNone;
   std::vector<std::string> problems;
@@ -308,6 +309,9 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   const auto agree_labels = agreement ? by_label(array(*agreement, "per_label")) : std::map<Label, const json*>{};
   const auto quality_labels = quality ? by_label(array(*quality, "per_label")) : std::map<Label, const json*>{};
   const auto tet_labels = by_label(array(tetj, "per_label"));
+  const json* simplification = object(rep, "simplification");
+  const json* sizing = simplification ? object(*simplification, "sizing") : nullptr;
+  const auto sizing_labels = sizing ? by_label(array(*sizing, "per_label")) : std::map<Label, const json*>{};
   const auto surf_volumes = by_label(array(surf, "volume_per_label"));
   const auto surface_label_list = core::surface_labels(surface);
   const std::set<Label> in_surface(surface_label_list.begin(), surface_label_list.end());
@@ -369,7 +373,15 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
       }
     }
     if (auto it = tet_labels.find(l); it != tet_labels.end()) r.tets = number(*it->second, "tets");
-    if (auto it = quality_labels.find(l); it != quality_labels.end()) r.min_dihedral = number(*it->second, "min_dihedral_deg");
+    if (auto it = quality_labels.find(l); it != quality_labels.end()) {
+      r.min_dihedral = number(*it->second, "min_dihedral_deg");
+      if (const json* e = object(*it->second, "edge_length_mm")) r.edge_median = number(*e, "median");
+    }
+    if (sizing) {
+      r.edge_target = number(*sizing, "edge_length_mm");
+      if (r.edge_target && !(*r.edge_target > 0)) r.edge_target.reset();
+      if (auto it = sizing_labels.find(l); it != sizing_labels.end()) r.edge_target = number(*it->second, "edge_length_mm");
+    }
     for (const auto& [ml, d] : computed_min_dihedral) {
       if (ml == l) r.min_dihedral = d;
     }
@@ -387,6 +399,9 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
     if (r.lost) note(*r.lost > 0 ? Verdict::kWarn : Verdict::kPass, fmt_int(*r.lost) + " lost component(s)");
     if (r.min_dihedral) note(grade_high(*r.min_dihedral, th.min_dihedral_pass_deg, th.min_dihedral_warn_deg),
                              "min dihedral " + fmt(*r.min_dihedral, "%.2f") + "&#176;");
+    // The sizing reached: a median tet edge more than 30% off its target is worth a look.
+    if (r.edge_median && r.edge_target && std::abs(*r.edge_median - *r.edge_target) > 0.3 * *r.edge_target)
+      note(Verdict::kWarn, "median edge " + fmt(*r.edge_median, "%.2f") + " mm, target " + fmt(*r.edge_target, "%.2f") + " mm");
     rows.push_back(std::move(r));
   }
   // Worst first: verdict, then Dice ascending, then |volume difference| descending.
@@ -633,7 +648,8 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   h += "<h2 id=\"labels\">Labels <span class=\"small\">(worst first; click a column to sort)</span></h2>\n";
   h += "<div class=\"scroll\"><table class=\"sortable labels\"><thead><tr><th>Status</th><th>Label</th><th>Name</th><th>Voxels</th><th>Volume mm&#179;</th>"
        "<th>Dice</th><th>Volume diff. %</th><th>HD95 mm</th><th>HD95 voxels</th><th>Mean dist. mm</th><th>Max dist. mm</th>"
-       "<th>Components in&#8594;out</th><th>Lost comp.</th><th>Tets</th><th>Min dihedral &#176;</th><th>Problems</th></tr></thead><tbody>\n";
+       "<th>Components in&#8594;out</th><th>Lost comp.</th><th>Tets</th><th>Min dihedral &#176;</th><th>Edge mm (median)</th>"
+       "<th>Target edge mm</th><th>Problems</th></tr></thead><tbody>\n";
   for (const Row& r : rows) {
     h += "<tr>" + td(badge(r.verdict), std::to_string(static_cast<int>(r.verdict)), "") +
          td(std::to_string(r.label), std::to_string(r.label)) +
@@ -655,6 +671,7 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
     h += td_opt(r.lost, "%.0f", r.lost && *r.lost > 0 ? Verdict::kWarn : Verdict::kNone) + td_opt(r.tets, "%.0f") +
          td_opt(r.min_dihedral, "%.2f",
                 r.min_dihedral ? grade_high(*r.min_dihedral, th.min_dihedral_pass_deg, th.min_dihedral_warn_deg) : Verdict::kNone);
+    h += td_opt(r.edge_median, "%.3g") + td_opt(r.edge_target, "%.3g");
     std::string probs;
     for (const auto& p : r.problems) probs += (probs.empty() ? "" : "; ") + p;
     h += "<td class=\"small\">" + probs + "</td></tr>\n";
