@@ -195,6 +195,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--require-min-dihedral", o.require_min_dihedral_deg,
                   "Fail (exit 5) when the smallest dihedral angle is below DEG; 0 = off (the report lists bad tets)")
       ->capture_default_str()->check(CLI::Range(0.0, 70.0));
+  app->add_option("--tetgen-part-triangles", o.tetra_options.part_triangles,
+                  "Surfaces of more triangles than this are tetrahedralised in parts of whole labels, in parallel, then merged (0 = one TetGen run)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--tetgen-switches", o.tetra_options.extra_switches, "Expert: extra TetGen switches appended (e.g. o/150)");
   // Labels and formats.
   app->add_option("--labels", s.labels_file, "Label names/colours: ITK-SNAP, 3D Slicer or FreeSurfer table");

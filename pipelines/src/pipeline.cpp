@@ -246,6 +246,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     }
   }
   tetra::TetrahedralizeOptions tetra_options = options.tetra_options;
+  tetra_options.threads = options.threads;
 
   // Voxel counts per label.
   std::map<Label, std::int64_t> voxels;
@@ -347,7 +348,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       // segmentation) would otherwise fill its whole interior with tets of its thinnest parts
       // (itk_KmeansT1PrelimSeg at 3 mm: 14.5 M tets). Near a thin label the surface's small
       // triangles grade the tets anyway.
-      tetra_options = sized_tetra_options(options.tetra_options, options.sizing);
+      tetra_options = sized_tetra_options(tetra_options, options.sizing);
       meshing::EdgeSplitOptions eso;
       eso.sizing = sizing;
       auto split = stages.run("split", [&](auto) { return meshing::split_long_edges(surface, eso); });
@@ -682,7 +683,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"tetgen_switches", tr.switches},
                       {"regions", tr.regions},
                       {"holes", tr.holes},
-                      {"relabelled_tets", tr.relabelled_tets}};
+                      {"relabelled_tets", tr.relabelled_tets},
+                      {"tetgen_parts", tr.parts}};
     if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
 
     const auto q = stages.run("quality", [&](auto) {

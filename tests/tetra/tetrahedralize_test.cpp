@@ -367,6 +367,68 @@ TEST(TetrahedralizeVoxels, LiverPhantomRawAndSmoothed) {
   check_tetrahedralize(*surface, options);
 }
 
+// --- In parts (TetrahedralizeOptions::part_triangles) ---------------------------------------------
+
+// Meshes `surface` in parts of about `part` triangles: the common checks (boundary faces are
+// exactly the surface triangles, so the parts conform; volumes per label; every point used),
+// more than one part, and the same label volumes as one run.
+TetMesh check_parts(const SurfaceMesh& surface, std::int64_t part, int threads = 0) {
+  TetrahedralizeOptions options;
+  options.preserve_surface = true;
+  options.part_triangles = part;
+  options.threads = threads;
+  TetrahedralizeReport report;
+  const bool ran = tetrahedralize(surface, options, &report).ok();
+  EXPECT_TRUE(ran);
+  EXPECT_GT(report.parts, 1);
+  const TetMesh mesh = check_tetrahedralize(surface, options);
+  options.part_triangles = 0;
+  const TetMesh whole = check_tetrahedralize(surface, options);
+  const auto a = measure_tets(mesh).volume_per_label, b = measure_tets(whole).volume_per_label;
+  EXPECT_EQ(a.size(), b.size());
+  for (const auto& [l, v] : b) EXPECT_NEAR(a.at(l), v, 1e-9 * v) << "label " << l;
+  return mesh;
+}
+
+TEST(TetrahedralizeParts, VoxelCasesConformAcrossParts) {
+  // Eight labels in one block (every part boundary meets the others at one point), random labels
+  // with enclosed pockets, nested shells (a part's labels enclosed by another's), diagonal-only
+  // contacts between labels of different parts.
+  std::vector<LabelVolume> cases;
+  cases.push_back(make_volume(2, 2, 2, [](auto i, auto j, auto k) { return Label(1 + i + 2 * j + 4 * k); }));
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> dist(0, 5);
+  cases.push_back(make_volume(6, 5, 5, [&](auto, auto, auto) { return Label(dist(rng)); }));
+  cases.push_back(make_volume(9, 9, 9, [](auto i, auto j, auto k) {
+    const auto d = std::max({std::abs(i - 4), std::abs(j - 4), std::abs(k - 4)});
+    return Label(d == 4 ? 1 : d == 2 ? 2 : d == 0 ? 3 : 0);
+  }));
+  cases.push_back(make_volume(4, 4, 3, [](auto i, auto j, auto k) { return Label((i + j + k) % 2 ? 1 + i % 3 : 0); }));
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    SCOPED_TRACE(c);
+    auto surface = core::extract_surface(cases[c]);
+    ASSERT_TRUE(surface.ok());
+    check_parts(*surface, static_cast<std::int64_t>(surface->triangles.size()) / 3);
+  }
+}
+
+TEST(TetrahedralizeParts, SmoothedPhantomSameResultForAnyThreadCount) {
+  const LabelVolume v = core::make_liver_phantom(24);
+  auto surface = core::extract_surface(v);
+  ASSERT_TRUE(surface.ok());
+  const std::vector<Vec3> raw = surface->points;
+  ASSERT_TRUE(core::smooth_surface(*surface, core::SmoothOptions{}).ok());
+  ASSERT_TRUE(meshing::repair_self_intersections(*surface, raw).ok());
+  const auto part = static_cast<std::int64_t>(surface->triangles.size()) / 4;
+  const TetMesh one = check_parts(*surface, part, 1);
+  for (int threads : {2, 5}) {
+    const TetMesh other = check_parts(*surface, part, threads);
+    EXPECT_EQ(other.points, one.points) << threads << " threads";
+    EXPECT_EQ(other.tets, one.tets) << threads << " threads";
+    EXPECT_EQ(other.labels, one.labels) << threads << " threads";
+  }
+}
+
 TEST(TetrahedralizeVoxels, SmoothedSurface) {
   // A ball of label 1 with a label-2 core, smoothed: volumes match the smoothed surface.
   const LabelVolume v = make_volume(9, 9, 9, [](auto i, auto j, auto k) {

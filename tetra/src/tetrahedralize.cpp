@@ -22,6 +22,7 @@
 #include <ctime>
 #include <cstdio>
 #include <exception>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <new>
@@ -30,6 +31,7 @@
 #include <vector>
 
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/core/region_seeds.h"
 #include "tetgen_driver.h"
 
@@ -92,9 +94,10 @@ double signed_volume(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d)
 
 }  // namespace
 
-StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
-                                 TetrahedralizeReport* report, const ProgressCallback& progress) {
-  // Options.
+namespace {
+
+// Validates the options (the same for the whole surface and its parts).
+Status check_options(const TetrahedralizeOptions& options) {
   if (options.quality) {
     if (!(options.max_radius_edge >= 1.0) || !std::isfinite(options.max_radius_edge))
       return InvalidArgument("tetrahedralize: max_radius_edge must be >= 1.0, got " +
@@ -118,7 +121,15 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
     if (!std::isfinite(v))
       return InvalidArgument("tetrahedralize: max_volume_per_label[" + std::to_string(label) +
                              "] is not finite");
+  if (options.part_triangles < 0) return InvalidArgument("tetrahedralize: part_triangles must be >= 0");
+  return Status::Ok();
+}
 
+// One TetGen run over `surface`. source_point, when given, receives for every point of the
+// result the surface point it is (-1 for a Steiner point).
+StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
+                                       TetrahedralizeReport* report, const ProgressCallback& progress,
+                                       std::vector<std::int32_t>* source_point) {
   // Surface.
   if (surface.triangles.empty()) return InvalidInput("tetrahedralize: the surface is empty");
   if (surface.labels.size() != surface.triangles.size())
@@ -213,8 +224,8 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
 
     std::vector<char> buffer(switches.begin(), switches.end());
     buffer.push_back('\0');
-    // TetGen keeps global state (exactinit's predicate constants): one call at a time.
-    std::lock_guard<std::mutex> lock(internal::tetgen_mutex());
+    // TetGen keeps global state (exactinit's predicate constants), but it runs in a forked child
+    // (run_tetgen), so the parts of a large surface can run at the same time.
     tetgenbehavior behavior;
     if (!behavior.parse_commandline(buffer.data()))
       return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");
@@ -337,6 +348,16 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
           point_id[v] = static_cast<std::int32_t>(result.points.size());
           result.points.push_back({out.pointlist[3 * v], out.pointlist[3 * v + 1],
                                    out.pointlist[3 * v + 2]});
+          if (source_point) {
+            // An input point keeps its coordinates exactly (TetGen copies them; -Y adds no point
+            // on the surface); TetGen may renumber when it drops duplicates, so compare.
+            std::int32_t src = -1;
+            if (v < static_cast<int>(used_points.size())) {
+              const Vec3& q = surface.points[used_points[v]];
+              if (q == result.points.back()) src = used_points[v];
+            }
+            source_point->push_back(src);
+          }
         }
         tet[k] = point_id[v];
       }
@@ -379,6 +400,158 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   }
   if (progress) progress(1.0);
   return result;
+}
+
+// The labels of `surface` in parts of about part_triangles boundary triangles each (a triangle
+// counts for both its materials), cut along the longest axis by label centroid so that the parts'
+// shared interfaces stay small. Depends on the surface only. Fewer than 2 parts: empty.
+std::vector<std::vector<Label>> label_parts(const SurfaceMesh& surface, std::int64_t part_triangles) {
+  std::map<Label, std::pair<std::int64_t, Vec3>> per;  // triangles, centroid sum
+  Vec3 lo = surface.points[surface.triangles[0][0]], hi = lo;
+  std::int64_t total = 0;
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+    const Triangle& tr = surface.triangles[t];
+    Vec3 c{0, 0, 0};
+    for (std::int32_t v : tr)
+      for (int a = 0; a < 3; ++a) {
+        c[a] += surface.points[v][a] / 3;
+        lo[a] = std::min(lo[a], surface.points[v][a]);
+        hi[a] = std::max(hi[a], surface.points[v][a]);
+      }
+    for (Label l : surface.labels[t]) {
+      if (l == 0) continue;
+      auto& e = per[l];
+      ++e.first;
+      for (int a = 0; a < 3; ++a) e.second[a] += c[a];
+      ++total;
+    }
+  }
+  const std::int64_t k = (total + part_triangles - 1) / std::max<std::int64_t>(part_triangles, 1);
+  if (k < 2 || per.size() < 2) return {};
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+  std::vector<std::pair<double, Label>> order;
+  for (const auto& [l, e] : per) order.push_back({e.second[axis] / static_cast<double>(e.first), l});
+  std::sort(order.begin(), order.end());
+  std::vector<std::vector<Label>> parts(1);
+  std::int64_t seen = 0;
+  for (const auto& [x, l] : order) {
+    const std::int64_t n = per.at(l).first;
+    if (!parts.back().empty() && static_cast<double>(seen) >= static_cast<double>(total) * parts.size() / k) parts.emplace_back();
+    parts.back().push_back(l);
+    seen += n;
+  }
+  if (parts.size() < 2) return {};
+  for (auto& p : parts) std::sort(p.begin(), p.end());
+  return parts;
+}
+
+// The closed surface of the labels in `keep` alone: their triangles, with every other label
+// made background (such a triangle is turned to face away from its kept label).
+SurfaceMesh part_surface(const SurfaceMesh& surface, const std::vector<Label>& keep) {
+  SurfaceMesh part;
+  part.points = surface.points;
+  auto kept = [&](Label l) { return l != 0 && std::binary_search(keep.begin(), keep.end(), l); };
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+    const LabelPair& lp = surface.labels[t];
+    const bool k0 = kept(lp[0]), k1 = kept(lp[1]);
+    if (!k0 && !k1) continue;
+    Triangle tr = surface.triangles[t];
+    LabelPair out = lp;
+    if (k0 && !k1) {
+      out = {lp[0], 0};
+    } else if (!k0 && k1) {
+      out = {lp[1], 0};
+      std::swap(tr[1], tr[2]);
+    }
+    part.triangles.push_back(tr);
+    part.labels.push_back(out);
+  }
+  return part;
+}
+
+}  // namespace
+
+StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
+                                 TetrahedralizeReport* report, const ProgressCallback& progress) {
+  LABELMESH_RETURN_IF_ERROR(check_options(options));
+  const bool split = options.preserve_surface && options.part_triangles > 0 && !surface.triangles.empty() &&
+                     surface.labels.size() == surface.triangles.size() &&
+                     static_cast<std::int64_t>(surface.triangles.size()) > options.part_triangles;
+  const std::vector<std::vector<Label>> parts = split ? label_parts(surface, options.part_triangles)
+                                                      : std::vector<std::vector<Label>>{};
+  if (parts.empty()) return tetrahedralize_whole(surface, options, report, progress, nullptr);
+  for (const Triangle& tr : surface.triangles)
+    for (std::int32_t v : tr)
+      if (v < 0 || v >= static_cast<std::int64_t>(surface.points.size()))
+        return InvalidInput("tetrahedralize: triangle vertex id out of range");
+
+  // Each part on its own, at the same time (TetGen runs in a child process per part).
+  if (progress) progress(0.0);
+  const auto n = static_cast<std::int64_t>(parts.size());
+  std::vector<StatusOr<TetMesh>> results(static_cast<std::size_t>(n), StatusOr<TetMesh>(TetMesh{}));
+  std::vector<TetrahedralizeReport> reports(static_cast<std::size_t>(n));
+  std::vector<std::vector<std::int32_t>> sources(static_cast<std::size_t>(n));
+  core::parallel_for_chunks(0, n, 1, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t i = b; i < e; ++i) {
+      const SurfaceMesh part = part_surface(surface, parts[i]);
+      results[i] = tetrahedralize_whole(part, options, &reports[i], {}, &sources[i]);
+    }
+  });
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (!results[i].ok()) {
+      return Status(results[i].status().code(), "part " + std::to_string(i + 1) + " of " + std::to_string(n) +
+                                                    " (labels " + std::to_string(parts[i].front()) + ".." +
+                                                    std::to_string(parts[i].back()) + "): " +
+                                                    results[i].status().message());
+    }
+  }
+  // Merged: the surface points first (ascending surface id), then each part's Steiner points.
+  TetMesh merged;
+  std::vector<std::int32_t> global(surface.points.size(), -1);
+  for (std::int64_t i = 0; i < n; ++i)
+    for (std::int32_t src : sources[i])
+      if (src >= 0) global[src] = 0;
+  for (std::size_t v = 0; v < global.size(); ++v) {
+    if (global[v] < 0) continue;
+    global[v] = static_cast<std::int32_t>(merged.points.size());
+    merged.points.push_back(surface.points[v]);
+  }
+  for (std::int64_t i = 0; i < n; ++i) {
+    const TetMesh& m = *results[i];
+    std::vector<std::int32_t> id(m.points.size());
+    for (std::size_t v = 0; v < m.points.size(); ++v) {
+      if (sources[i][v] >= 0) {
+        id[v] = global[sources[i][v]];
+      } else {
+        id[v] = static_cast<std::int32_t>(merged.points.size());
+        merged.points.push_back(m.points[v]);
+      }
+    }
+    for (std::size_t t = 0; t < m.tets.size(); ++t) {
+      Tet tet = m.tets[t];
+      for (auto& x : tet) x = id[x];
+      merged.tets.push_back(tet);
+      merged.labels.push_back(m.labels[t]);
+    }
+  }
+  if (report) {
+    *report = reports[0];
+    std::int64_t used = 0;
+    for (std::int32_t g : global) used += g >= 0 ? 1 : 0;
+    report->input_points = used;  // the surface's, each once (a shared interface is in two parts)
+    report->input_triangles = static_cast<std::int64_t>(surface.triangles.size());
+    report->regions = report->holes = report->relabelled_tets = 0;
+    for (const auto& r : reports) {
+      report->regions += r.regions;
+      report->holes += r.holes;
+      report->relabelled_tets += r.relabelled_tets;
+    }
+    report->parts = n;
+  }
+  if (progress) progress(1.0);
+  return merged;
 }
 
 }  // namespace labelmesh::tetra

@@ -36,6 +36,14 @@ struct TetrahedralizeOptions {
   // Target of the optimiser (TetGen -o/<deg>): it works on tets whose largest dihedral angle
   // exceeds this, degrees in (90, 180); 0 = TetGen's default (165).
   double optimize_max_dihedral_deg = 0;
+  // With preserve_surface, a surface of more triangles than this is meshed in parts: its labels
+  // are grouped (by centroid along the longest axis) into parts of about this many boundary
+  // triangles, each part's closed surface is meshed by its own TetGen run, the runs go in
+  // parallel on `threads`, and the meshes are merged at the surface points. Since -Y keeps every
+  // surface triangle as a face, the parts conform along their shared interfaces. The parts, and
+  // so the result, depend on the surface only, not on the thread count. 0 = always one run.
+  std::int64_t part_triangles = 250'000;
+  int threads = 0;  // for the parts; 0 = all cores
   // Expert use: further TetGen switches appended as given (e.g. "o/150" for the optimiser's
   // dihedral target). Empty by default.
   std::string extra_switches;
@@ -52,6 +60,7 @@ struct TetrahedralizeReport {
   // face-connected component (not from TetGen's region attribute); tets whose attribute
   // disagreed (a seed that landed in a neighbouring piece) are counted here.
   std::int64_t relabelled_tets = 0;
+  std::int64_t parts = 1;              // TetGen runs (see TetrahedralizeOptions::part_triangles)
 };
 
 // Tetrahedralizes the regions bounded by `surface` (closed per label; regions may touch along
