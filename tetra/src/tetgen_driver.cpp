@@ -88,9 +88,15 @@ void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
   // Test hook (tests/tetra/tetrahedralize_test.cpp, tests/pipelines/fe_test.cpp): "1" makes
   // every child die as TetGen's failed asserts make it die, "once" only the next one.
   bool test_abort = false;
-  if (const char* e = std::getenv("LABELMESH_TEST_TETGEN_ABORTS")) {
-    test_abort = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0;
-    if (std::strcmp(e, "once") == 0) ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+  {
+    // Parts of one surface call this from several threads; the environment is not thread-safe.
+    // (Not tetgen_mutex(): background_fill.cpp holds that one around this call.)
+    static std::mutex env_mutex;
+    std::lock_guard<std::mutex> lock(env_mutex);
+    if (const char* e = std::getenv("LABELMESH_TEST_TETGEN_ABORTS")) {
+      test_abort = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0;
+      if (std::strcmp(e, "once") == 0) ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+    }
   }
   int fds[2];
   if (::pipe(fds) != 0) throw 2;

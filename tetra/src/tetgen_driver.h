@@ -7,7 +7,9 @@
 
 namespace labelmesh::tetra::internal {
 
-// TetGen keeps global state (exactinit's predicate constants): hold this lock around a call.
+// TetGen keeps global state (exactinit's predicate constants), but run_tetgen runs it in a
+// child process, so calls from several threads do not share it (tetrahedralize's parts run at the
+// same time). background_fill.cpp still serialises its own calls with this lock.
 std::mutex& tetgen_mutex();
 
 // Thrown by run_tetgen when TetGen aborted (an assertion, a crash) instead of throwing a code.

@@ -331,6 +331,7 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
     }
     if (report) report->relabelled_tets = relabelled;
     std::vector<std::int32_t> point_id(static_cast<std::size_t>(out.numberofpoints), -1);
+    std::map<Vec3, std::int32_t> by_position;  // built only if TetGen renumbered input points
     const int stride = out.numberofcorners;
     const int nattr = out.numberoftetrahedronattributes;
     for (int t = 0; t < out.numberoftetrahedra; ++t) {
@@ -350,11 +351,17 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
                                    out.pointlist[3 * v + 2]});
           if (source_point) {
             // An input point keeps its coordinates exactly (TetGen copies them; -Y adds no point
-            // on the surface); TetGen may renumber when it drops duplicates, so compare.
+            // on the surface), normally under its input index; TetGen renumbers when it drops
+            // duplicates, so compare, and look the coordinates up where they differ.
             std::int32_t src = -1;
-            if (v < static_cast<int>(used_points.size())) {
-              const Vec3& q = surface.points[used_points[v]];
-              if (q == result.points.back()) src = used_points[v];
+            const Vec3& here = result.points.back();
+            if (v < static_cast<int>(used_points.size()) && surface.points[used_points[v]] == here) {
+              src = used_points[v];
+            } else {
+              if (by_position.empty())
+                for (std::int32_t u : used_points) by_position.emplace(surface.points[u], u);
+              const auto it = by_position.find(here);
+              if (it != by_position.end()) src = it->second;
             }
             source_point->push_back(src);
           }
@@ -479,13 +486,13 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   const bool split = options.preserve_surface && options.part_triangles > 0 && !surface.triangles.empty() &&
                      surface.labels.size() == surface.triangles.size() &&
                      static_cast<std::int64_t>(surface.triangles.size()) > options.part_triangles;
-  const std::vector<std::vector<Label>> parts = split ? label_parts(surface, options.part_triangles)
-                                                      : std::vector<std::vector<Label>>{};
-  if (parts.empty()) return tetrahedralize_whole(surface, options, report, progress, nullptr);
+  if (!split) return tetrahedralize_whole(surface, options, report, progress, nullptr);
   for (const Triangle& tr : surface.triangles)
     for (std::int32_t v : tr)
       if (v < 0 || v >= static_cast<std::int64_t>(surface.points.size()))
         return InvalidInput("tetrahedralize: triangle vertex id out of range");
+  const std::vector<std::vector<Label>> parts = label_parts(surface, options.part_triangles);
+  if (parts.empty()) return tetrahedralize_whole(surface, options, report, progress, nullptr);
 
   // Each part on its own, at the same time (TetGen runs in a child process per part).
   if (progress) progress(0.0);
