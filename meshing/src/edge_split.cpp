@@ -63,6 +63,9 @@ StatusOr<EdgeSplitReport> split_long_edges(SurfaceMesh& mesh, const EdgeSplitOpt
     for (std::int32_t v : t) {
       if (v < 0 || v >= np) return InvalidArgument("split_long_edges: vertex id out of range");
     }
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+      return InvalidArgument("split_long_edges: triangle with a repeated vertex");
+    }
   }
   EdgeSplitReport report;
   if (!options.sizing.enabled()) return report;

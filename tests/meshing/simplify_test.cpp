@@ -743,6 +743,9 @@ TEST(SplitLongEdges, RejectsBadOptions) {
   o.sizing.per_label[2] = 0;
   EXPECT_FALSE(meshing::split_long_edges(m, o).ok());
   o.sizing.per_label.clear();
+  SurfaceMesh repeated = m;
+  repeated.triangles[0][1] = repeated.triangles[0][0];
+  EXPECT_FALSE(meshing::split_long_edges(repeated, o).ok());
   m.labels.pop_back();
   EXPECT_FALSE(meshing::split_long_edges(m, o).ok());
 }

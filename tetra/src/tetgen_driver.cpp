@@ -109,6 +109,10 @@ void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
   }
   if (pid == 0) {  // the child: TetGen, then the result down the pipe, then _exit
     ::close(fds[0]);
+    // Other threads' children run at the same time (tetrahedralize's parts): drop every inherited
+    // descriptor but our pipe, so that no sibling's pipe stays open here and delays its EOF.
+    ::close_range(3, static_cast<unsigned>(fds[1]) - 1, 0);
+    ::close_range(static_cast<unsigned>(fds[1]) + 1, ~0u, 0);
     if (test_abort) std::abort();
     Header h{};
     try {

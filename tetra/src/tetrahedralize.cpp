@@ -494,13 +494,24 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   const std::vector<std::vector<Label>> parts = label_parts(surface, options.part_triangles);
   if (parts.empty()) return tetrahedralize_whole(surface, options, report, progress, nullptr);
 
-  // Each part on its own, at the same time (TetGen runs in a child process per part).
+  // Each part on its own, at the same time (TetGen runs in a child process per part). Under
+  // AddressSanitizer one after another: its allocator is not fork-safe while other threads
+  // allocate (a child forked then hangs in its first malloc; glibc's malloc locks its arenas
+  // around fork). The parts and the result do not depend on this.
+  int threads = options.threads;
+#if defined(__SANITIZE_ADDRESS__)
+  threads = 1;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  threads = 1;
+#endif
+#endif
   if (progress) progress(0.0);
   const auto n = static_cast<std::int64_t>(parts.size());
   std::vector<StatusOr<TetMesh>> results(static_cast<std::size_t>(n), StatusOr<TetMesh>(TetMesh{}));
   std::vector<TetrahedralizeReport> reports(static_cast<std::size_t>(n));
   std::vector<std::vector<std::int32_t>> sources(static_cast<std::size_t>(n));
-  core::parallel_for_chunks(0, n, 1, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+  core::parallel_for_chunks(0, n, 1, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
     for (std::int64_t i = b; i < e; ++i) {
       const SurfaceMesh part = part_surface(surface, parts[i]);
       results[i] = tetrahedralize_whole(part, options, &reports[i], {}, &sources[i]);

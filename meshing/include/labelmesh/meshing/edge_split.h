@@ -32,7 +32,8 @@ struct EdgeSplitReport {
 // when both ends are frozen, else J or DJ on a junction curve (an edge whose triangles carry
 // two or more label pairs) and I or D inside a patch, by whether the background is among the
 // labels around it. node_classes (if present) stay one per point.
-// Errors: kInvalidArgument for out-of-range vertex ids, arrays of the wrong size, a long_factor
+// Errors: kInvalidArgument for out-of-range vertex ids, a triangle with a repeated vertex, arrays
+// of the wrong size, a long_factor
 // <= 1 or a sizing whose lengths are not positive; kInvalidInput past 2^31 - 1 points or triangles.
 StatusOr<EdgeSplitReport> split_long_edges(SurfaceMesh& mesh, const EdgeSplitOptions& options);
 
