@@ -70,23 +70,6 @@ std::map<Label, double> enclosed_volume_per_label(const SurfaceMesh& mesh) {
   return volume;
 }
 
-std::map<Label, double> boundary_area_per_label(const SurfaceMesh& mesh) {
-  std::map<Label, double> area;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const auto& tri = mesh.triangles[t];
-    const Vec3& p = mesh.points[tri[0]];
-    const Vec3& q = mesh.points[tri[1]];
-    const Vec3& r = mesh.points[tri[2]];
-    const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
-    const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
-    const double nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-    const double a = 0.5 * std::sqrt(nx * nx + ny * ny + nz * nz);
-    for (Label l : mesh.labels[t])
-      if (l != 0) area[l] += a;
-  }
-  return area;
-}
-
 std::map<Label, std::int64_t> open_edges_per_label(const SurfaceMesh& mesh) {
   struct Entry {
     Label label;

@@ -14,9 +14,6 @@ namespace labelmesh::core {
 // triangles: + for labels[0], - for labels[1]. Exact for a closed, consistently oriented region.
 std::map<Label, double> enclosed_volume_per_label(const SurfaceMesh& mesh);
 
-// Area (mm^2) of each non-zero label's boundary: every triangle counts for both its labels.
-std::map<Label, double> boundary_area_per_label(const SurfaceMesh& mesh);
-
 // For each non-zero label, the number of edges of its boundary that are used an odd number of
 // times by that label's triangles (0 for a closed region). Labels with no open edge are listed
 // with 0.
