@@ -7,8 +7,11 @@
 //  2. the vertices to move back are those of the offending triangles plus `ring` rings of
 //     neighbours (one more ring per round for triangles that have offended for more than two
 //     rounds, so stubborn spots widen the undo);
-//  3. each such vertex, unless frozen, goes halfway back to its reference position the first
-//     time it is touched and all the way the second time;
+//  3. each such vertex, unless frozen, goes first_step (1/16) of the way back to its reference
+//     position the first time it is touched, twice as far each further time, and at last all
+//     the way: most folds need only a small step, and a full undo brings back the terraces.
+//     In round r a touched vertex goes at least r steps back, so that stubborn spots end at the
+//     reference as quickly as with halfway-then-fully steps;
 //  4. only triangles around moved vertices are re-checked (find_self_intersections_among); pairs
 //     of untouched triangles keep their previous verdict.
 // Folds around junction edges (a triangle turned past its neighbour in the fan, which no pairwise
@@ -111,6 +114,9 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
                            " mesh points");
   }
   if (options.max_rounds < 0) return InvalidArgument("repair: max_rounds must be >= 0");
+  if (!(options.first_step > 0 && options.first_step <= 1)) {
+    return InvalidArgument("repair: first_step must be in (0, 1]");
+  }
   if (options.ring < 0) return InvalidArgument("repair: ring must be >= 0");
   const std::size_t n_points = mesh.points.size();
   for (const Triangle& t : mesh.triangles) {
@@ -133,7 +139,13 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
   const core::Csr incident = work ? core::vertex_triangles(mesh) : core::Csr{};
   std::vector<Pair> pairs = offending_pairs(mesh, incident, intersecting, folds);
   if (!pairs.empty()) {
-    std::vector<std::uint8_t> level(n_points, 0);  // 0 untouched, 1 halfway back, 2 at reference
+    // A vertex touched k times has gone first_step * 2^(k-1) of the way back from its smoothed
+    // position (all the way after `steps` touches).
+    int steps = 1;
+    for (double f = options.first_step; f < 1.0 && steps < 30; f *= 2) ++steps;
+    std::vector<std::uint8_t> level(n_points, 0);
+    std::vector<Vec3> start;  // smoothed positions of touched vertices (indexed via start_of)
+    std::vector<std::int32_t> start_of(n_points, -1);
     std::vector<std::uint8_t> moved(n_points, 0);
     std::vector<int> budget(n_points, -1);                // rings left to spread, -1 = not reached
     std::vector<int> offended(mesh.triangles.size(), 0);  // rounds each triangle has offended
@@ -170,16 +182,24 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
       }
       std::sort(reached.begin(), reached.end());
 
-      // Move them back: halfway the first time, fully the second.
+      // Move them back one step further each time they are touched.
       std::vector<std::int32_t> changed;
       for (std::int32_t v : reached) {
         budget[v] = -1;
         if (have_classes && mesh.node_classes[v] == NodeClass::kFrozen) continue;
-        if (level[v] >= 2) continue;
-        ++level[v];
+        if (level[v] >= steps) continue;
+        if (start_of[v] < 0) {
+          start_of[v] = static_cast<std::int32_t>(start.size());
+          start.push_back(mesh.points[v]);
+        }
+        // Stubborn spots escalate: in round r a touched vertex goes at least r steps back, so
+        // from round `steps` on every touched vertex goes all the way at once.
+        level[v] = static_cast<std::uint8_t>(std::min(steps, std::max(level[v] + 1, round)));
         Vec3 target = reference_points[v];
-        if (level[v] == 1) {
-          for (int d = 0; d < 3; ++d) target[d] = 0.5 * (mesh.points[v][d] + target[d]);
+        if (level[v] < steps) {
+          const double keep = 1.0 - options.first_step * static_cast<double>(1u << (level[v] - 1));
+          const Vec3& s0 = start[start_of[v]];
+          for (int d = 0; d < 3; ++d) target[d] += keep * (s0[d] - target[d]);
         }
         if (target != mesh.points[v]) {
           mesh.points[v] = target;

@@ -6,7 +6,9 @@
 
 #include <cmath>
 
+#include "labelmesh/core/analytic_phantoms.h"
 #include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/truth_error.h"
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/meshing/validate.h"
 
@@ -121,6 +123,12 @@ TEST(Repair, RejectsBadArguments) {
   options.ring = -1;
   EXPECT_EQ(repair_self_intersections(mesh, mesh.points, options).status().code(),
             StatusCode::kInvalidArgument);
+  for (double step : {0.0, -0.5, 1.5}) {
+    RepairOptions bad_step;
+    bad_step.first_step = step;
+    EXPECT_EQ(repair_self_intersections(mesh, mesh.points, bad_step).status().code(),
+              StatusCode::kInvalidArgument) << step;
+  }
 }
 
 TEST(Repair, ResultDoesNotDependOnThreads) {
@@ -189,6 +197,42 @@ TEST(Repair, RemovesFoldsFromNoiseOnANonManifoldSurface) {
     kept_noise += mesh.points[p] == noisy.points[p] && noisy.points[p] != raw.points[p];
   }
   EXPECT_GT(kept_noise, 0);
+}
+
+
+TEST(Repair, SmallStepsKeepTheSmoothedJunctionsNearTheTruth) {
+  // Ball cut by three oblique planes: where two planes cross, four labels meet along a line and
+  // smoothing folds the thin strips of the diagonal pairs there. Undoing the smoothing halfway
+  // and then fully put the junction curves back near the voxel staircase (the mean normal error
+  // rose by a third); small first steps clear every fold while giving back little of it.
+  const core::AnalyticPhantom ph = core::make_cut_ball_phantom(96);
+  auto raw = core::extract_surface(ph.volume);
+  ASSERT_TRUE(raw.ok());
+  SurfaceMesh m = std::move(raw).value();
+  const std::vector<Vec3> reference = m.points;
+  core::SmoothOptions so;
+  so.set_voxel_frame(ph.volume);
+  ASSERT_TRUE(core::smooth_surface(m, so).ok());
+  const core::TruthError smoothed = core::measure_truth_error(m, ph);
+  const ValidationReport before = validate_surface(m);
+  ASSERT_GT(before.self_intersecting_pairs + static_cast<std::int64_t>(before.wedge_violations.size()), 0)
+      << "the case no longer folds: it tests nothing";
+  auto halfway = m;
+  RepairOptions old_steps;
+  old_steps.first_step = 0.5;
+  ASSERT_TRUE(repair_self_intersections(halfway, reference, old_steps).ok());
+  auto rep = repair_self_intersections(m, reference);
+  ASSERT_TRUE(rep.ok()) << rep.status().message();
+  const ValidationReport after = validate_surface(m);
+  EXPECT_EQ(after.self_intersecting_pairs, 0);
+  EXPECT_TRUE(after.wedge_violations.empty());
+  const core::TruthError repaired = core::measure_truth_error(m, ph);
+  const core::TruthError coarse = core::measure_truth_error(halfway, ph);
+  // Measured at 96^3: mean normal error smoothed 1.77 deg, small steps 1.80, halfway then fully
+  // 2.33; centroid RMS 0.089 voxel before and after.
+  EXPECT_LT(repaired.mean_normal_deg, smoothed.mean_normal_deg + 0.1);
+  EXPECT_LT(repaired.mean_normal_deg, coarse.mean_normal_deg - 0.2);
+  EXPECT_LT(repaired.rms_distance_voxels, smoothed.rms_distance_voxels * 1.05);
 }
 
 }  // namespace

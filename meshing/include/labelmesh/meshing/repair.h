@@ -18,6 +18,11 @@ struct RepairOptions {
   // Also move back this many rings of neighbouring vertices around offending triangles. >= 0.
   // Triangles still offending after two rounds get one more ring per further round.
   int ring = 1;
+  // The first time a vertex is touched it goes this fraction of the way back from its smoothed
+  // position to its reference, twice as far each further time, then all the way. In (0, 1].
+  // Most folds of smoothing (where junction curves cross, at four-label lines) are undone by a
+  // small step: 1/16 keeps the junction curves 2x closer to the truth than 1/2 did.
+  double first_step = 1.0 / 16;
   // Worker threads for the intersection checks; 0 = all hardware threads. The result is
   // identical for any count.
   int threads = 0;
@@ -37,7 +42,8 @@ struct RepairReport {
 // count as intersecting pairs) created by smoothing by locally undoing it: the vertices of
 // offending triangles (and `ring` rings of neighbours around them) are moved back toward
 // `reference_points` (positions known to be intersection-free, e.g. the raw surface; same size
-// as mesh.points), halfway the first time a vertex is touched and fully the second time,
+// as mesh.points), by first_step of the way the first time a vertex is touched, twice as far
+// each further time, then fully,
 // re-checking only the triangles around moved vertices, until none remain or max_rounds.
 // Frozen vertices (node class kFrozen) are never moved.
 // Errors: kInvalidArgument for a size mismatch or negative options; kValidationFailed, with the
