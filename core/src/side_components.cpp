@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <utility>
 
@@ -119,22 +120,22 @@ SideComponents side_components(const SurfaceMesh& mesh) {
   out.piece_of_side.assign(static_cast<std::size_t>(2 * nt), -1);
   // Number pieces by first side; a root whose sides disagree on the label is split by label.
   std::vector<std::int32_t> piece_of_root(static_cast<std::size_t>(2 * nt), -1);
+  // Sets holding sides of several labels (an open or inconsistent surface, e.g. a block cut out of
+  // a surface) get one piece per label: the first label's piece in piece_of_root, the others here
+  // (a scan of the earlier sides instead made this quadratic: 80 s in the simplifier's blocks of
+  // itk_KmeansT1PrelimSeg).
+  std::map<std::pair<std::int64_t, Label>, std::int32_t> other_labels;
   for (std::int64_t s = 0; s < 2 * nt; ++s) {
     const std::int64_t r = find(parent, s);
     const Label l = mesh.labels[s / 2][s % 2];
     std::int32_t p = piece_of_root[r];
-    if (p < 0 || out.piece_label[p] != l) {
-      // Look for an earlier piece of this root with this label (rare: inconsistent surfaces).
-      p = -1;
-      if (piece_of_root[r] >= 0) {
-        for (std::int64_t q = 0; q < s && p < 0; ++q)
-          if (find(parent, q) == r && mesh.labels[q / 2][q % 2] == l) p = out.piece_of_side[q];
-      }
-      if (p < 0) {
-        p = out.count();
-        out.piece_label.push_back(l);
-      }
-      if (piece_of_root[r] < 0) piece_of_root[r] = p;
+    if (p < 0) {
+      p = piece_of_root[r] = out.count();
+      out.piece_label.push_back(l);
+    } else if (out.piece_label[p] != l) {
+      const auto [it, inserted] = other_labels.try_emplace({r, l}, out.count());
+      if (inserted) out.piece_label.push_back(l);
+      p = it->second;
     }
     out.piece_of_side[s] = p;
   }
