@@ -60,6 +60,7 @@
 #include <utility>
 #include <vector>
 
+#include "labelmesh/core/side_components.h"
 #include "simplify/blocks.h"
 #include "simplify/simplifier.h"
 
@@ -201,8 +202,82 @@ void Simplifier::rebuild_grid() {
   grid_rebuild_alive_ = alive_count_ / 2;
 }
 
+// Small closed pieces (specks of a label, at most kSmallPiece triangles on the input) keep the
+// sign and at least a quarter of their volume through every collapse. The normal guard alone lets
+// a flat speck turn inside out (itk_KmeansT1PrelimSeg: a one-voxel speck of label 3 in label 2
+// became an inverted tetrahedron, and TetGen's region seeds then found no region enclosing it).
+constexpr std::int64_t kSmallPiece = 512;
+
+void Simplifier::init_small_pieces() {
+  piece_of_side_.clear();
+  piece_vol6_.clear();
+  const core::SideComponents pieces = core::side_components(m_);
+  std::vector<std::int64_t> count(pieces.piece_label.size(), 0);
+  for (std::int32_t pc : pieces.piece_of_side) ++count[pc];
+  std::vector<std::int32_t> small_id(count.size(), -1);
+  std::int32_t n_small = 0;
+  for (std::size_t pc = 0; pc < count.size(); ++pc) {
+    if (pieces.piece_label[pc] != 0 && count[pc] <= kSmallPiece) small_id[pc] = n_small++;
+  }
+  if (n_small == 0) return;
+  piece_of_side_.assign(2 * T_.size(), -1);
+  piece_origin_.assign(n_small, Vec3{0, 0, 0});
+  std::vector<char> has_origin(n_small, 0);
+  piece_vol6_.assign(n_small, 0.0);
+  for (std::size_t side = 0; side < pieces.piece_of_side.size(); ++side) {
+    const std::int32_t id = small_id[pieces.piece_of_side[side]];
+    if (id < 0) continue;
+    piece_of_side_[side] = id;
+    const Triangle& tr = T_[side / 2];
+    if (!has_origin[id]) {
+      piece_origin_[id] = P_[tr[0]];
+      has_origin[id] = 1;
+    }
+    piece_vol6_[id] += side_vol6(static_cast<std::int32_t>(side), P_[tr[0]], P_[tr[1]], P_[tr[2]]);
+  }
+}
+
+double Simplifier::side_vol6(std::int32_t side, const Vec3& a, const Vec3& b, const Vec3& c) const {
+  const Vec3& o = piece_origin_[piece_of_side_[side]];
+  const double v = dot(sub(a, o), cross(sub(b, o), sub(c, o)));
+  return side % 2 == 0 ? v : -v;  // behind a triangle (its labels[0]) its normal points outward
+}
+
+bool Simplifier::small_pieces_keep_volume() {
+  piece_delta_.clear();
+  if (piece_vol6_.empty()) return true;
+  auto add = [&](std::int32_t t, const Vec3& a, const Vec3& b, const Vec3& c, double sign) {
+    for (std::int32_t side : {2 * t, 2 * t + 1}) {
+      const std::int32_t id = piece_of_side_[side];
+      if (id >= 0) piece_delta_.push_back({id, sign * side_vol6(side, a, b, c)});
+    }
+  };
+  for (const auto* star : {&star_r_, &star_k_}) {
+    for (std::int32_t t : *star) {
+      if (star == &star_k_ && has(T_[t], pl_remove_)) continue;  // counted with r's star
+      const Triangle& tr = T_[t];
+      add(t, P_[tr[0]], P_[tr[1]], P_[tr[2]], -1.0);
+    }
+  }
+  for (std::size_t i = 0; i < new_tris_.size(); ++i)
+    add(new_tris_[i], new_pos_[i][0], new_pos_[i][1], new_pos_[i][2], 1.0);
+  if (piece_delta_.empty()) return true;
+  std::sort(piece_delta_.begin(), piece_delta_.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (std::size_t i = 0; i < piece_delta_.size();) {
+    std::size_t j = i;
+    double delta = 0;
+    for (; j < piece_delta_.size() && piece_delta_[j].first == piece_delta_[i].first; ++j) delta += piece_delta_[j].second;
+    const double before = piece_vol6_[piece_delta_[i].first];
+    if (before != 0 && (before + delta) / before < 0.25) return false;
+    i = j;
+  }
+  return true;
+}
+
 Verdict Simplifier::check(Placement& pl) {
   const std::int32_t r = pl.remove, k = pl.keep;
+  pl_remove_ = r;
   gather_star(r, star_r_);
   gather_star(k, star_k_);
   // Triangles on the edge and their opposite vertices.
@@ -268,6 +343,7 @@ Verdict Simplifier::check(Placement& pl) {
     if (!has(T_[t], r) && !add_new(t, moved)) return Verdict::kGeometry;
   }
   if (worst_new > cos_min_angle_ && worst_new > worst_old) return Verdict::kGeometry;
+  if (!small_pieces_keep_volume()) return Verdict::kGeometry;
 
   // Topology (after the cheaper geometric checks, which reject more often).
   // Link condition: common neighbours == opposite vertices.
@@ -569,6 +645,8 @@ bool Simplifier::intersects_nearby() {
 }
 
 void Simplifier::apply(const Placement& pl) {
+  for (const auto& [id, delta] : piece_delta_) piece_vol6_[id] += delta;
+  piece_delta_.clear();
   const std::int32_t r = pl.remove, k = pl.keep;
   if (kind_[r] == kCurve) {  // collapsing along the curve: splice r out of it
     const std::int32_t w = curve_nb_[r][0] == k ? curve_nb_[r][1] : curve_nb_[r][0];
@@ -692,6 +770,7 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
 
   rebuild_stars();
   classify();
+  init_small_pieces();
   if (o_.check_self_intersections) {
     rec_.resize(T_.size());
     for (std::size_t t = 0; t < T_.size(); ++t) {

@@ -16,6 +16,7 @@
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
+#include "labelmesh/core/region_seeds.h"
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/distance.h"
@@ -312,6 +313,43 @@ SurfaceMesh octa_sphere(int levels, double r) {
   m.labels.assign(m.triangles.size(), LabelPair{1, 0});
   m.node_classes.assign(m.points.size(), NodeClass::kDomain);
   return m;
+}
+
+TEST(Simplify, SpecksKeepTheSignOfTheirVolume) {
+  // A noisy two-label block (one-voxel specks of each label in the other, some touching each
+  // other diagonally) simplified hard: no speck may turn inside out. An inverted speck is closed,
+  // consistently oriented and intersection-free, so only its volume tells: region seeds (which
+  // TetGen needs) then find it nested in the wrong label.
+  LabelVolume vol;
+  vol.dims = {20, 20, 20};
+  vol.spacing = {2, 2, 3};
+  vol.labels.assign(20 * 20 * 20, 0);
+  std::uint32_t state = 3;  // fails without the simplifier's small-piece guard
+  auto next = [&] { return state = state * 1664525u + 1013904223u; };
+  for (int z = 2; z < 18; ++z)
+    for (int y = 2; y < 18; ++y)
+      for (int x = 2; x < 18; ++x) {
+        Label l = x < 10 ? 2 : 3;
+        if (next() % 9 == 0) l = 5 - l;  // a speck of the other label
+        vol.labels[x + 20 * (y + 20 * z)] = l;
+      }
+  const SurfaceMesh before = extract(vol, true);
+  ASSERT_TRUE(core::find_region_seeds(before).ok());
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  SurfaceMesh after = before;
+  auto rep = simplify_surface(after, o);
+  ASSERT_TRUE(rep.ok()) << rep.status().message();
+  EXPECT_LT(after.triangles.size(), before.triangles.size() / 2);
+  auto seeds = core::find_region_seeds(after);
+  EXPECT_TRUE(seeds.ok()) << seeds.status().message();
+  // Every closed piece of each label keeps the sign of its volume: per label, the enclosed
+  // volume stays positive and within a fifth of what it was.
+  const auto vb = core::enclosed_volume_per_label(before), va = core::enclosed_volume_per_label(after);
+  for (const auto& [label, v] : vb) {
+    ASSERT_TRUE(va.count(label));
+    EXPECT_NEAR(va.at(label), v, 0.2 * v) << "label " << label;
+  }
 }
 
 TEST(Simplify, OctaSphereReachesTargetAndStaysClose) {

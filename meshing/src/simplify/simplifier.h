@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "labelmesh/meshing/simplify.h"
@@ -73,6 +74,9 @@ class Simplifier {
            (kind_[b] == kCurve && (curve_nb_[b][0] == a || curve_nb_[b][1] == a));
   }
   Verdict check(Placement& pl);
+  void init_small_pieces();
+  double side_vol6(std::int32_t side, const Vec3& a, const Vec3& b, const Vec3& c) const;
+  bool small_pieces_keep_volume();
   void preserve_volume(Placement& pl) const;
   void apply(const Placement& pl);
   bool intersects_nearby();
@@ -120,6 +124,14 @@ class Simplifier {
   std::vector<std::int32_t> star_r_, star_k_, on_edge_, opposite_, nb_r_, nb_k_, common_;
   std::vector<std::uint64_t> keys_old_, keys_new_;
   std::vector<std::int32_t> new_tris_;            // triangles of the new star of k
+  // Small closed pieces (simplify.cpp, small_pieces_keep_volume): per triangle side its piece
+  // (-1: not a small piece), per piece six times its volume about its origin; the volume
+  // changes the collapse being checked would make.
+  std::vector<std::int32_t> piece_of_side_;
+  std::vector<double> piece_vol6_;
+  std::vector<Vec3> piece_origin_;
+  std::vector<std::pair<std::int32_t, double>> piece_delta_;
+  std::int32_t pl_remove_ = -1;
   std::vector<EdgeFanEntry> fan_;                 // wedges_ok: one edge's fan
   std::vector<std::int32_t> fan_star_, fan_nb_;   // wedges_ok: a star and the new star's vertices
   std::vector<std::uint8_t> new_changed_;         // per new_tris_: geometry changed
