@@ -1,7 +1,7 @@
 // Prints, for analytic phantoms, how far the raw, the smoothed and the final (smoothed, repaired,
 // simplified) surfaces are from the true interfaces, the per-label volume error of the final
 // surface against the voxel volume, and the smoothing time.
-//   labelmesh_truth_table [n=128] [pass_band] [degree] [bound_voxels]
+//   labelmesh_truth_table [n=128] [pass_band] [degree] [feature_guard] [repair_first_step]
 // The phantoms: a ball cut into 8 labels by 3 oblique planes (isotropic, and 0.6 x 0.6 x 1.3 mm),
 // nested spheres, a torus and a thin tube (radius 1.5 voxels).
 #include <chrono>
@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     pipelines::PipelineOptions po;
     po.smooth = o;
     po.tets = false;
+    if (argc > 5) po.repair_options.first_step = std::atof(argv[5]);
     auto res = pipelines::run_pipeline(ph.volume, {}, po);
     if (!res.ok()) {
       std::printf("| %s | final | failed: %s |\n", name.c_str(), res.status().message().c_str());

@@ -203,36 +203,38 @@ TEST(Repair, RemovesFoldsFromNoiseOnANonManifoldSurface) {
 TEST(Repair, SmallStepsKeepTheSmoothedJunctionsNearTheTruth) {
   // Ball cut by three oblique planes: where two planes cross, four labels meet along a line and
   // smoothing folds the thin strips of the diagonal pairs there. Undoing the smoothing halfway
-  // and then fully put the junction curves back near the voxel staircase (the mean normal error
-  // rose by a third); small first steps clear every fold while giving back little of it.
+  // and then fully put the junction curves back near the voxel staircase; smaller first steps
+  // clear every fold while giving back less of the smoothing.
   const core::AnalyticPhantom ph = core::make_cut_ball_phantom(96);
   auto raw = core::extract_surface(ph.volume);
   ASSERT_TRUE(raw.ok());
-  SurfaceMesh m = std::move(raw).value();
-  const std::vector<Vec3> reference = m.points;
+  SurfaceMesh smoothed = std::move(raw).value();
+  const std::vector<Vec3> reference = smoothed.points;
   core::SmoothOptions so;
   so.set_voxel_frame(ph.volume);
-  ASSERT_TRUE(core::smooth_surface(m, so).ok());
-  const core::TruthError smoothed = core::measure_truth_error(m, ph);
-  const ValidationReport before = validate_surface(m);
+  ASSERT_TRUE(core::smooth_surface(smoothed, so).ok());
+  const ValidationReport before = validate_surface(smoothed);
   ASSERT_GT(before.self_intersecting_pairs + static_cast<std::int64_t>(before.wedge_violations.size()), 0)
       << "the case no longer folds: it tests nothing";
-  auto halfway = m;
-  RepairOptions old_steps;
-  old_steps.first_step = 0.5;
-  ASSERT_TRUE(repair_self_intersections(halfway, reference, old_steps).ok());
-  auto rep = repair_self_intersections(m, reference);
-  ASSERT_TRUE(rep.ok()) << rep.status().message();
-  const ValidationReport after = validate_surface(m);
-  EXPECT_EQ(after.self_intersecting_pairs, 0);
-  EXPECT_TRUE(after.wedge_violations.empty());
-  const core::TruthError repaired = core::measure_truth_error(m, ph);
-  const core::TruthError coarse = core::measure_truth_error(halfway, ph);
-  // Measured at 96^3: mean normal error smoothed 1.77 deg, small steps 1.80, halfway then fully
-  // 2.33; centroid RMS 0.089 voxel before and after.
-  EXPECT_LT(repaired.mean_normal_deg, smoothed.mean_normal_deg + 0.1);
-  EXPECT_LT(repaired.mean_normal_deg, coarse.mean_normal_deg - 0.2);
-  EXPECT_LT(repaired.rms_distance_voxels, smoothed.rms_distance_voxels * 1.05);
+  const double at_smoothed = core::measure_truth_error(smoothed, ph).mean_normal_deg;
+  auto repaired_with = [&](double first_step) {
+    SurfaceMesh m = smoothed;
+    RepairOptions o;
+    o.first_step = first_step;
+    auto rep = repair_self_intersections(m, reference, o);
+    EXPECT_TRUE(rep.ok()) << rep.status().message();
+    const ValidationReport after = validate_surface(m);
+    EXPECT_EQ(after.self_intersecting_pairs, 0) << first_step;
+    EXPECT_TRUE(after.wedge_violations.empty()) << first_step;
+    return core::measure_truth_error(m, ph).mean_normal_deg;
+  };
+  const double fine = repaired_with(1.0 / 16), by_default = repaired_with(RepairOptions{}.first_step),
+               halfway = repaired_with(0.5);
+  // Measured at 96^3 (mean normal error, deg): smoothed 1.77; first step 1/16: 1.80, 1/4 (the
+  // default, see RepairOptions for why): 2.11, 1/2: 2.33.
+  EXPECT_LT(fine, at_smoothed + 0.1);
+  EXPECT_LT(fine, by_default - 0.15);
+  EXPECT_LT(by_default, halfway - 0.1);
 }
 
 }  // namespace

@@ -21,8 +21,11 @@ struct RepairOptions {
   // The first time a vertex is touched it goes this fraction of the way back from its smoothed
   // position to its reference, twice as far each further time, then all the way. In (0, 1].
   // Most folds of smoothing (where junction curves cross, at four-label lines) are undone by a
-  // small step: 1/16 keeps the junction curves 2x closer to the truth than 1/2 did.
-  double first_step = 1.0 / 16;
+  // small step, and the less is undone the closer the junctions stay to the truth, but the
+  // thinner their wedges: on the cut ball (final surface, mean / p95 normal error) and
+  // cgal_liver (tets under 5 deg, outside 10-165 deg) 1/2 gives 5.84 / 34.6 deg and 14, 325;
+  // 1/4 4.06 / 19.0 and 10, 338; 1/8 3.50 / 14.0 and 27, 396; 1/16 3.33 / 12.9 and 29, 424.
+  double first_step = 0.25;
   // Worker threads for the intersection checks; 0 = all hardware threads. The result is
   // identical for any count.
   int threads = 0;
