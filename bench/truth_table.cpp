@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     pipelines::PipelineOptions po;
     po.smooth = o;
     po.tets = false;
-    if (argc > 5) po.repair_options.first_step = std::atof(argv[5]);
+    if (argc > 5) po.repair_first_step = std::atof(argv[5]);
     auto res = pipelines::run_pipeline(ph.volume, {}, po);
     if (!res.ok()) {
       std::printf("| %s | final | failed: %s |\n", name.c_str(), res.status().message().c_str());

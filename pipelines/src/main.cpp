@@ -134,9 +134,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_flag("--repair,!--no-repair", o.repair, "Undo smoothing locally where it made triangles intersect (default: on)")->capture_default_str();
   app->add_flag("--full-validation", o.full_validation, "Global self-intersection check after every stage, also where it is redundant (raw surface, after the locally guarded simplification) (default: off)");
   app->add_option("--repair-rounds", o.repair_options.max_rounds, "Rounds of local repair")->capture_default_str();
-  app->add_option("--repair-first-step", o.repair_options.first_step,
-                  "Repair: fraction of the way back to the raw surface a vertex goes when first touched (doubling each further time)")
-      ->capture_default_str()->check(CLI::Range(1e-6, 1.0));
+  app->add_option("--repair-first-step", o.repair_first_step,
+                  "Repair: fraction of the way back to the raw surface a vertex goes when first touched, doubling each further time (0 = 1/2 with tets, 1/16 surface-only)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   // Simplification (paper section 5).
   app->add_flag("--simplify,!--no-simplify", o.simplify, "QEM simplification before tetrahedralisation (default: on)")->capture_default_str();
   app->add_option("--target-triangles", o.simplify_options.target_triangles, "Simplify to at most N triangles (0 = unused)")

@@ -305,6 +305,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                              " folded junction edges, and repair is off"));
     }
     meshing::RepairOptions ro = options.repair_options;
+    ro.first_step = options.repair_first_step > 0 ? options.repair_first_step : options.tets ? 0.5 : 1.0 / 16;
     ro.threads = options.threads;
     auto repaired = stages.run("repair", [&](auto) {
       return meshing::repair_self_intersections(surface, raw_points, ro, &check.intersecting_pairs);
@@ -313,7 +314,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       report["surface"]["validation"] = validation;
       return fail(repaired.status());
     }
-    validation["repair"] = {{"rounds", repaired->rounds},
+    validation["repair"] = {{"first_step", ro.first_step},
+                            {"rounds", repaired->rounds},
                             {"initial_pairs", repaired->initial_pairs},
                             {"initial_folded_edges", repaired->initial_folded_edges},
                             {"vertices_moved", repaired->vertices_moved},

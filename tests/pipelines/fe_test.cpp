@@ -191,6 +191,25 @@ TEST(FeQuality, EdgeLengthSetsTheElementSizePerLabel) {
   fs::remove_all(out);
 }
 
+// Repair gives back less of the smoothing for a surface-only run (1/16 first steps: junctions
+// nearer the truth) than when tets follow (1/2: the thin junction wedges smaller steps keep make
+// slivers; on the demo at 96, 1/4 doubled the tets under 10 degrees, 53 -> 97); an explicit
+// --repair-first-step wins either way.
+TEST(FeQuality, RepairStepFollowsTheJob) {
+  const fs::path out = temp_dir("repair_step");
+  ASSERT_EQ(cli("demo --size 48 -q -o " + (out / "tets").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 48 -q --no-tets -o " + (out / "surface").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 48 -q --repair-first-step 0.25 -o " + (out / "set").string()).code, 0);
+  const json tets = read_json(out / "tets" / "report.json"), surface = read_json(out / "surface" / "report.json"),
+             set = read_json(out / "set" / "report.json");
+  ASSERT_TRUE(tets["surface"]["validation"].contains("repair")) << "the demo no longer folds: this tests nothing";
+  EXPECT_DOUBLE_EQ(tets["surface"]["validation"]["repair"]["first_step"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(surface["surface"]["validation"]["repair"]["first_step"].get<double>(), 1.0 / 16);
+  EXPECT_DOUBLE_EQ(set["surface"]["validation"]["repair"]["first_step"].get<double>(), 0.25);
+  EXPECT_EQ(cli("demo --size 48 -q --repair-first-step 1.5 -o " + (out / "bad").string()).code == 0, false);
+  fs::remove_all(out);
+}
+
 TEST(FeQuality, SliverPassReducesBadTets) {
   const fs::path out = temp_dir("slivers");
   ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);

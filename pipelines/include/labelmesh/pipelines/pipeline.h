@@ -46,7 +46,11 @@ struct PipelineOptions {
   // are each checked locally with exact predicates). Off by default; report.json says per stage
   // how self-intersections were ruled out (surface.validation.*.self_intersections).
   bool full_validation = false;
-  meshing::RepairOptions repair_options;
+  meshing::RepairOptions repair_options;  // its first_step is set from repair_first_step
+  // Repair's first step back toward the raw surface (meshing::RepairOptions::first_step). Smaller
+  // steps keep the junctions closer to the truth, but thinner junction wedges give TetGen more
+  // slivers. 0 = by the job: 1/2 when tets follow, 1/16 for a surface-only run.
+  double repair_first_step = 0;
   bool simplify = true;              // QEM simplification before tetrahedralisation
   meshing::SimplifyOptions simplify_options;
   // Element size (meshing/sizing.h): a target edge length in mm, for everything and per label.
