@@ -7,7 +7,7 @@
 //  2. the vertices to move back are those of the offending triangles plus `ring` rings of
 //     neighbours (one more ring per round for triangles that have offended for more than two
 //     rounds, so stubborn spots widen the undo);
-//  3. each such vertex, unless frozen, goes first_step (1/4) of the way back to its reference
+//  3. each such vertex, unless frozen, goes first_step (1/2 by default) of the way back to its reference
 //     position the first time it is touched, twice as far each further time, and at last all
 //     the way: most folds need only a small step, and a full undo brings back the terraces.
 //     In round r a touched vertex goes at least r steps back, so that stubborn spots end at the

@@ -228,13 +228,13 @@ TEST(Repair, SmallStepsKeepTheSmoothedJunctionsNearTheTruth) {
     EXPECT_TRUE(after.wedge_violations.empty()) << first_step;
     return core::measure_truth_error(m, ph).mean_normal_deg;
   };
-  const double fine = repaired_with(1.0 / 16), by_default = repaired_with(RepairOptions{}.first_step),
+  const double fine = repaired_with(1.0 / 16), quarter = repaired_with(0.25),
                halfway = repaired_with(0.5);
-  // Measured at 96^3 (mean normal error, deg): smoothed 1.77; first step 1/16: 1.80, 1/4 (the
-  // default, see RepairOptions for why): 2.11, 1/2: 2.33.
+  // Measured at 96^3 (mean normal error, deg): smoothed 1.77; first step 1/16: 1.80, 1/4: 2.11,
+  // 1/2 (the default, see RepairOptions for why): 2.33.
   EXPECT_LT(fine, at_smoothed + 0.1);
-  EXPECT_LT(fine, by_default - 0.15);
-  EXPECT_LT(by_default, halfway - 0.1);
+  EXPECT_LT(fine, quarter - 0.15);
+  EXPECT_LT(quarter, halfway - 0.1);
 }
 
 }  // namespace

@@ -799,10 +799,7 @@ TEST(SimplifySizing, EdgesFollowTheTargetPerLabel) {
   o.sizing.per_label[9] = 5;
   o.max_error = 0.5 * vol.spacing[0];
   Tolerances tol;
-  // The vessel is about three voxels across and gets 5 mm edges: some ten around its
-  // circumference, whose chords lose 2-4% of its volume (measured: 3.0% in one piece, 3.7%
-  // block-wise; the other labels lose under 2%).
-  tol.volume_rel = 0.04;
+  tol.volume_rel = 0.03;
   tol.hausdorff = vol.spacing[0];
   for (std::int64_t blocks : {std::int64_t{0}, std::int64_t{6000}}) {
     o.block_triangles = blocks;

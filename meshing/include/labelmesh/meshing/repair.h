@@ -25,8 +25,8 @@ struct RepairOptions {
   // thinner their wedges: on the cut ball (final surface, mean / p95 normal error) and
   // cgal_liver (tets under 5 deg, outside 10-165 deg), 1/2 gives 5.84 / 34.6 deg and 14, 325;
   // 1/4 4.06 / 19.0 and 10, 338; 1/8 3.50 / 14.0 and 27, 396; 1/16 3.33 / 12.9 and 29, 424.
-  // (The pipeline picks 1/2 when tets follow and 1/16 for a surface-only run.)
-  double first_step = 0.25;
+  // The pipeline picks 1/2 (this default) when tets follow and 1/16 for a surface-only run.
+  double first_step = 0.5;
   // Worker threads for the intersection checks; 0 = all hardware threads. The result is
   // identical for any count.
   int threads = 0;
