@@ -7,6 +7,8 @@
 #include <cmath>
 #include <set>
 
+#include "labelmesh/core/parallel.h"
+
 namespace labelmesh::core {
 
 namespace {
@@ -21,32 +23,6 @@ Vec3 bbox_centre(const std::vector<Vec3>& points) {
     }
   }
   return {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
-}
-
-Csr build_csr(std::size_t n, std::vector<std::pair<std::int32_t, std::int32_t>>& pairs, bool unique) {
-  Csr csr;
-  csr.offsets.assign(n + 1, 0);
-  for (const auto& [v, w] : pairs) ++csr.offsets[v + 1];
-  for (std::size_t i = 0; i < n; ++i) csr.offsets[i + 1] += csr.offsets[i];
-  csr.ids.resize(pairs.size());
-  std::vector<std::int64_t> fill(csr.offsets.begin(), csr.offsets.end() - 1);
-  for (const auto& [v, w] : pairs) csr.ids[fill[v]++] = w;
-  if (!unique) return csr;
-  // Sort and deduplicate each row, compacting in place.
-  std::int64_t out = 0;
-  for (std::size_t v = 0; v < n; ++v) {
-    auto first = csr.ids.begin() + csr.offsets[v];
-    auto last = csr.ids.begin() + csr.offsets[v + 1];
-    std::sort(first, last);
-    auto new_last = std::unique(first, last);
-    const std::int64_t count = new_last - first;
-    std::copy(first, new_last, csr.ids.begin() + out);
-    csr.offsets[v] = out;
-    out += count;
-  }
-  csr.offsets[n] = out;
-  csr.ids.resize(out);
-  return csr;
 }
 
 }  // namespace
@@ -112,25 +88,62 @@ std::map<LabelPair, std::int64_t> triangles_per_label_pair(const SurfaceMesh& me
   return count;
 }
 
-Csr vertex_neighbors(const SurfaceMesh& mesh) {
-  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
-  pairs.reserve(mesh.triangles.size() * 6);
-  for (const auto& tri : mesh.triangles) {
-    for (int e = 0; e < 3; ++e) {
-      pairs.emplace_back(tri[e], tri[(e + 1) % 3]);
-      pairs.emplace_back(tri[(e + 1) % 3], tri[e]);
-    }
-  }
-  return build_csr(mesh.points.size(), pairs, /*unique=*/true);
+Csr vertex_triangles(const SurfaceMesh& mesh) {
+  // A counting sort of the triangle corners by vertex; filled in triangle order, so every row is
+  // ascending (a triangle with a repeated vertex appears once per corner).
+  const std::size_t n = mesh.points.size();
+  Csr csr;
+  csr.offsets.assign(n + 1, 0);
+  for (const auto& tri : mesh.triangles)
+    for (std::int32_t v : tri) ++csr.offsets[v + 1];
+  for (std::size_t i = 0; i < n; ++i) csr.offsets[i + 1] += csr.offsets[i];
+  csr.ids.resize(static_cast<std::size_t>(csr.offsets[n]));
+  std::vector<std::int64_t> fill(csr.offsets.begin(), csr.offsets.end() - 1);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::int32_t v : mesh.triangles[t]) csr.ids[fill[v]++] = static_cast<std::int32_t>(t);
+  return csr;
 }
 
-Csr vertex_triangles(const SurfaceMesh& mesh) {
-  std::vector<std::pair<std::int32_t, std::int32_t>> pairs;
-  pairs.reserve(mesh.triangles.size() * 3);
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) pairs.emplace_back(mesh.triangles[t][k], static_cast<std::int32_t>(t));
-  }
-  return build_csr(mesh.points.size(), pairs, /*unique=*/false);  // rows already ascending
+Csr vertex_neighbors(const SurfaceMesh& mesh) { return vertex_neighbors(mesh, vertex_triangles(mesh)); }
+
+Csr vertex_neighbors(const SurfaceMesh& mesh, const Csr& tris) {
+  // The neighbours of v are the other two corners of each of its triangles (v itself, for a
+  // triangle that holds v twice), sorted and made unique. Two parallel passes over fixed chunks
+  // of vertices: one counts each row, one fills it, so no edge list is ever stored.
+  const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
+  Csr csr;
+  csr.offsets.assign(static_cast<std::size_t>(n + 1), 0);
+  constexpr std::int64_t kChunk = 16384;
+  auto row = [&](std::int64_t v, std::vector<std::int32_t>& out) {
+    out.clear();
+    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+      const auto& t = mesh.triangles[tris.ids[k]];
+      for (int c = 0; c < 3; ++c)
+        if (t[c] == v) {
+          out.push_back(t[(c + 1) % 3]);
+          out.push_back(t[(c + 2) % 3]);
+        }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  };
+  parallel_for_chunks(0, n, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    std::vector<std::int32_t> out;
+    for (std::int64_t v = b; v < e; ++v) {
+      row(v, out);
+      csr.offsets[v + 1] = static_cast<std::int64_t>(out.size());
+    }
+  });
+  for (std::int64_t i = 0; i < n; ++i) csr.offsets[i + 1] += csr.offsets[i];
+  csr.ids.resize(static_cast<std::size_t>(csr.offsets[n]));
+  parallel_for_chunks(0, n, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    std::vector<std::int32_t> out;
+    for (std::int64_t v = b; v < e; ++v) {
+      row(v, out);
+      std::copy(out.begin(), out.end(), csr.ids.begin() + csr.offsets[v]);
+    }
+  });
+  return csr;
 }
 
 std::vector<Label> surface_labels(const SurfaceMesh& mesh) {

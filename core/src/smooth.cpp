@@ -38,6 +38,7 @@
 #include <algorithm>
 #include <cmath>
 #include <array>
+#include <utility>
 #include <vector>
 
 #include "labelmesh/core/mesh_measures.h"
@@ -111,27 +112,37 @@ Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(N
 // row of triangles into slivers.
 Csr sinc_neighbors(const SurfaceMesh& mesh, const Csr& all, const Csr& tris) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
+  auto keep = [&](std::int64_t v, std::int32_t w) {
+    const NodeClass self = mesh.node_classes[v];
+    if (!admissible(self, mesh.node_classes[w])) return false;
+    if (self != NodeClass::kJunction && self != NodeClass::kDomainJunction) return true;
+    int shared = 0;
+    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+      const auto& t = mesh.triangles[tris.ids[k]];
+      if (t[0] == w || t[1] == w || t[2] == w) ++shared;
+    }
+    return shared >= 3;
+  };
+  // Two parallel passes over fixed chunks: count each row, then fill it.
   Csr nb;
   nb.offsets.assign(static_cast<std::size_t>(n + 1), 0);
-  nb.ids.reserve(all.ids.size());
-  for (std::int64_t v = 0; v < n; ++v) {
-    const NodeClass self = mesh.node_classes[v];
-    const bool curve = self == NodeClass::kJunction || self == NodeClass::kDomainJunction;
-    for (std::int64_t e = all.offsets[v]; e < all.offsets[v + 1]; ++e) {
-      const std::int32_t w = all.ids[e];
-      if (!admissible(self, mesh.node_classes[w])) continue;
-      if (curve) {
-        int shared = 0;
-        for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
-          const auto& t = mesh.triangles[tris.ids[k]];
-          if (t[0] == w || t[1] == w || t[2] == w) ++shared;
-        }
-        if (shared < 3) continue;
-      }
-      nb.ids.push_back(w);
+  constexpr std::int64_t kChunk = 16384;
+  parallel_for_chunks(0, n, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t v = b; v < e; ++v) {
+      std::int64_t count = 0;
+      for (std::int64_t k = all.offsets[v]; k < all.offsets[v + 1]; ++k) count += keep(v, all.ids[k]);
+      nb.offsets[v + 1] = count;
     }
-    nb.offsets[v + 1] = static_cast<std::int64_t>(nb.ids.size());
-  }
+  });
+  for (std::int64_t v = 0; v < n; ++v) nb.offsets[v + 1] += nb.offsets[v];
+  nb.ids.resize(static_cast<std::size_t>(nb.offsets[n]));
+  parallel_for_chunks(0, n, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t v = b; v < e; ++v) {
+      std::int64_t out = nb.offsets[v];
+      for (std::int64_t k = all.offsets[v]; k < all.offsets[v + 1]; ++k)
+        if (keep(v, all.ids[k])) nb.ids[out++] = all.ids[k];
+    }
+  });
   return nb;
 }
 
@@ -151,51 +162,58 @@ std::vector<double> sinc_coefficients(int degree, double pass_band) {
   return c;
 }
 
-// Windowed-sinc filter of the vertices in `ids` (the others fixed), in place.
-// prev, cur, next and acc each hold every point (reused buffers).
+// Windowed-sinc filters of the vertices in `ids` (the others fixed), all from the same Chebyshev
+// sequence x_n = T_n(W) x_0: filter j replaces *outs[j] (which must hold x_0 on entry) by
+// sum_n coefs[j][n] x_n. Filters of different degrees and pass bands share the recurrence, so the
+// strong filter and the guard's gentle one cost one sequence of neighbour averages.
+// prev and cur each hold every point (reused buffers); x_{n+1} = 2 W x_n - x_{n-1} overwrites
+// x_{n-1} in place (each vertex reads only its own old value there).
 struct SincBuffers {
-  std::vector<Vec3> prev, cur, next, acc;
+  std::vector<Vec3> prev, cur;
 };
 
-void sinc_filter(std::vector<Vec3>& points, const std::vector<std::int32_t>& ids, const Csr& nb,
-                const std::vector<double>& coef, int threads, SincBuffers& buf) {
-  if (ids.empty()) return;
+void sinc_filter(const std::vector<std::int32_t>& ids, const Csr& nb, const std::vector<std::vector<double>>& coefs,
+                 const std::vector<std::vector<Vec3>*>& outs, int threads, SincBuffers& buf) {
+  if (ids.empty() || outs.empty()) return;
   const std::int64_t m = static_cast<std::int64_t>(ids.size());
-  buf.prev = points;
-  buf.cur = points;
-  buf.next = points;
-  buf.acc.resize(points.size());
+  const std::vector<Vec3>& x0 = *outs[0];
+  buf.prev = x0;
+  buf.cur = x0;
+  std::size_t degree = 0;
+  for (const auto& c : coefs) degree = std::max(degree, c.size());
   constexpr std::int64_t kChunk = 8192;
-  auto mean_of = [&](const std::vector<Vec3>& x, std::int32_t v) { return neighbour_mean(x, nb, v); };
-  // x_0 = points, x_1 = W x_0.
+  // x_1 = W x_0 (prev holds x_0); then every output starts at c_0 x_0 + c_1 x_1.
   parallel_for_chunks(0, m, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
-    for (std::int64_t i = b; i < e; ++i) {
-      const std::int32_t v = ids[i];
-      const Vec3& p = points[v];
-      const Vec3 x1 = mean_of(points, v);
-      buf.cur[v] = x1;
-      for (int a = 0; a < 3; ++a) buf.acc[v][a] = coef[0] * p[a] + coef[1] * x1[a];
+    for (std::int64_t i = b; i < e; ++i) buf.cur[ids[i]] = neighbour_mean(buf.prev, nb, ids[i]);
+  });
+  parallel_for_chunks(0, m, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::size_t j = 0; j < outs.size(); ++j) {
+      std::vector<Vec3>& acc = *outs[j];
+      const std::vector<double>& coef = coefs[j];
+      for (std::int64_t i = b; i < e; ++i) {
+        const std::int32_t v = ids[i];
+        const Vec3 &p = buf.prev[v], &x1 = buf.cur[v];
+        for (int a = 0; a < 3; ++a) acc[v][a] = coef[0] * p[a] + (coef.size() > 1 ? coef[1] * x1[a] : 0.0);
+      }
     }
   });
-  for (std::size_t n = 2; n < coef.size(); ++n) {
-    const double cn = coef[n];
+  for (std::size_t n = 2; n < degree; ++n) {
     parallel_for_chunks(0, m, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
       for (std::int64_t i = b; i < e; ++i) {
         const std::int32_t v = ids[i];
-        const Vec3 mean = mean_of(buf.cur, v);
-        const Vec3& pv = buf.prev[v];
-        Vec3& nx = buf.next[v];
-        for (int a = 0; a < 3; ++a) {
-          nx[a] = 2.0 * mean[a] - pv[a];
-          buf.acc[v][a] += cn * nx[a];
+        const Vec3 mean = neighbour_mean(buf.cur, nb, v);
+        Vec3& x = buf.prev[v];
+        for (int a = 0; a < 3; ++a) x[a] = 2.0 * mean[a] - x[a];
+        for (std::size_t j = 0; j < outs.size(); ++j) {
+          if (n >= coefs[j].size()) continue;
+          const double cn = coefs[j][n];
+          Vec3& acc = (*outs[j])[v];
+          for (int a = 0; a < 3; ++a) acc[a] += cn * x[a];
         }
       }
     });
-    // Rotate: prev <- cur <- next (fixed vertices hold their position in all three).
-    buf.prev.swap(buf.cur);
-    buf.cur.swap(buf.next);
+    buf.prev.swap(buf.cur);  // fixed vertices hold their position in both
   }
-  for (std::int32_t v : ids) points[v] = buf.acc[v];
 }
 
 // Spaces the vertices of every junction and domain-junction curve evenly along it. Straightening
@@ -209,22 +227,33 @@ void respace_curves(std::vector<Vec3>& points, const std::vector<NodeClass>& cla
   auto is_curve = [&](std::int64_t v) {
     return classes[v] == NodeClass::kJunction || classes[v] == NodeClass::kDomainJunction;
   };
-  // Undirected curve graph: v -- w when w is a curve neighbour of v or v of w.
-  std::vector<std::vector<std::int32_t>> adj(static_cast<std::size_t>(n));
+  // Undirected curve graph: v -- w when w is a curve neighbour of v or v of w. Its nodes (a small
+  // share of the vertices) get local numbers in ascending vertex order; edges[row[i] .. row[i+1])
+  // are node i's, as (vertex, neighbour) pairs sorted by neighbour.
+  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
   for (std::int64_t v = 0; v < n; ++v) {
     if (!is_curve(v)) continue;
     for (std::int64_t k = nb.offsets[v]; k < nb.offsets[v + 1]; ++k) {
-      const std::int32_t w = nb.ids[k];
-      adj[v].push_back(w);
-      adj[w].push_back(static_cast<std::int32_t>(v));
+      edges.emplace_back(static_cast<std::int32_t>(v), nb.ids[k]);
+      edges.emplace_back(nb.ids[k], static_cast<std::int32_t>(v));
     }
   }
-  for (auto& a : adj) {
-    std::sort(a.begin(), a.end());
-    a.erase(std::unique(a.begin(), a.end()), a.end());
-  }
-  auto interior = [&](std::int64_t v) { return is_curve(v) && adj[v].size() == 2; };
-  std::vector<char> done(static_cast<std::size_t>(n), 0);
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<std::int32_t> nodes;
+  std::vector<std::size_t> row;
+  for (std::size_t i = 0; i < edges.size(); ++i)
+    if (i == 0 || edges[i].first != edges[i - 1].first) {
+      nodes.push_back(edges[i].first);
+      row.push_back(i);
+    }
+  row.push_back(edges.size());
+  auto local = [&](std::int32_t v) {
+    return static_cast<std::size_t>(std::lower_bound(nodes.begin(), nodes.end(), v) - nodes.begin());
+  };
+  auto degree = [&](std::size_t i) { return row[i + 1] - row[i]; };
+  auto interior_node = [&](std::size_t i) { return is_curve(nodes[i]) && degree(i) == 2; };
+  std::vector<char> done(nodes.size(), 0);
   std::vector<std::int32_t> chain;
   std::vector<double> arc;
   auto respace = [&]() {
@@ -250,28 +279,33 @@ void respace_curves(std::vector<Vec3>& points, const std::vector<NodeClass>& cla
     }
     for (std::size_t i = 1; i + 1 < m; ++i) points[chain[i]] = placed[i];
   };
-  auto walk = [&](std::int32_t start, std::int32_t first) {
-    chain.assign({start});
-    std::int32_t prev = start, cur = first;
+  // Walks from node `start` through its neighbour `first` (local numbers) until a node that is
+  // not interior, or back to start.
+  auto walk = [&](std::size_t start, std::size_t first) {
+    chain.assign({nodes[start]});
+    std::size_t prev = start, cur = first;
     while (true) {
-      chain.push_back(cur);
-      if (!interior(cur) || cur == start) break;
+      chain.push_back(nodes[cur]);
+      if (!interior_node(cur) || cur == start) break;
       done[cur] = 1;
-      const std::int32_t next = adj[cur][0] == prev ? adj[cur][1] : adj[cur][0];
+      const std::int32_t a = edges[row[cur]].second, b = edges[row[cur] + 1].second;
+      const std::size_t next = local(a == nodes[prev] ? b : a);
       prev = cur;
       cur = next;
     }
     respace();
   };
-  for (std::int64_t v = 0; v < n; ++v) {  // chains from nodes
-    if (adj[v].empty() || interior(v)) continue;
-    for (std::int32_t w : adj[v])
-      if (interior(w) && !done[w]) walk(static_cast<std::int32_t>(v), w);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {  // chains from nodes
+    if (interior_node(i)) continue;
+    for (std::size_t k = row[i]; k < row[i + 1]; ++k) {
+      const std::size_t w = local(edges[k].second);
+      if (interior_node(w) && !done[w]) walk(i, w);
+    }
   }
-  for (std::int64_t v = 0; v < n; ++v) {  // closed loops of interior vertices only
-    if (!interior(v) || done[v]) continue;
-    done[v] = 1;
-    walk(static_cast<std::int32_t>(v), adj[v][0]);
+  for (std::size_t i = 0; i < nodes.size(); ++i) {  // closed loops of interior vertices only
+    if (!interior_node(i) || done[i]) continue;
+    done[i] = 1;
+    walk(i, local(edges[row[i]].second));
   }
 }
 
@@ -279,25 +313,13 @@ void respace_curves(std::vector<Vec3>& points, const std::vector<NodeClass>& cla
 // neighbours within its tangent plane (normal from the area vectors of its triangles), which
 // evens out the triangles, above all along re-spaced curves, without changing the shape to first
 // order. Jacobi steps over fixed chunks.
-// `next` and `normals` are work buffers (reused: no fresh memory per call).
+// `next` is a work buffer (reused: no fresh memory per call).
 void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& all,
                         const Csr& tris, int iterations, double factor, int threads,
-                        std::vector<Vec3>& next, std::vector<Vec3>& normals) {
+                        std::vector<Vec3>& next) {
   const std::int64_t n = static_cast<std::int64_t>(points.size());
-  const std::int64_t nt = static_cast<std::int64_t>(mesh.triangles.size());
   next.resize(points.size());
-  normals.resize(mesh.triangles.size());
   for (int it = 0; it < iterations; ++it) {
-    // Each triangle's (unnormalised) normal once, not once per corner.
-    parallel_for_chunks(0, nt, 8192, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
-      for (std::int64_t t = b; t < e; ++t) {
-        const auto& tr = mesh.triangles[t];
-        const Vec3 &p = points[tr[0]], &q = points[tr[1]], &r = points[tr[2]];
-        const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
-        const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
-        normals[t] = {uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
-      }
-    });
     parallel_for_chunks(0, n, 8192, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
       for (std::int64_t v = b; v < e; ++v) {
         const NodeClass c = mesh.node_classes[v];
@@ -307,10 +329,15 @@ void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, cons
         if (lo == hi) continue;
         Vec3 normal{0, 0, 0};
         for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
-          const Vec3& tn = normals[tris.ids[k]];
-          normal[0] += tn[0];
-          normal[1] += tn[1];
-          normal[2] += tn[2];
+          // The triangle's (unnormalised) normal, computed here: storing it per triangle and
+          // gathering it again costs more memory traffic than the cross product.
+          const auto& tr = mesh.triangles[tris.ids[k]];
+          const Vec3 &p = points[tr[0]], &q = points[tr[1]], &r = points[tr[2]];
+          const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2];
+          const double vx = r[0] - p[0], vy = r[1] - p[1], vz = r[2] - p[2];
+          normal[0] += uy * vz - uz * vy;
+          normal[1] += uz * vx - ux * vz;
+          normal[2] += ux * vy - uy * vx;
         }
         const double nl = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
         if (!(nl > 0)) continue;
@@ -331,31 +358,27 @@ void relax_tangentially(std::vector<Vec3>& points, const SurfaceMesh& mesh, cons
 // What both windowed-sinc runs (the strong filter and the guard's gentle one) share: the
 // adjacency, built once, and the work buffers, allocated once.
 struct SincSetup {
-  Csr tris;                           // vertex -> triangles
+  const Csr* tris = nullptr;         // vertex -> triangles (the caller's)
   Csr nb;                             // sinc_neighbors
   std::vector<std::int32_t> moving;   // vertices with neighbours; the others stay
   SincBuffers buf;
-  std::vector<Vec3> relax_next, relax_normals;
+  std::vector<Vec3> relax_next;
 };
 
-void sinc_setup(const SurfaceMesh& mesh, const Csr& all, SincSetup& s) {
-  s.tris = vertex_triangles(mesh);
-  s.nb = sinc_neighbors(mesh, all, s.tris);
+void sinc_setup(const SurfaceMesh& mesh, const Csr& all, const Csr& tris, SincSetup& s) {
+  s.tris = &tris;
+  s.nb = sinc_neighbors(mesh, all, tris);
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   s.moving.clear();
   for (std::int64_t v = 0; v < n; ++v)
     if (s.nb.offsets[v + 1] > s.nb.offsets[v]) s.moving.push_back(static_cast<std::int32_t>(v));
 }
 
-// The filter of degree `degree` and pass band `pass_band` applied to `points` (positions of
-// mesh's vertices; mesh gives the triangles and node classes), then the curves respaced and the
-// patches relaxed tangentially.
-void windowed_sinc(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& all, int degree, double pass_band,
-                   int threads, SincSetup& s) {
-  const std::vector<double> coef = sinc_coefficients(std::max(degree, 1), pass_band);
-  sinc_filter(points, s.moving, s.nb, coef, threads, s.buf);
+// What follows the filter: the curves respaced and the patches relaxed tangentially, on `points`
+// (positions of mesh's vertices; mesh gives the triangles and node classes).
+void finish_sinc(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& all, int threads, SincSetup& s) {
   respace_curves(points, mesh.node_classes, s.nb);
-  relax_tangentially(points, mesh, all, s.tris, 10, 0.5, threads, s.relax_next, s.relax_normals);
+  relax_tangentially(points, mesh, all, *s.tris, 10, 0.5, threads, s.relax_next);
 }
 
 void lambda_mu(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options,
@@ -407,20 +430,25 @@ std::vector<double> guard_weights(const std::vector<Vec3>& from, const std::vect
   std::vector<double> w(n, 0.0);
   *any = false;
   const double span = std::max(o.guard_end_voxels - o.guard_start_voxels, 1e-9);
-  for (std::size_t v = 0; v < n; ++v) {
-    const Vec3 d{from[v][0] - to[v][0], from[v][1] - to[v][1], from[v][2] - to[v][2]};
-    w[v] = std::clamp((voxel_length(d, o) - o.guard_start_voxels) / span, 0.0, 1.0);
-    if (w[v] > 0) *any = true;
-  }
+  const std::int64_t count = static_cast<std::int64_t>(n);
+  parallel_for_chunks(0, count, 16384, o.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t v = b; v < e; ++v) {
+      const Vec3 d{from[v][0] - to[v][0], from[v][1] - to[v][1], from[v][2] - to[v][2]};
+      w[v] = std::clamp((voxel_length(d, o) - o.guard_start_voxels) / span, 0.0, 1.0);
+    }
+  });
+  *any = std::any_of(w.begin(), w.end(), [](double x) { return x > 0; });
   if (!*any) return w;
   std::vector<double> next(n);
   for (int pass = 0; pass < 2; ++pass) {
-    for (std::size_t v = 0; v < n; ++v) {
-      const std::int64_t lo = all.offsets[v], hi = all.offsets[v + 1];
-      double mean = 0;
-      for (std::int64_t k = lo; k < hi; ++k) mean += w[all.ids[k]];
-      next[v] = hi > lo ? std::max(w[v], mean / static_cast<double>(hi - lo)) : w[v];
-    }
+    parallel_for_chunks(0, count, 16384, o.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t v = b; v < e; ++v) {
+        const std::int64_t lo = all.offsets[v], hi = all.offsets[v + 1];
+        double mean = 0;
+        for (std::int64_t k = lo; k < hi; ++k) mean += w[all.ids[k]];
+        next[v] = hi > lo ? std::max(w[v], mean / static_cast<double>(hi - lo)) : w[v];
+      }
+    });
     w.swap(next);
   }
   return w;
@@ -517,23 +545,33 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
     frame.voxel_spacing = {voxel, voxel, voxel};
     frame.voxel_direction = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   }
+  const Csr tris = vertex_triangles(mesh);
   SideComponents pieces;
   std::vector<double> target;
   if (options.preserve_volume) {
-    pieces = side_components(mesh);
+    pieces = side_components(mesh, tris);
     target = piece_volumes(mesh, pieces);
   }
-  const Csr all = vertex_neighbors(mesh);
+  const Csr all = vertex_neighbors(mesh, tris);
   if (options.method == SmoothMethod::kWindowedSinc) {
     SincSetup setup;
-    sinc_setup(mesh, all, setup);
-    windowed_sinc(mesh.points, mesh, all, options.iterations, options.pass_band, options.threads, setup);
+    sinc_setup(mesh, all, tris, setup);
+    // The strong filter and, for the guard, the gentle one, from one Chebyshev sequence.
+    std::vector<std::vector<double>> coefs{sinc_coefficients(std::max(options.iterations, 1), options.pass_band)};
+    std::vector<std::vector<Vec3>*> outs{&mesh.points};
+    std::vector<Vec3> gentle;
     if (guard) {
-      // The gentle filter; where the strong one departs from it by over guard_start_voxels it is
+      gentle = raw;
+      coefs.push_back(sinc_coefficients(std::max(options.guard_iterations, 1), options.guard_pass_band));
+      outs.push_back(&gentle);
+    }
+    sinc_filter(setup.moving, setup.nb, coefs, outs, options.threads, setup.buf);
+    finish_sinc(mesh.points, mesh, all, options.threads, setup);
+    if (guard) {
+      // Where the strong filter departs from the gentle one by over guard_start_voxels it is
       // flattening a small structure: blend towards the gentle result there, and towards the raw
       // positions where even the gentle one moves that far.
-      std::vector<Vec3> gentle = raw;
-      windowed_sinc(gentle, mesh, all, options.guard_iterations, options.guard_pass_band, options.threads, setup);
+      finish_sinc(gentle, mesh, all, options.threads, setup);
       bool any = false;
       const std::vector<double> w = guard_weights(mesh.points, gentle, all, frame, &any);
       if (any) blend(mesh.points, gentle, w);
@@ -554,12 +592,12 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
     VolumeCorrectionOptions vc;
     vc.rounds = options.volume_iterations;
     vc.threads = options.threads;
-    correct_piece_volumes(mesh, pieces, target, vc);
+    correct_piece_volumes(mesh, pieces, target, tris, vc);
     if (clamp) {
       // Clamped again, and corrected once more for what the clamp took.
       clamp_to_image(mesh.points, options);
       vc.rounds = 2;
-      correct_piece_volumes(mesh, pieces, target, vc);
+      correct_piece_volumes(mesh, pieces, target, tris, vc);
       clamp_to_image(mesh.points, options);
     }
   }

@@ -16,6 +16,9 @@
 #include <cstdint>
 #include <utility>
 
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
+
 namespace labelmesh::core {
 
 namespace {
@@ -39,21 +42,44 @@ Vec3 bbox_centre(const SurfaceMesh& mesh) {
 
 }  // namespace
 
-std::vector<double> piece_volumes(const SurfaceMesh& mesh, const SideComponents& pieces) {
-  std::vector<double> vol(static_cast<std::size_t>(pieces.count()), 0.0);
+namespace {
+
+// piece_volumes with the per-triangle volumes computed in parallel into `six` (a reused buffer),
+// then summed in triangle order (the same sums for any thread count).
+void piece_volumes_into(const SurfaceMesh& mesh, const SideComponents& pieces, int threads,
+                        std::vector<double>& six, std::vector<double>& vol) {
+  const std::int64_t nt = static_cast<std::int64_t>(mesh.triangles.size());
+  vol.assign(static_cast<std::size_t>(pieces.count()), 0.0);
+  six.resize(static_cast<std::size_t>(nt));
   const Vec3 c = bbox_centre(mesh);  // relative to a nearby point, for accuracy
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const auto& v = mesh.triangles[t];
-    const double v6 = dot(sub(mesh.points[v[0]], c),
-                          cross(sub(mesh.points[v[1]], c), sub(mesh.points[v[2]], c))) / 6.0;
-    vol[pieces.piece_of_side[2 * t]] += v6;
-    vol[pieces.piece_of_side[2 * t + 1]] -= v6;
+  parallel_for_chunks(0, nt, 65536, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t t = b; t < e; ++t) {
+      const auto& v = mesh.triangles[t];
+      six[t] = dot(sub(mesh.points[v[0]], c), cross(sub(mesh.points[v[1]], c), sub(mesh.points[v[2]], c))) / 6.0;
+    }
+  });
+  for (std::int64_t t = 0; t < nt; ++t) {
+    vol[pieces.piece_of_side[2 * t]] += six[t];
+    vol[pieces.piece_of_side[2 * t + 1]] -= six[t];
   }
+}
+
+}  // namespace
+
+std::vector<double> piece_volumes(const SurfaceMesh& mesh, const SideComponents& pieces) {
+  std::vector<double> six, vol;
+  piece_volumes_into(mesh, pieces, 0, six, vol);
   return vol;
 }
 
 double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
                              const std::vector<double>& target,
+                             const VolumeCorrectionOptions& options) {
+  return correct_piece_volumes(mesh, pieces, target, vertex_triangles(mesh), options);
+}
+
+double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
+                             const std::vector<double>& target, const Csr& tris,
                              const VolumeCorrectionOptions& options) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   const std::int32_t np = pieces.count();
@@ -66,27 +92,37 @@ double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
     return worst;
   };
   if (np == 0 || n == 0) return 0.0;
+  std::vector<double> six, have;
+  piece_volumes_into(mesh, pieces, options.threads, six, have);
+  double worst = worst_error(have);
+  if (!(options.rounds > 0 && worst > options.tolerance)) return worst;  // nothing to correct
+  constexpr std::int64_t kChunk = 16384;
   // The two pieces of each node, from its triangles; -1 when they disagree (junctions) or the
   // node is not a domain or interface node.
   std::vector<std::int32_t> piece_a(n, -1), piece_b(n, -1);
-  std::vector<char> movable(n, 0);
-  for (std::int64_t v = 0; v < n; ++v) {
-    const NodeClass c = mesh.node_classes.empty() ? NodeClass::kDomain : mesh.node_classes[v];
-    movable[v] = c == NodeClass::kDomain || c == NodeClass::kInterface;
-  }
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const std::int32_t a = pieces.piece_of_side[2 * t], b = pieces.piece_of_side[2 * t + 1];
-    for (std::int32_t v : mesh.triangles[t]) {
-      if (!movable[v]) continue;
-      if (piece_a[v] < 0) {
-        piece_a[v] = a;
-        piece_b[v] = b;
-      } else if (piece_a[v] != a || piece_b[v] != b) {
-        movable[v] = 0;
+  parallel_for_chunks(0, n, kChunk, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t v = b; v < e; ++v) {
+      const NodeClass c = mesh.node_classes.empty() ? NodeClass::kDomain : mesh.node_classes[v];
+      if (c != NodeClass::kDomain && c != NodeClass::kInterface) continue;
+      std::int32_t pa = -1, pb = -1;
+      bool same = true;
+      for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1] && same; ++k) {
+        const std::int64_t t = tris.ids[k];
+        const std::int32_t a = pieces.piece_of_side[2 * t], b2 = pieces.piece_of_side[2 * t + 1];
+        if (pa < 0) {
+          pa = a;
+          pb = b2;
+        } else if (pa != a || pb != b2) {
+          same = false;
+        }
+      }
+      if (same && pa >= 0) {
+        piece_a[v] = pa;
+        piece_b[v] = pb;
       }
     }
-  }
-  double edge_sum = 0;
+  });
+  double edge_sum = 0;  // serial: a sum in chunks would change the cap in its last bits
   for (const auto& t : mesh.triangles)
     for (int k = 0; k < 3; ++k) {
       const Vec3 d = sub(mesh.points[t[k]], mesh.points[t[(k + 1) % 3]]);
@@ -97,38 +133,62 @@ double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
   std::vector<char> fixed(np, 0);
   for (std::int32_t p = 0; p < np; ++p) fixed[p] = pieces.piece_label[p] == 0;
 
+  // The graph of touching pieces is the same every round: the distinct pairs (a, b), a < b, of
+  // the movable nodes, in key order a * np + b. Only the weights change. The nodes are sorted by
+  // pair once (std::sort on the key alone, as the assembly always did, so each pair's weights are
+  // summed in the same order as before); a round re-sorts only if a node's weight is zero, which
+  // drops it from its pair as it always did.
+  struct Entry { std::int32_t a, b; double w; };
+  std::vector<Entry> edges;
+  std::vector<std::pair<std::int64_t, std::int32_t>> by_pair;  // (key, node), sorted by key
+  std::vector<std::int32_t> ends;                               // by_pair index where each pair ends
+  auto sort_pairs = [&](const std::vector<double>* weights) {
+    by_pair.clear();
+    for (std::int64_t v = 0; v < n; ++v) {
+      if (piece_a[v] < 0 || (weights && (*weights)[v] == 0)) continue;
+      const std::int32_t a = std::min(piece_a[v], piece_b[v]), b = std::max(piece_a[v], piece_b[v]);
+      if (a != b) by_pair.emplace_back(std::int64_t{a} * np + b, static_cast<std::int32_t>(v));
+    }
+    std::sort(by_pair.begin(), by_pair.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    edges.clear();
+    ends.clear();
+    for (std::size_t i = 0; i < by_pair.size(); ++i) {
+      if (i == 0 || by_pair[i].first != by_pair[i - 1].first)
+        edges.push_back({static_cast<std::int32_t>(by_pair[i].first / np),
+                         static_cast<std::int32_t>(by_pair[i].first % np), 0.0});
+      if (i + 1 == by_pair.size() || by_pair[i + 1].first != by_pair[i].first) ends.push_back(static_cast<std::int32_t>(i + 1));
+    }
+  };
+  sort_pairs(nullptr);
+  bool all_weighted = true;  // every node of by_pair had a non-zero weight in the last round
+
   std::vector<Vec3> area(n);
   std::vector<double> w(n);
-  std::vector<std::pair<std::int64_t, double>> pair_weights;  // key a * np + b, a < b
-  std::vector<double> have = piece_volumes(mesh, pieces);
-  double worst = worst_error(have);
   for (int round = 0; round < options.rounds && worst > options.tolerance; ++round) {
-    std::fill(area.begin(), area.end(), Vec3{0, 0, 0});
-    for (const auto& t : mesh.triangles) {
-      const Vec3 c = cross(sub(mesh.points[t[1]], mesh.points[t[0]]), sub(mesh.points[t[2]], mesh.points[t[0]]));
-      for (std::int32_t v : t)
-        for (int a = 0; a < 3; ++a) area[v][a] += c[a] / 2;
-    }
+    // Each movable node's area vector (its triangles' in ascending order) and weight.
+    parallel_for_chunks(0, n, kChunk, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t v = b; v < e; ++v) {
+        w[v] = 0;
+        if (piece_a[v] < 0) continue;
+        Vec3 sum{0, 0, 0};
+        for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+          const auto& t = mesh.triangles[tris.ids[k]];
+          const Vec3 c = cross(sub(mesh.points[t[1]], mesh.points[t[0]]), sub(mesh.points[t[2]], mesh.points[t[0]]));
+          for (int a = 0; a < 3; ++a) sum[a] += c[a] / 2;
+        }
+        area[v] = sum;
+        w[v] = std::sqrt(dot(sum, sum)) / 3;
+      }
+    });
     // Assemble W_PQ over touching pieces.
-    pair_weights.clear();
-    for (std::int64_t v = 0; v < n; ++v) {
-      w[v] = movable[v] ? std::sqrt(dot(area[v], area[v])) / 3 : 0.0;
-      if (w[v] == 0) continue;
-      const std::int32_t a = std::min(piece_a[v], piece_b[v]), b = std::max(piece_a[v], piece_b[v]);
-      if (a == b) continue;
-      pair_weights.emplace_back(std::int64_t{a} * np + b, w[v]);
-    }
-    std::sort(pair_weights.begin(), pair_weights.end(),
-              [](const auto& x, const auto& y) { return x.first < y.first; });
-    struct Entry { std::int32_t a, b; double w; };
-    std::vector<Entry> edges;
-    for (std::size_t i = 0; i < pair_weights.size();) {
-      std::size_t j = i;
+    bool zero = false;
+    for (const auto& [key, v] : by_pair) zero = zero || w[v] == 0;
+    if (zero || !all_weighted) sort_pairs(&w);
+    all_weighted = !zero;
+    for (std::size_t e = 0, i = 0; e < edges.size(); ++e) {
       double sum = 0;
-      while (j < pair_weights.size() && pair_weights[j].first == pair_weights[i].first) sum += pair_weights[j++].second;
-      edges.push_back({static_cast<std::int32_t>(pair_weights[i].first / np),
-                       static_cast<std::int32_t>(pair_weights[i].first % np), sum});
-      i = j;
+      for (; i < static_cast<std::size_t>(ends[e]); ++i) sum += w[by_pair[i].second];
+      edges[e].w = sum;
     }
     std::vector<double> diag(np, 0.0);
     for (const auto& e : edges) {
@@ -179,13 +239,15 @@ double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
       rz = rz_new;
       for (std::int32_t i = 0; i < np; ++i) p[i] = z[i] + beta * p[i];
     }
-    for (std::int64_t v = 0; v < n; ++v) {
-      if (w[v] == 0) continue;
-      const double d = std::clamp(x[piece_a[v]] - x[piece_b[v]], -cap, cap);
-      const double len = 3 * w[v];
-      for (int a = 0; a < 3; ++a) mesh.points[v][a] += d * area[v][a] / len;
-    }
-    have = piece_volumes(mesh, pieces);
+    parallel_for_chunks(0, n, kChunk, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t v = b; v < e; ++v) {
+        if (w[v] == 0) continue;
+        const double d = std::clamp(x[piece_a[v]] - x[piece_b[v]], -cap, cap);
+        const double len = 3 * w[v];
+        for (int a = 0; a < 3; ++a) mesh.points[v][a] += d * area[v][a] / len;
+      }
+    });
+    piece_volumes_into(mesh, pieces, options.threads, six, have);
     worst = worst_error(have);
   }
   return worst;

@@ -31,6 +31,8 @@ struct Csr {
 
 // Vertex -> distinct neighbouring vertices (through triangle edges), sorted ascending.
 Csr vertex_neighbors(const SurfaceMesh& mesh);
+// The same from the mesh's vertex_triangles (no second pass over the triangles).
+Csr vertex_neighbors(const SurfaceMesh& mesh, const Csr& tris);
 
 // Vertex -> incident triangles, ascending.
 Csr vertex_triangles(const SurfaceMesh& mesh);

@@ -24,5 +24,8 @@ struct SideComponents {
 // The surface must be closed and consistently labelled for the pieces to be meaningful; sides of
 // one piece that carry different labels are kept apart by label (no error is raised here).
 SideComponents side_components(const SurfaceMesh& mesh);
+// The same from the mesh's vertex_triangles (core/mesh_measures.h), when the caller has them.
+struct Csr;
+SideComponents side_components(const SurfaceMesh& mesh, const Csr& tris);
 
 }  // namespace labelmesh::core

@@ -30,5 +30,10 @@ std::vector<double> piece_volumes(const SurfaceMesh& mesh, const SideComponents&
 double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
                              const std::vector<double>& target,
                              const VolumeCorrectionOptions& options = {});
+// The same with the mesh's vertex_triangles (core/mesh_measures.h), when the caller has them.
+struct Csr;
+double correct_piece_volumes(SurfaceMesh& mesh, const SideComponents& pieces,
+                             const std::vector<double>& target, const Csr& tris,
+                             const VolumeCorrectionOptions& options = {});
 
 }  // namespace labelmesh::core
