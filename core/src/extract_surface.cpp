@@ -5,19 +5,21 @@
 // of background, so cells run from -1 to dims-1 along each axis and labels on the image border get
 // closed regions.
 //
-// Pass 1 (Algorithm 1) scans all cells, slab by slab (one slab = one k), in parallel, and lists
-// the non-homogeneous ones per slab.
-// Pass 2 (Algorithm 2, "simplex generation") visits the listed cells in slab order. Each cell is
-// split into 8 sub-cells at its mid-point, face mid-points and edge mid-points; for each of the 12
-// interfaces between two sub-cells whose voxels carry different labels, two triangles are emitted.
-// Those interfaces are the quarters of the voxel faces between differently labelled voxels, so the
-// surface is exactly the boundary of each label's union of voxels: the enclosed volume of a label
-// equals its voxel count times the voxel volume.
+// Each slab (one cell layer k) is processed on its own, in parallel: pass 1 (Algorithm 1) lists
+// its non-homogeneous cells, and pass 2 (Algorithm 2, "simplex generation") visits them. Each cell
+// is split into 8 sub-cells at its mid-point, face mid-points and edge mid-points; for each of the
+// 12 interfaces between two sub-cells whose voxels carry different labels, two triangles are
+// emitted. Those interfaces are the quarters of the voxel faces between differently labelled
+// voxels, so the surface is exactly the boundary of each label's union of voxels: the enclosed
+// volume of a label equals its voxel count times the voxel volume.
 //
 // Positions are kept in doubled index coordinates (integers: 2 * index, voxel centres even), so a
-// vertex is found again exactly. Vertices are unique: three planes of vertex ids (for doubled z =
-// 2k, 2k+1, 2k+2) are kept in a ring and reused, so memory beyond the volume grows with a slice and
-// with the surface, not with the voxel count.
+// vertex is found again exactly. Within a slab, vertices are made unique through three planes of
+// vertex ids (doubled z = 2k, 2k+1, 2k+2) per worker. A serial merge then gives every vertex its
+// global number at its first use in slab order, looking up the vertices of plane 2k in the top
+// plane of slab k - 1, the only plane two slabs share. So the numbering is that of one sequential
+// pass, for any thread count. The per-slab lists are about the size of the surface and are
+// released as the output is filled.
 //
 // Node classes (section 3.2.2) follow from the voxels around a vertex: a voxel-face centre (the
 // paper's border-point) touches 2 voxels, a voxel-edge mid-point (2D centre-point) 4, a voxel corner
@@ -32,7 +34,11 @@
 #include <algorithm>
 #include <array>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <string>
+
+#include <tbb/enumerable_thread_specific.h>
 
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
@@ -72,9 +78,27 @@ const ConnectivityTable& connectivity() {
   return table;
 }
 
+// What one cell layer (slab) k produces on its own: its distinct vertices in order of first use,
+// each as its place in the vertex plane of doubled z = 2k + plane (plane 0, 1 or 2), and its
+// triangles over those local numbers. Positions and classes follow from the place, so they are
+// computed once a vertex has its global number.
+struct SlabOut {
+  std::vector<std::int32_t> cells;         // Algorithm 1: the slab's non-homogeneous cells
+  std::vector<std::int32_t> vertex_index;  // (x + 2) + (y + 2) * plane width, doubled coordinates
+  std::vector<std::uint8_t> vertex_plane;
+  std::vector<Triangle> triangles;
+  std::vector<LabelPair> labels;
+  std::vector<std::int32_t> global;  // set by the merge: global vertex numbers
+  std::int32_t first_new = 0;        // the global number of the slab's first new vertex
+  std::int64_t first_triangle = 0;
+};
+
+// Runs Algorithms 1 and 2 on one slab at a time into a SlabOut. Its three vertex-id planes (for
+// doubled z = 2k, 2k + 1, 2k + 2) are the worker's own and reset per slab, so slabs can be made
+// in parallel by separate Extractors.
 class Extractor {
  public:
-  Extractor(const LabelVolume& v, SurfaceMesh& out) : v_(v), out_(out) {
+  explicit Extractor(const LabelVolume& v) : v_(v) {
     nx_ = v.dims[0];
     ny_ = v.dims[1];
     nz_ = v.dims[2];
@@ -82,6 +106,19 @@ class Extractor {
     pw_ = 2 * nx_ + 3;
     ph_ = 2 * ny_ + 3;
     for (auto& plane : planes_) plane.assign(static_cast<std::size_t>(pw_ * ph_), -1);
+  }
+
+  // Algorithm 2 for every listed cell of slab k, into out (after out.cells is set).
+  void generate_slab(std::int64_t k, SlabOut& out) {
+    for (int r = 0; r < 3; ++r) {
+      for (std::int64_t idx : touched_[r]) planes_[r][static_cast<std::size_t>(idx)] = -1;
+      touched_[r].clear();
+    }
+    out_ = &out;
+    k_ = k;
+    const std::int64_t nx1 = nx_ + 1;
+    for (std::int32_t c : out.cells) generate(c % nx1 - 1, c / nx1 - 1, k);
+    out_ = nullptr;
   }
 
   Label at(std::int64_t i, std::int64_t j, std::int64_t k) const { return v_.at(i, j, k); }
@@ -109,13 +146,6 @@ class Extractor {
         if (mixed) cells.push_back(static_cast<std::int32_t>((i + 1) + (j + 1) * (nx_ + 1)));
       }
     }
-  }
-
-  // Clears the vertex-id plane that will next hold doubled z = z2.
-  void recycle_plane(std::int64_t z2) {
-    const int slot = static_cast<int>(((z2 % 3) + 3) % 3);
-    for (std::int64_t idx : touched_[slot]) planes_[slot][idx] = -1;
-    touched_[slot].clear();
   }
 
   // Algorithm 2 for one cell.
@@ -187,21 +217,33 @@ class Extractor {
 
  private:
   void emit(std::int32_t a, std::int32_t b, std::int32_t c, const LabelPair& pair) {
-    out_.triangles.push_back({a, b, c});
-    out_.labels.push_back(pair);
+    out_->triangles.push_back({a, b, c});
+    out_->labels.push_back(pair);
   }
 
+  // The slab-local number of the vertex at doubled coordinates p.
   std::int32_t vertex(const std::int64_t p[3]) {
-    const int slot = static_cast<int>(((p[2] % 3) + 3) % 3);
+    const int plane = static_cast<int>(p[2] - 2 * k_);
     const std::int64_t idx = (p[0] + 2) + (p[1] + 2) * pw_;
-    std::int32_t& id = planes_[slot][static_cast<std::size_t>(idx)];
+    std::int32_t& id = planes_[plane][static_cast<std::size_t>(idx)];
     if (id >= 0) return id;
-    id = static_cast<std::int32_t>(out_.points.size());
-    touched_[slot].push_back(idx);
-    out_.points.push_back(v_.index_to_physical(p[0] * 0.5, p[1] * 0.5, p[2] * 0.5));
-    out_.node_classes.push_back(classify(p));
+    id = static_cast<std::int32_t>(out_->vertex_index.size());
+    touched_[plane].push_back(idx);
+    out_->vertex_index.push_back(static_cast<std::int32_t>(idx));
+    out_->vertex_plane.push_back(static_cast<std::uint8_t>(plane));
     return id;
   }
+
+ public:
+  // Position and class of local vertex i of slab k.
+  void place(const SlabOut& o, std::size_t i, std::int64_t k, Vec3* point, NodeClass* cls) const {
+    const std::int64_t idx = o.vertex_index[i];
+    const std::int64_t p[3] = {idx % pw_ - 2, idx / pw_ - 2, 2 * k + o.vertex_plane[i]};
+    *point = v_.index_to_physical(p[0] * 0.5, p[1] * 0.5, p[2] * 0.5);
+    *cls = classify(p);
+  }
+
+ private:
 
   NodeClass classify(const std::int64_t p[3]) const {
     // The voxels around the vertex, as a 2x2x2 block; along an axis where the coordinate is
@@ -253,7 +295,8 @@ class Extractor {
   }
 
   const LabelVolume& v_;
-  SurfaceMesh& out_;
+  SlabOut* out_ = nullptr;
+  std::int64_t k_ = 0;
   std::int64_t nx_, ny_, nz_, pw_, ph_;
   std::array<std::vector<std::int32_t>, 3> planes_;
   std::array<std::vector<std::int64_t>, 3> touched_;
@@ -261,41 +304,45 @@ class Extractor {
 
 // Freezes every vertex whose incident triangles fall apart into several fans (connected through
 // edges at the vertex): regions that touch only in that vertex.
-void freeze_pinched_vertices(SurfaceMesh& mesh) {
+void freeze_pinched_vertices(SurfaceMesh& mesh, int threads) {
   const Csr vt = vertex_triangles(mesh);
-  std::vector<std::int32_t> parent, other;
-  for (std::size_t v = 0; v < vt.size(); ++v) {
-    const std::int64_t lo = vt.offsets[v], n = vt.offsets[v + 1] - lo;
-    if (mesh.node_classes[v] == NodeClass::kFrozen || n < 2) continue;
-    parent.resize(static_cast<std::size_t>(n));
-    for (std::int64_t i = 0; i < n; ++i) parent[i] = static_cast<std::int32_t>(i);
-    auto find = [&](std::int32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    // other[2i], other[2i+1]: the two other vertices of incident triangle i.
-    other.resize(static_cast<std::size_t>(2 * n));
-    for (std::int64_t i = 0; i < n; ++i) {
-      const Triangle& t = mesh.triangles[vt.ids[lo + i]];
-      int o = 0;
-      for (int k = 0; k < 3; ++k)
-        if (t[k] != static_cast<std::int32_t>(v)) other[2 * i + o++] = t[k];
-    }
-    int components = static_cast<int>(n);
-    for (std::int64_t i = 0; i < n; ++i) {
-      for (std::int64_t j = i + 1; j < n; ++j) {
-        const bool share = other[2 * i] == other[2 * j] || other[2 * i] == other[2 * j + 1] ||
-                           other[2 * i + 1] == other[2 * j] || other[2 * i + 1] == other[2 * j + 1];
-        if (!share) continue;
-        const std::int32_t a = find(static_cast<std::int32_t>(i)), b = find(static_cast<std::int32_t>(j));
-        if (a != b) {
-          parent[a] = b;
-          --components;
+  // Each vertex is decided from its own fan alone (and writes only its own class): in parallel.
+  const std::int64_t nv = static_cast<std::int64_t>(vt.size());
+  parallel_for_chunks(0, nv, 16384, threads, [&](std::int64_t first, std::int64_t last, std::int64_t) {
+    std::vector<std::int32_t> parent, other;
+    for (std::int64_t v = first; v < last; ++v) {
+      const std::int64_t lo = vt.offsets[v], n = vt.offsets[v + 1] - lo;
+      if (mesh.node_classes[v] == NodeClass::kFrozen || n < 2) continue;
+      parent.resize(static_cast<std::size_t>(n));
+      for (std::int64_t i = 0; i < n; ++i) parent[i] = static_cast<std::int32_t>(i);
+      auto find = [&](std::int32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      // other[2i], other[2i+1]: the two other vertices of incident triangle i.
+      other.resize(static_cast<std::size_t>(2 * n));
+      for (std::int64_t i = 0; i < n; ++i) {
+        const Triangle& t = mesh.triangles[vt.ids[lo + i]];
+        int o = 0;
+        for (int k = 0; k < 3; ++k)
+          if (t[k] != static_cast<std::int32_t>(v)) other[2 * i + o++] = t[k];
+      }
+      int components = static_cast<int>(n);
+      for (std::int64_t i = 0; i < n; ++i) {
+        for (std::int64_t j = i + 1; j < n; ++j) {
+          const bool share = other[2 * i] == other[2 * j] || other[2 * i] == other[2 * j + 1] ||
+                             other[2 * i + 1] == other[2 * j] || other[2 * i + 1] == other[2 * j + 1];
+          if (!share) continue;
+          const std::int32_t a = find(static_cast<std::int32_t>(i)), b = find(static_cast<std::int32_t>(j));
+          if (a != b) {
+            parent[a] = b;
+            --components;
+          }
         }
       }
+      if (components > 1) mesh.node_classes[v] = NodeClass::kFrozen;
     }
-    if (components > 1) mesh.node_classes[v] = NodeClass::kFrozen;
-  }
+  });
 }
 
 }  // namespace
@@ -313,31 +360,78 @@ StatusOr<SurfaceMesh> extract_surface(const LabelVolume& volume, const ExtractOp
     return InvalidInput("extract_surface: the image slice is too large");
   }
   SurfaceMesh mesh;
-  Extractor ex(volume, mesh);
   const std::int64_t slabs = volume.dims[2] + 1;  // cell layers k = -1 .. nz-1
-  const std::int64_t nx1 = volume.dims[0] + 1;
-  // Slabs are scanned in batches (parallel) and generated in order (sequential), so the list of
-  // cells never holds more than a batch of slabs.
+  // Every slab is scanned and generated on its own, in parallel, with slab-local vertex numbers.
+  // A serial merge then numbers the vertices where the one-pass algorithm did: at their first use
+  // in slab order. Only the plane of doubled z = 2k is shared, with slab k - 1 (its top plane),
+  // so the merge looks that plane's vertices up in the previous slab's top plane and numbers the
+  // others anew. Last, in parallel again, positions, classes and triangles are written into the
+  // output, allocated once at its final size. The output is the same for every thread count, and
+  // the same as one sequential pass.
   const int threads = resolve_threads(options.threads);
-  const std::int64_t batch = std::max<std::int64_t>(8, 4 * threads);
-  std::vector<std::vector<std::int32_t>> cells(static_cast<std::size_t>(batch));
-  for (std::int64_t first = 0; first < slabs; first += batch) {
-    const std::int64_t last = std::min(slabs, first + batch);
-    parallel_for_chunks(first, last, 1, threads, [&](std::int64_t s, std::int64_t, std::int64_t) {
-      ex.scan_slab(s - 1, cells[static_cast<std::size_t>(s - first)]);
-    });
-    for (std::int64_t s = first; s < last; ++s) {
-      const std::int64_t k = s - 1;
-      // Cell layer k uses doubled z 2k .. 2k+2; 2k+1 and 2k+2 are new to it.
-      ex.recycle_plane(2 * k + 1);
-      ex.recycle_plane(2 * k + 2);
-      for (std::int32_t c : cells[static_cast<std::size_t>(s - first)]) {
-        ex.generate(c % nx1 - 1, c / nx1 - 1, k);
+  std::vector<SlabOut> out(static_cast<std::size_t>(slabs));
+  tbb::enumerable_thread_specific<std::unique_ptr<Extractor>> workers;
+  auto worker = [&]() -> Extractor& {
+    std::unique_ptr<Extractor>& w = workers.local();
+    if (!w) w = std::make_unique<Extractor>(volume);
+    return *w;
+  };
+  parallel_for_chunks(0, slabs, 1, threads, [&](std::int64_t s, std::int64_t, std::int64_t) {
+    Extractor& w = worker();
+    w.scan_slab(s - 1, out[static_cast<std::size_t>(s)].cells);
+    w.generate_slab(s - 1, out[static_cast<std::size_t>(s)]);
+  });
+  const std::int64_t plane_size = (2 * volume.dims[0] + 3) * (2 * volume.dims[1] + 3);
+  std::vector<std::int32_t> prev_top(static_cast<std::size_t>(plane_size), -1), next_top(prev_top.size(), -1);
+  std::vector<std::int32_t> prev_touched, next_touched;
+  std::int64_t vertices = 0, triangles = 0;
+  for (std::int64_t s = 0; s < slabs; ++s) {
+    SlabOut& o = out[static_cast<std::size_t>(s)];
+    const std::size_t nv = o.vertex_index.size();
+    if (vertices + static_cast<std::int64_t>(nv) > std::numeric_limits<std::int32_t>::max())
+      return InvalidInput("extract_surface: over 2^31 vertices (vertex ids are 32-bit)");
+    o.first_new = static_cast<std::int32_t>(vertices);
+    o.first_triangle = triangles;
+    o.global.resize(nv);
+    for (std::size_t i = 0; i < nv; ++i) {
+      const std::int32_t idx = o.vertex_index[i];
+      std::int32_t g = o.vertex_plane[i] == 0 ? prev_top[static_cast<std::size_t>(idx)] : -1;
+      if (g < 0) g = static_cast<std::int32_t>(vertices++);
+      if (o.vertex_plane[i] == 2) {
+        next_top[static_cast<std::size_t>(idx)] = g;
+        next_touched.push_back(idx);
       }
-      if (progress) progress(static_cast<double>(s + 1) / static_cast<double>(slabs));
+      o.global[i] = g;
     }
+    triangles += static_cast<std::int64_t>(o.triangles.size());
+    for (std::int32_t idx : prev_touched) prev_top[static_cast<std::size_t>(idx)] = -1;
+    prev_touched.clear();
+    prev_top.swap(next_top);
+    prev_touched.swap(next_touched);
+    if (progress) progress(static_cast<double>(s + 1) / static_cast<double>(slabs));
   }
-  freeze_pinched_vertices(mesh);
+  if (triangles > std::numeric_limits<std::int32_t>::max())
+    return InvalidInput("extract_surface: over 2^31 triangles (triangle ids are 32-bit)");
+  mesh.points.resize(static_cast<std::size_t>(vertices));
+  mesh.node_classes.resize(static_cast<std::size_t>(vertices));
+  mesh.triangles.resize(static_cast<std::size_t>(triangles));
+  mesh.labels.resize(static_cast<std::size_t>(triangles));
+  parallel_for_chunks(0, slabs, 1, threads, [&](std::int64_t s, std::int64_t, std::int64_t) {
+    SlabOut& o = out[static_cast<std::size_t>(s)];
+    const Extractor& w = worker();
+    for (std::size_t i = 0; i < o.global.size(); ++i) {
+      const std::int32_t g = o.global[i];
+      // A vertex is the slab's own when its number is new here (not from the slab below).
+      if (g >= o.first_new) w.place(o, i, s - 1, &mesh.points[g], &mesh.node_classes[g]);
+    }
+    for (std::size_t t = 0; t < o.triangles.size(); ++t) {
+      const Triangle& tr = o.triangles[t];
+      mesh.triangles[o.first_triangle + t] = {o.global[tr[0]], o.global[tr[1]], o.global[tr[2]]};
+    }
+    std::copy(o.labels.begin(), o.labels.end(), mesh.labels.begin() + o.first_triangle);
+    o = SlabOut{};  // release it
+  });
+  freeze_pinched_vertices(mesh, threads);
   // A left-handed direction matrix mirrors the image: flip every triangle so normals still point
   // into labels[1].
   if (volume.direction_determinant() < 0) {

@@ -8,8 +8,8 @@
 namespace labelmesh::core {
 
 struct ExtractOptions {
-  // Worker threads for the cell scan (Algorithm 1); 0 = all hardware threads. The output is
-  // identical for every thread count.
+  // Worker threads (both passes run slab by slab in parallel); 0 = all hardware threads. The
+  // output is identical for every thread count.
   int threads = 0;
 };
 
