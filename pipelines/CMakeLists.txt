@@ -19,7 +19,8 @@ target_compile_definitions(labelmesh_pipelines PUBLIC
   LABELMESH_WORKFLOW_DIR="${CMAKE_CURRENT_SOURCE_DIR}/workflow")
 target_link_libraries(labelmesh_pipelines PUBLIC labelmesh_core labelmesh_meshing labelmesh_tetra labelmesh_io
                       PRIVATE nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
-add_executable(labelmesh ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_command.cpp)
+add_executable(labelmesh ${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/batch_command.cpp
+               ${CMAKE_CURRENT_SOURCE_DIR}/src/huge_pages.cpp)
 target_link_libraries(labelmesh PRIVATE labelmesh_pipelines CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS labelmesh RUNTIME DESTINATION bin)
 install(DIRECTORY presets/ DESTINATION share/labelmesh/presets)

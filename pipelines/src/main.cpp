@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "huge_pages.h"
 #include "labelmesh/core/phantom.h"
 #include "labelmesh/io/label_table.h"
 #include "labelmesh/io/output_set.h"
@@ -428,7 +429,8 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
   }
 
   json report;
-  report["program"] = {{"name", "labelmesh"}, {"version", LABELMESH_VERSION}, {"command", command}};
+  report["program"] = {{"name", "labelmesh"}, {"version", LABELMESH_VERSION}, {"command", command},
+                       {"malloc_huge_pages", pipelines::malloc_huge_pages()}};
   report["config"] = effective_config(sub);
   if (!s.preset.empty()) report["config"]["preset"] = s.preset;
   if (!s.config.empty()) report["config"]["config_file"] = s.config;
@@ -571,6 +573,7 @@ int check_mesh_options(const std::vector<std::string>& options) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pipelines::reexec_with_huge_pages(argv);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (!args.empty() && args[0] == "batch") {
     return pipelines::run_batch_command({args.begin() + 1, args.end()}, argv[0], check_mesh_options);

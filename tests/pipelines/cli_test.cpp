@@ -185,6 +185,27 @@ TEST(Cli, OutputsAreIdenticalForAnyThreadCount) {
   }
 }
 
+// The CLI re-executes itself once with glibc's huge-page malloc tunable (pipelines/src/
+// huge_pages.cpp); report.json says whether it ran with it. The surface is byte-identical either
+// way, and LABELMESH_HUGE_PAGES=0 turns it off.
+TEST(Cli, HugePagesChangeTimesNotOutputs) {
+  const fs::path on = temp_dir("huge_on"), off = temp_dir("huge_off");
+  const std::string args = "demo --size 32 -q --no-tets --formats vtp -o ";
+  auto a = run(args + on.string());
+  ASSERT_EQ(a.code, 0) << a.output;
+  auto b = labelmesh::testing::run_shell("LABELMESH_HUGE_PAGES=0 " + std::string(LABELMESH_CLI) + " " + args + off.string());
+  ASSERT_EQ(b.code, 0) << b.output;
+  EXPECT_FALSE(read_json(off / "report.json")["program"]["malloc_huge_pages"].get<bool>());
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string mode;
+#if !defined(__SANITIZE_ADDRESS__)
+  if (std::getline(thp, mode) && mode.find("[never]") == std::string::npos)
+    EXPECT_TRUE(read_json(on / "report.json")["program"]["malloc_huge_pages"].get<bool>());
+#endif
+  EXPECT_EQ(file_bytes(on / "surface.vtp"), file_bytes(off / "surface.vtp"));
+  EXPECT_FALSE(file_bytes(on / "surface.vtp").empty());
+}
+
 // Self-intersections are checked globally only where no earlier check covers the surface, and
 // report.json says why for each stage; --full-validation checks everywhere and confirms the
 // skipped checks would have found nothing.
