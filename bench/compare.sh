@@ -7,7 +7,7 @@
 #              (see bench/vtk_anchor.py for the exact settings and how they differ from Slicer's)
 #   lm read    labelmesh reading the .mha (report.json timing_seconds.read)
 #   lm extract `labelmesh mesh --no-tets --no-simplify --smooth none`: timing_seconds.extract
-#   lm smooth  `labelmesh mesh --no-tets --no-simplify` (40 Taubin pairs, default): .smooth, and
+#   lm smooth  `labelmesh mesh --no-tets --no-simplify` (windowed sinc, the default): .smooth, and
 #              .validate (the global self-intersection check of the smoothed surface)
 # CGAL Mesh_3 and meshoptimizer are not run (not packaged for this script yet).
 #   bench/compare.sh [SIZES...]        e.g. bench/compare.sh 128 256 512 atlas   (default: 128 256)
@@ -23,6 +23,9 @@ py=/usr/bin/python3  # the system python has python3-vtk9 and numpy
 sizes=("$@")
 [ ${#sizes[@]} -eq 0 ] && sizes=(128 256)
 mkdir -p "$work"
+# The stages after the measured ones (agreement, and the flips, relaxation and vertex separation
+# of the unsimplified surface: minutes at 512^3) are off; they do not change what is timed.
+after="--no-agreement --no-flip-edges --no-relax-vertices --min-vertex-gap-voxels 0"
 
 median() { sort -g | awk '{a[NR]=$1} END {print (NR % 2) ? a[(NR + 1) / 2] : (a[NR / 2] + a[NR / 2 + 1]) / 2}'; }
 field() { $py -c "import json,sys; r=json.load(open(sys.argv[1])); v=r
@@ -47,10 +50,10 @@ for n in "${sizes[@]}"; do
   vtk_tri=$($py -c "import json,sys; print(json.loads(open(sys.argv[1]).readline())['fe_triangles'])" "$work/vtk_$n.txt")
   ext=(); rd=(); sm=(); va=()
   for ((i = 0; i < runs; ++i)); do
-    "$bin" mesh "$vol" -q --threads "$threads" --no-tets --no-simplify --smooth none -o "$work/lm_raw_$n" > /dev/null
+    "$bin" mesh "$vol" -q --threads "$threads" --no-tets --no-simplify --smooth none $after -o "$work/lm_raw_$n" > /dev/null
     ext+=("$(field "$work/lm_raw_$n/report.json" timing_seconds.extract)")
     rd+=("$(field "$work/lm_raw_$n/report.json" timing_seconds.read)")
-    "$bin" mesh "$vol" -q --threads "$threads" --no-tets --no-simplify -o "$work/lm_smooth_$n" > /dev/null
+    "$bin" mesh "$vol" -q --threads "$threads" --no-tets --no-simplify $after -o "$work/lm_smooth_$n" > /dev/null
     sm+=("$(field "$work/lm_smooth_$n/report.json" timing_seconds.smooth)")
     va+=("$(field "$work/lm_smooth_$n/report.json" timing_seconds.validate)")
   done
