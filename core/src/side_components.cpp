@@ -91,8 +91,8 @@ SideComponents side_components(const SurfaceMesh& mesh, const Csr& tris) {
         // A manifold edge: its two triangles bound both wedges (no sort needed).
         const EdgeUse& x = uses[begin];
         const EdgeUse& y = uses[begin + 1];
-        unite(2 * Side{x.tri} + (x.forward ? 1 : 0), 2 * Side{y.tri} + (y.forward ? 0 : 1));
-        unite(2 * Side{y.tri} + (y.forward ? 1 : 0), 2 * Side{x.tri} + (x.forward ? 0 : 1));
+        unite(2 * static_cast<Side>(x.tri) + (x.forward ? 1 : 0), 2 * static_cast<Side>(y.tri) + (y.forward ? 0 : 1));
+        unite(2 * static_cast<Side>(y.tri) + (y.forward ? 1 : 0), 2 * static_cast<Side>(x.tri) + (x.forward ? 0 : 1));
         begin = end;
         continue;
       }
@@ -118,7 +118,7 @@ SideComponents side_components(const SurfaceMesh& mesh, const Csr& tris) {
       for (std::size_t i = 0; i < k; ++i) {
         const EdgeUse& x = uses[fan[i].second];
         const EdgeUse& y = uses[fan[(i + 1) % k].second];
-        unite(2 * Side{x.tri} + (x.forward ? 1 : 0), 2 * Side{y.tri} + (y.forward ? 0 : 1));
+        unite(2 * static_cast<Side>(x.tri) + (x.forward ? 1 : 0), 2 * static_cast<Side>(y.tri) + (y.forward ? 0 : 1));
       }
       begin = end;
     }
