@@ -8,7 +8,9 @@
 //    Which side faces the wedge of increasing angle is combinatorial: the front side when the
 //    triangle runs along the edge in its canonical direction (low id -> high id), else the back.
 //    Regions that touch only through an edge or a vertex thus stay apart. Every cell of one
-//    cell-component must carry the same label, else the surface is open or mislabelled.
+//    cell-component must carry the same label, else the surface is open or mislabelled. This is
+//    core::side_components (its pieces are the cell-components), shared with the smoothing's
+//    volume correction and the simplifier.
 // 2. Signed volume of each cell-component (divergence theorem, + for back sides, - for front
 //    sides). A positive one is the outer boundary of a bounded component; a negative one is the
 //    outer side of an island shell, i.e. an inner boundary of the component that encloses it
@@ -35,6 +37,8 @@
 #include <numeric>
 #include <queue>
 #include <string>
+
+#include "labelmesh/core/side_components.h"
 
 namespace labelmesh::core {
 
@@ -292,13 +296,6 @@ class TriangleGrid {
   mutable std::uint32_t stamp_counter_ = 0;
 };
 
-struct EdgeUse {
-  std::int32_t a, b;    // edge vertices, a < b
-  std::int32_t tri;     // triangle
-  std::int32_t other;   // its third vertex
-  bool forward;         // the triangle runs a -> b
-};
-
 Label cell_label(const SurfaceMesh& mesh, Index cell) { return mesh.labels[cell / 2][cell % 2]; }
 
 }  // namespace
@@ -331,82 +328,26 @@ StatusOr<std::vector<RegionSeed>> find_region_seeds(const SurfaceMesh& mesh) {
     inradius[t] = perimeter > 0 ? 2.0 * area[t] / perimeter : 0.0;
   }
 
-  // Pass 1: wedges around edges.
-  std::vector<EdgeUse> uses;
-  uses.reserve(static_cast<std::size_t>(3 * nt));
-  for (Index t = 0; t < nt; ++t) {
-    const auto& v = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const std::int32_t p = v[k], q = v[(k + 1) % 3], r = v[(k + 2) % 3];
-      if (p == q) continue;  // degenerate triangle
-      uses.push_back({std::min(p, q), std::max(p, q), static_cast<std::int32_t>(t), r, p < q});
-    }
-  }
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& x, const EdgeUse& y) {
-    if (x.a != y.a) return x.a < y.a;
-    if (x.b != y.b) return x.b < y.b;
-    return x.tri < y.tri;
-  });
-  DisjointSets cells(2 * nt);
-  std::vector<std::pair<double, std::size_t>> fan;
-  for (std::size_t begin = 0; begin < uses.size();) {
-    std::size_t end = begin;
-    while (end < uses.size() && uses[end].a == uses[begin].a && uses[end].b == uses[begin].b) ++end;
-    const Vec3& pa = mesh.points[uses[begin].a];
-    const Vec3 d = sub(mesh.points[uses[begin].b], pa);
-    // An orthonormal frame (e1, e2) perpendicular to d, with e1 x e2 along d.
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-      if (std::abs(d[a]) < std::abs(d[axis])) axis = a;
-    Vec3 ref{0, 0, 0};
-    ref[axis] = 1;
-    Vec3 e1 = cross(d, ref);
-    e1 = mul(e1, 1.0 / std::max(norm(e1), 1e-300));
-    Vec3 e2 = cross(mul(d, 1.0 / std::max(norm(d), 1e-300)), e1);
-    fan.clear();
-    for (std::size_t i = begin; i < end; ++i) {
-      const Vec3 r = sub(mesh.points[uses[i].other], pa);
-      fan.emplace_back(std::atan2(dot(r, e2), dot(r, e1)), i);
-    }
-    std::sort(fan.begin(), fan.end());
-    const std::size_t k = fan.size();
-    for (std::size_t i = 0; i < k; ++i) {
-      const EdgeUse& x = uses[fan[i].second];
-      const EdgeUse& y = uses[fan[(i + 1) % k].second];
-      // Side of x facing increasing angle; side of y facing decreasing angle.
-      const Index sx = 2 * Index{x.tri} + (x.forward ? 1 : 0);
-      const Index sy = 2 * Index{y.tri} + (y.forward ? 0 : 1);
-      cells.unite(sx, sy);
-    }
-    begin = end;
-  }
-
-  // Cell-components, their labels and signed volumes.
-  std::vector<Index> comp_of(2 * nt, -1);
-  std::vector<Index> root_comp(2 * nt, -1);
-  std::vector<Label> comp_label;
-  std::vector<double> comp_volume;
+  // Pass 1: wedges around edges: the cell-components are the side components
+  // (core/side_components.h), numbered in order of their first cell.
+  const SideComponents pieces = side_components(mesh);
+  if (pieces.mixed_side >= 0)
+    return InvalidInput(
+        "find_region_seeds: labels " + std::to_string(pieces.mixed_with) + " and " +
+        std::to_string(cell_label(mesh, pieces.mixed_side)) + " meet in one component without a surface "
+        "between them (at triangle " + std::to_string(pieces.mixed_side / 2) +
+        "); the surface is open or inconsistently labelled");
+  std::vector<Index> comp_of(2 * nt);
+  for (Index c = 0; c < 2 * nt; ++c) comp_of[c] = pieces.piece_of_side[c];
+  const std::vector<Label>& comp_label = pieces.piece_label;
+  std::vector<double> comp_volume(comp_label.size(), 0.0);
   const TriangleGrid grid(mesh);
   const Vec3 centre = mul(add(grid.lo(), grid.hi()), 0.5);
   for (Index c = 0; c < 2 * nt; ++c) {
-    const Index r = cells.find(c);
-    if (root_comp[r] < 0) {
-      root_comp[r] = static_cast<Index>(comp_label.size());
-      comp_label.push_back(cell_label(mesh, c));
-      comp_volume.push_back(0.0);
-    }
-    const Index comp = root_comp[r];
-    comp_of[c] = comp;
-    if (comp_label[comp] != cell_label(mesh, c))
-      return InvalidInput(
-          "find_region_seeds: labels " + std::to_string(comp_label[comp]) + " and " +
-          std::to_string(cell_label(mesh, c)) + " meet in one component without a surface "
-          "between them (at triangle " + std::to_string(c / 2) +
-          "); the surface is open or inconsistently labelled");
     const auto& v = mesh.triangles[c / 2];
     const double vol6 = dot(sub(mesh.points[v[0]], centre),
                             cross(sub(mesh.points[v[1]], centre), sub(mesh.points[v[2]], centre)));
-    comp_volume[comp] += (c % 2 == 0 ? vol6 : -vol6) / 6.0;
+    comp_volume[comp_of[c]] += (c % 2 == 0 ? vol6 : -vol6) / 6.0;
   }
   const Index nc = static_cast<Index>(comp_label.size());
 

@@ -143,6 +143,10 @@ SideComponents side_components(const SurfaceMesh& mesh, const Csr& tris) {
     } else {
       p = out.piece_of_side[r];
       if (out.piece_label[p] != l) {
+        if (out.mixed_side < 0) {
+          out.mixed_side = s;
+          out.mixed_with = out.piece_label[p];
+        }
         const auto [it, inserted] = other_labels.try_emplace({r, l}, out.count());
         if (inserted) out.piece_label.push_back(l);
         p = it->second;

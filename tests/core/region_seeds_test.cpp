@@ -148,7 +148,11 @@ TEST(RegionSeeds, MislabelledInterfaceIsAnError) {
   s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0, false, 1);
   s.add_box({1, 0, 0}, {2, 1, 1}, 2, 0, false, 0);
   s.add_quad({1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}, 2, 1);  // labels swapped
-  EXPECT_FALSE(find_region_seeds(s.mesh()).ok());
+  const auto seeds = find_region_seeds(s.mesh());
+  ASSERT_FALSE(seeds.ok());
+  // Found by the wedge pass (core::side_components' mixed_side): both labels named.
+  EXPECT_NE(seeds.status().message().find("meet in one component"), std::string::npos) << seeds.status().message();
+  EXPECT_NE(seeds.status().message().find("labels 1 and 2"), std::string::npos) << seeds.status().message();
 }
 
 using testing::make_volume;

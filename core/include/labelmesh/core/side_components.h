@@ -16,6 +16,10 @@ struct SideComponents {
   // Piece of side s of triangle t at s = 2 t (behind) and s = 2 t + 1 (in front).
   std::vector<std::int32_t> piece_of_side;
   std::vector<Label> piece_label;  // label of each piece
+  // The first side (in side order) whose label differs from that of the first side of its set,
+  // and that first label; -1 when every set is of one label (a closed, consistent surface).
+  std::int64_t mixed_side = -1;
+  Label mixed_with = 0;
   std::int32_t count() const { return static_cast<std::int32_t>(piece_label.size()); }
 };
 
