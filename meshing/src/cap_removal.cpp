@@ -32,6 +32,11 @@ struct Candidate {
 
 class CapRemover {
  public:
+  // Removals allowed per cap found in the input: a safety net, since each chain of removals
+  // ends by itself (see remove()). On the cut ball 40 the removals went from 62 to 81 (233
+  // caps found) when the split triangles were allowed to be caps.
+  static constexpr std::int64_t kBudgetPerCap = 8;
+
   CapRemover(SurfaceMesh& mesh, double max_distance, const std::vector<std::int32_t>& locked)
       : m_(mesh), eps2_(max_distance * max_distance), locked_(locked), stars_(mesh), alive_(stars_.alive) {
     version_.assign(m_.triangles.size(), 0);
@@ -40,7 +45,9 @@ class CapRemover {
   CapRemovalReport run() {
     for (std::size_t t = 0; t < m_.triangles.size(); ++t) push_caps(static_cast<std::int32_t>(t));
     report_.caps_found = static_cast<std::int64_t>(queue_.size());
-    while (!queue_.empty()) {
+    // Removals may make new caps (see remove()); a budget ends the cascade.
+    std::int64_t budget = kBudgetPerCap * report_.caps_found + 16;
+    while (!queue_.empty() && budget-- > 0) {
       const Candidate c = queue_.top();
       queue_.pop();
       if (!alive_[c.tri] || version_[c.tri] != c.version) continue;
@@ -74,6 +81,16 @@ class CapRemover {
   }
   bool is_cap(const Triangle& tr) const {
     return apex_distance2(tr, 0) >= 0 || apex_distance2(tr, 1) >= 0 || apex_distance2(tr, 2) >= 0;
+  }
+
+  // True when every cap corner of tr has an opposite edge shorter than sqrt(base2) (by 0.1%).
+  bool caps_shorter(const Triangle& tr, double base2) const {
+    for (int c = 0; c < 3; ++c) {
+      if (apex_distance2(tr, c) < 0) continue;
+      const Vec3 e = sub(m_.points[tr[(c + 2) % 3]], m_.points[tr[(c + 1) % 3]]);
+      if (!(dot(e, e) < 0.998 * base2)) return false;
+    }
+    return true;
   }
 
   // Queues every corner of t that is the apex of a cap.
@@ -129,10 +146,19 @@ class CapRemover {
       for (std::int32_t q : star_p_)
         if (has_vertex(m_.triangles[q], x)) return false;  // edge p-x exists
       if (std::find(x_.begin(), x_.end(), x) != x_.end()) return false;
+      if (!(dot(sub(m_.points[x], m_.points[p]), sub(m_.points[x], m_.points[p])) > eps2_))
+        return false;  // p-x would be shorter than max_distance: a weld's job, not a split's
       x_.push_back(x);
     }
-    // The split triangles keep their normal's direction and are no caps themselves (so every
-    // removal lowers the number of caps by one at least, and the loop ends).
+    // The split triangles keep their normal's direction. They may be caps themselves: where
+    // both curves of a four-label line hold vertices on the same line, the removals cascade
+    // along it (each new cap is queued). A new cap's edge must be shorter than this cap's, so
+    // that no chain of removals cycles (four nearly collinear points would otherwise flip their
+    // diagonal back and forth); the budget in run() bounds the rest.
+    const double base2 = dot(sub(m_.points[w], m_.points[u]), sub(m_.points[w], m_.points[u]));
+    if (!(dot(sub(m_.points[u], m_.points[p]), sub(m_.points[u], m_.points[p])) > eps2_) ||
+        !(dot(sub(m_.points[w], m_.points[p]), sub(m_.points[w], m_.points[p])) > eps2_))
+      return false;  // p next to an end: the new edges would be shorter than max_distance
     for (std::int32_t s : edge_) {
       const Triangle& tr = m_.triangles[s];
       const int ia = edge_start(tr, u, w);
@@ -144,7 +170,7 @@ class CapRemover {
       const Vec3 n0 = cross(sub(b, a), sub(x, a));
       if (!(dot(cross(sub(q, a), sub(x, a)), n0) > 0) || !(dot(cross(sub(b, q), sub(x, q)), n0) > 0))
         return false;
-      if (is_cap({ai, p, xi}) || is_cap({p, bi, xi})) return false;
+      if (!caps_shorter({ai, p, xi}, base2) || !caps_shorter({p, bi, xi}, base2)) return false;
     }
     // Apply: split each triangle of the edge at p, drop the cap.
     alive_[t] = 0;

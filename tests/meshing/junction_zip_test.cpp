@@ -158,6 +158,11 @@ TEST(JunctionZip, MendsTheFourLabelLinesOfTheSmoothedCutBall) {
   EXPECT_EQ(companion.size(), m.points.size());
   auto c = remove_caps(m, {d});
   ASSERT_TRUE(c.ok()) << c.status().message();
+  // Removals cascade along four-label lines whose two curves hold vertices on one line (the
+  // split triangles are caps again): 81 removals for the 233 caps found here; 62 when the split
+  // triangles had to be no caps.
+  EXPECT_GT(c->caps_removed, c->caps_found * 3 / 10);
+  EXPECT_LE(c->caps_removed, 8 * c->caps_found + 16);
   // Every region still closed; no more intersections or folds than smoothing left (the pipeline
   // repairs those next), and no degenerate triangle.
   const auto after = validate_surface(m);

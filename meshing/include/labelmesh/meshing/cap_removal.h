@@ -38,9 +38,13 @@ struct CapRemovalReport {
 // other triangle on edge u-w at p and dropping the cap: the regions on the cap's two sides see
 // an edge flip, the regions that only meet the edge see p inserted into it. No vertex is added,
 // moved or removed; every label's region stays closed and consistently oriented; label pairs
-// disappear only where their whole strip was caps. Caps are taken from the flattest first.
+// disappear only where their whole strip was caps. Caps are taken from the flattest first; the
+// split triangles may be caps in turn (where both curves of a four-label line hold vertices on
+// one line, removals cascade along it) when each new cap's edge is shorter than the removed
+// one's, so that no chain cycles; at most 8 removals per cap found are made.
 // A cap is kept when removing it would make a triangle that exists already, an edge that
-// exists already, flip a split triangle's normal, or put p on the boundary of a label it does
+// exists already, an edge shorter than max_distance (p next to u, w or a third vertex x: two
+// points a weld, not a split, must handle), flip a split triangle's normal, or put p on the boundary of a label it does
 // not already touch while that label's boundary passes p elsewhere (a pinch); or when its edge
 // has no other triangle (an open surface).
 // Errors: kInvalidArgument when max_distance <= 0 or a triangle references a missing vertex.
