@@ -35,6 +35,30 @@ inline std::pair<Vec3, double> normal_area(const Vec3& p, const Vec3& q, const V
   return {n, 0.5 * len};
 }
 
+// A vertex inside one interface patch: not frozen, every triangle of its star between the same
+// two labels the same way round, each edge from v in exactly two of them (a closed fan).
+// `star` is scratch space (it ends holding v's star).
+inline bool is_patch_interior(const SurfaceMesh& m, const LiveStars& stars, std::int32_t v,
+                              std::vector<std::int32_t>& star) {
+  if (!m.node_classes.empty() && m.node_classes[v] == NodeClass::kFrozen) return false;
+  stars.gather(m.triangles, v, star);
+  if (star.size() < 3) return false;
+  std::vector<std::pair<std::int32_t, int>> count;  // neighbour, triangles
+  for (std::int32_t t : star) {
+    if (m.labels[t] != m.labels[star[0]]) return false;
+    for (std::int32_t w : m.triangles[t]) {
+      if (w == v) continue;
+      auto it = std::find_if(count.begin(), count.end(), [&](const auto& p) { return p.first == w; });
+      if (it == count.end()) {
+        count.emplace_back(w, 1);
+      } else {
+        ++it->second;
+      }
+    }
+  }
+  return std::all_of(count.begin(), count.end(), [](const auto& p) { return p.second == 2; });
+}
+
 // Wedge state of an edge: 0 = fewer than three triangles on it, 1 = in label order, 2 = in
 // order and every wedge at least min_wedge_rad wide; -1 = out of order. A change may be kept
 // when no edge it turns goes from >= 1 to -1, or from 2 to 1.

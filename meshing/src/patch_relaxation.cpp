@@ -3,10 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <vector>
 
-#include "labelmesh/meshing/validate.h"
+#include "move_undo.h"
 #include "patch_geometry.h"
 #include "triangle_distance.h"
 
@@ -30,7 +29,7 @@ class Relaxer {
     const auto n = static_cast<std::int32_t>(m_.points.size());
     std::vector<std::uint8_t> eligible(m_.points.size(), 0), blocked(m_.points.size(), 0);
     std::vector<std::uint8_t> locked(m_.points.size(), 0);
-    for (std::int32_t v = 0; v < n; ++v) eligible[v] = is_patch_interior(v);
+    for (std::int32_t v = 0; v < n; ++v) eligible[v] = detail::is_patch_interior(m_, stars_, v, star_);
     std::vector<std::uint8_t> active(m_.points.size(), 1);  // round 0: every vertex
     for (int round = 0; round < o_.max_rounds; ++round) {
       // After the first round only the vertices next to a move can gain.
@@ -55,7 +54,7 @@ class Relaxer {
       }
       if (moved.empty()) break;
       report.rounds = round + 1;
-      report.moves_undone += undo_crossing(moved, locked);
+      report.moves_undone += detail::undo_crossing_moves(m_, stars_, moved, locked, o_.threads);
       report.moves += static_cast<std::int64_t>(moved.size());
       std::fill(active.begin(), active.end(), 0);
       for (const auto& [v, p] : moved) {
@@ -85,28 +84,6 @@ class Relaxer {
     double best = kPi;
     for (std::int32_t t : star) best = std::min(best, detail::min_angle(m_, m_.triangles[t]));
     return best;
-  }
-
-  // Not frozen; every triangle of its star between the same two labels, the same way round; each
-  // edge from v in exactly two of them (a closed fan).
-  bool is_patch_interior(std::int32_t v) {
-    if (!m_.node_classes.empty() && m_.node_classes[v] == NodeClass::kFrozen) return false;
-    stars_.gather(m_.triangles, v, star_);
-    if (star_.size() < 3) return false;
-    std::vector<std::pair<std::int32_t, int>> count;  // neighbour, triangles
-    for (std::int32_t t : star_) {
-      if (m_.labels[t] != m_.labels[star_[0]]) return false;
-      for (std::int32_t w : m_.triangles[t]) {
-        if (w == v) continue;
-        auto it = std::find_if(count.begin(), count.end(), [&](const auto& p) { return p.first == w; });
-        if (it == count.end()) {
-          count.emplace_back(w, 1);
-        } else {
-          ++it->second;
-        }
-      }
-    }
-    return std::all_of(count.begin(), count.end(), [](const auto& p) { return p.second == 2; });
   }
 
   // Moves v if that improves its star; true when moved.
@@ -173,38 +150,6 @@ class Relaxer {
       ok = detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]));
     if (!ok) m_.points[v] = p;
     return ok;
-  }
-
-  // Undoes the moves whose stars intersect another triangle (exact predicates), until none
-  // does; undone vertices are locked for the rest of the pass. Returns how many were undone.
-  std::int64_t undo_crossing(std::vector<std::pair<std::int32_t, Vec3>>& moved, std::vector<std::uint8_t>& locked) {
-    std::int64_t undone = 0;
-    for (int pass = 0; pass < 8 && !moved.empty(); ++pass) {
-      std::vector<std::int32_t> subset;
-      for (const auto& [v, p] : moved) {
-        stars_.gather(m_.triangles, v, star_);
-        subset.insert(subset.end(), star_.begin(), star_.end());
-      }
-      const auto crossings = find_self_intersections_among(m_, subset, o_.threads);
-      if (crossings.empty()) break;
-      std::set<std::int32_t> bad;
-      for (const auto& pr : crossings)
-        for (std::int32_t t : pr)
-          for (std::int32_t w : m_.triangles[t]) bad.insert(w);
-      std::vector<std::pair<std::int32_t, Vec3>> kept;
-      for (const auto& [v, p] : moved) {
-        if (bad.count(v)) {
-          m_.points[v] = p;
-          locked[v] = 1;
-          ++undone;
-        } else {
-          kept.emplace_back(v, p);
-        }
-      }
-      if (kept.size() == moved.size()) break;  // crossings that no move made
-      moved.swap(kept);
-    }
-    return undone;
   }
 
   SurfaceMesh& m_;

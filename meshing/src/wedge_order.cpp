@@ -87,6 +87,19 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
   return true;
 }
 
+bool fan_wedges(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, std::vector<FanWedge>& out) {
+  out.clear();
+  const std::size_t n = fan.size();
+  if (n < 2) return true;
+  thread_local std::vector<FanItem> it;
+  if (!sort_fan(pa, pb, fan, it)) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const EdgeFanEntry& e0 = fan[it[i].i];
+    out.push_back({it[i].i, it[(i + 1) % n].i, e0.labels[e0.forward ? 1 : 0], wedge_after(it, i)});
+  }
+  return true;
+}
+
 bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b,
                             std::span<const std::int32_t> tris) {
   if (tris.size() < 3) return true;

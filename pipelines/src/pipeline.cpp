@@ -29,6 +29,7 @@
 #include "labelmesh/meshing/junction_welding.h"
 #include "labelmesh/meshing/patch_flips.h"
 #include "labelmesh/meshing/patch_relaxation.h"
+#include "labelmesh/meshing/wedge_opening.h"
 #include "labelmesh/meshing/vertex_separation.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
@@ -408,16 +409,17 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // Edge flips inside the interface patches, then tangential relaxation of the patches'
   // interior vertices, then flips again (what the relaxed triangles now favour). Junction
   // curves, label pairs and closed regions stay; each change is re-checked locally.
-  json flip_json, relax_json;
-  const bool may_remesh = options.patch_flips || options.patch_relaxation;
+  json flip_json, relax_json, wedge_json;
+  const bool open_wedges = options.open_wedge_deg > 0;
+  const bool may_remesh = options.patch_flips || options.patch_relaxation || open_wedges;
+  const bool moves_points = options.patch_relaxation || open_wedges;
   const SurfaceMesh pre_remesh = may_remesh && options.tets ? surface : SurfaceMesh{};
   if (may_remesh) {
     const auto volume_before = core::enclosed_volume_per_label(surface);
     // The closed pieces and their volumes before: flips and moves keep every triangle's labels
     // and the pieces' connectivity, so the same pieces hold afterwards.
-    const core::SideComponents relax_pieces = options.patch_relaxation ? core::side_components(surface) : core::SideComponents{};
-    const std::vector<double> relax_target =
-        options.patch_relaxation ? core::piece_volumes(surface, relax_pieces) : std::vector<double>{};
+    const core::SideComponents relax_pieces = moves_points ? core::side_components(surface) : core::SideComponents{};
+    const std::vector<double> relax_target = moves_points ? core::piece_volumes(surface, relax_pieces) : std::vector<double>{};
     meshing::PatchFlipOptions fo;
     fo.max_fold_deg = options.patch_flip_fold_deg;
     fo.max_deviation = options.patch_flip_deviation_voxels * min_spacing;
@@ -450,11 +452,33 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       if (options.patch_flips)
         if (Status st = flip(); !st.ok()) return fail(st);
     }
+    // Narrow wedges at junction curves and creases bound the tets' dihedral angles there, and
+    // the tets spanning them are slivers: open them by turning the patch vertices beside them.
+    if (open_wedges) {
+      meshing::WedgeOpenOptions wo;
+      wo.target_deg = options.open_wedge_deg;
+      wo.max_move = options.open_wedge_max_move_voxels * min_spacing;
+      wo.threads = options.threads;
+      auto opened = stages.run("wedges", [&](auto) { return meshing::open_narrow_wedges(surface, wo); });
+      if (!opened.ok()) return fail(opened.status());
+      wedge_json = {{"target_deg", wo.target_deg},
+                    {"max_move_mm", wo.max_move},
+                    {"narrow_before", opened->narrow_before},
+                    {"narrow_after", opened->narrow_after},
+                    {"min_wedge_deg_before", opened->min_wedge_deg_before},
+                    {"min_wedge_deg_after", opened->min_wedge_deg_after},
+                    {"moves", opened->moves},
+                    {"moves_undone", opened->moves_undone},
+                    {"rounds", opened->rounds},
+                    {"largest_move_mm", opened->max_move_mm}};
+    }
     // Relaxation keeps vertices on the surface, but on its flat triangles, so a curved region
     // loses a little volume (the demo's vessel: 0.3%). Restore every closed piece's volume as
     // smoothing does (core::correct_piece_volumes, offsets along the normals); the offsets are
     // micrometres, yet the moved stars are re-checked and the correction undone if they cross.
-    if (options.patch_relaxation && !relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) {
+    const bool points_moved = (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) ||
+                              (!wedge_json.is_null() && wedge_json["moves"].get<std::int64_t>() > 0);
+    if (points_moved) {
       const std::vector<Vec3> before_correction = surface.points;
       core::VolumeCorrectionOptions vc;
       vc.threads = options.threads;
@@ -486,9 +510,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
               }
       }
       if (crossed) surface.points = before_correction;
-      relax_json["volume_correction"] = {{"applied", !crossed},
-                                         {"vertices_left_uncorrected", crossed ? -1 : reverted},
-                                         {"largest_relative_error_before_reverts", crossed ? -1.0 : left}};
+      const json correction = {{"applied", !crossed},
+                               {"vertices_left_uncorrected", crossed ? -1 : reverted},
+                               {"largest_relative_error_before_reverts", crossed ? -1.0 : left}};
+      (relax_json.is_null() ? wedge_json : relax_json)["volume_correction"] = correction;
     }
     const auto volume_after = core::enclosed_volume_per_label(surface);
     double worst = 0;
@@ -504,10 +529,12 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                    {"min_angle_deg_after", flips.min_angle_deg_after},
                    {"worst_volume_change_percent", worst}};
     if (!relax_json.is_null()) relax_json["worst_volume_change_percent"] = worst;
+    if (!wedge_json.is_null()) wedge_json["worst_volume_change_percent"] = worst;
   }
 
   const bool remeshed = options.tets && ((!flip_json.is_null() && flip_json["flips"].get<std::int64_t>() > 0) ||
-                                          (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0));
+                                          (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) ||
+                                          (!wedge_json.is_null() && wedge_json["moves"].get<std::int64_t>() > 0));
 
   // The rest of the surface stages and the final validation, as a step of its own: when TetGen
   // fails on the surface the flips and the relaxation made, it runs again on the surface as it
@@ -562,6 +589,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       if (!gap_json.is_null()) s["vertex_separation"] = gap_json;
       if (!flip_json.is_null()) s["edge_flips"] = flip_json;
       if (!relax_json.is_null()) s["vertex_relaxation"] = relax_json;
+      if (!wedge_json.is_null()) s["wedge_opening"] = wedge_json;
       json per_pair = json::array();
       for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
         per_pair.push_back({{"labels", {lp[0], lp[1]}},
@@ -633,8 +661,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       surface = pre_remesh;
       report["surface"].erase("edge_flips");
       report["surface"].erase("vertex_relaxation");
+      report["surface"].erase("wedge_opening");
       flip_json = json();
       relax_json = json();
+      wedge_json = json();
       if (Status st = finish_surface(); !st.ok()) return fail(st);
       tets = stages.run("tets", [&](auto progress) {
         return tetra::tetrahedralize(surface, tetra_options, &tr, progress);

@@ -47,6 +47,18 @@ struct Wedge {
   double angle_deg;
 };
 
+// One wedge of a fan: between the fan entries `before` and `after` (consecutive by angle about
+// the edge axis a -> b, `after` at the larger angle), filled by `label`, `angle_rad` wide.
+struct FanWedge {
+  std::uint32_t before, after;
+  Label label;
+  double angle_rad;
+};
+
+// The wedges of a fan of two or more triangles, in angle order, into `out`. False (out empty)
+// for a zero-length edge or a first triangle on the axis.
+bool fan_wedges(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, std::vector<FanWedge>& out);
+
 // The wedges of non-background labels narrower than max_deg around every edge with two or more
 // triangles, narrowest first. Assumes consistent wedge order (find_wedge_violations empty).
 std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg);

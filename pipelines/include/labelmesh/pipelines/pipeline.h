@@ -38,6 +38,11 @@ struct PipelineOptions {
   // Between two flip passes, move each patch-interior vertex toward its star's centroid in the
   // tangent plane, projected back onto the surface (meshing::relax_patch_vertices).
   bool patch_relaxation = true;
+  // Then open the material wedges narrower than this (degrees) at junction curves and creases
+  // by turning the patch vertices next to them about the edge (meshing::open_narrow_wedges),
+  // each vertex by at most open_wedge_max_move_voxels (times the smallest spacing). 0 = off.
+  double open_wedge_deg = 20;
+  double open_wedge_max_move_voxels = 0.25;
   double patch_flip_fold_deg = 30;
   double patch_flip_deviation_voxels = 0.1;
   bool repair = true;                // undo smoothing locally where it made self-intersections
