@@ -255,6 +255,34 @@ TEST(FeQuality, PatchFlipsAndRelaxationReduceBadTets) {
   fs::remove_all(out);
 }
 
+// The wedge opening (meshing/wedge_opening.h) widens the narrow wedges where the demo's vessel
+// meets the cut planes at a grazing angle: the narrowest wedge on the final surface and the
+// worst tet get better (at 40^3: 2.3 -> 16.7 degrees and 1.6 -> 5.0 degrees), no vertex moves
+// farther than allowed, and every label keeps its volume.
+TEST(FeQuality, WedgeOpeningWidensNarrowWedges) {
+  const fs::path out = temp_dir("wedges");
+  ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --open-wedges-deg 0 -o " + (out / "off").string()).code, 0);
+  const json on = dihedrals(out / "on" / "tets.vtu"), off = dihedrals(out / "off" / "tets.vtu");
+  EXPECT_GT(on["min_dihedral_deg"].get<double>(), off["min_dihedral_deg"].get<double>() + 1);
+  EXPECT_LE(on["under_5"].get<int>(), off["under_5"].get<int>());
+  const json rep = read_json(out / "on" / "report.json"), rep_off = read_json(out / "off" / "report.json");
+  const json& w = rep["surface"]["wedge_opening"];
+  EXPECT_GT(w["moves"].get<int>(), 0);
+  EXPECT_LT(w["narrow_after"].get<int>(), w["narrow_before"].get<int>());
+  EXPECT_GT(w["min_wedge_deg_after"].get<double>(), w["min_wedge_deg_before"].get<double>());
+  EXPECT_LE(w["largest_move_mm"].get<double>(), w["max_move_mm"].get<double>() + 1e-12);
+  EXPECT_FALSE(rep_off["surface"].contains("wedge_opening"));
+  const double narrowest_on = rep["quality"]["surface"]["narrowest_wedges"][0]["angle_deg"].get<double>();
+  const double narrowest_off = rep_off["quality"]["surface"]["narrowest_wedges"][0]["angle_deg"].get<double>();
+  EXPECT_GT(narrowest_on, narrowest_off + 5);
+  std::map<int, double> off_volume;
+  for (const json& l : rep_off["tets"]["per_label"]) off_volume[l["label"].get<int>()] = l["volume_mm3"].get<double>();
+  for (const json& l : rep["tets"]["per_label"])
+    EXPECT_NEAR(l["volume_mm3"].get<double>(), off_volume.at(l["label"].get<int>()), 5e-4 * l["volume_mm3"].get<double>());
+  fs::remove_all(out);
+}
+
 // When TetGen fails on the surface the flips and the relaxation made (TetGen 1.5 aborts on some
 // exactly degenerate point sets), the run falls back to the surface from before them; when it
 // fails on that too, the run fails cleanly with exit 5 and report.failed.json.
@@ -267,6 +295,7 @@ TEST(FeQuality, TetgenFailureAfterRemeshingFallsBackToTheSurfaceBefore) {
   ASSERT_TRUE(rep["surface"].contains("remesh_fallback")) << rep["surface"].dump();
   EXPECT_NE(rep["surface"]["remesh_fallback"]["reason"].get<std::string>().find("aborted"), std::string::npos);
   EXPECT_FALSE(rep["surface"].contains("edge_flips"));
+  EXPECT_FALSE(rep["surface"].contains("wedge_opening"));
   EXPECT_GT(rep["tets"]["count"].get<int>(), 0);
   EXPECT_TRUE(fs::exists(out / "once" / "tets.vtu"));
   // The fallback surface is the one written and the one the tets fill.
