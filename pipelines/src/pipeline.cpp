@@ -419,7 +419,25 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     // The closed pieces and their volumes before: flips and moves keep every triangle's labels
     // and the pieces' connectivity, so the same pieces hold afterwards.
     const core::SideComponents relax_pieces = moves_points ? core::side_components(surface) : core::SideComponents{};
-    const std::vector<double> relax_target = moves_points ? core::piece_volumes(surface, relax_pieces) : std::vector<double>{};
+    std::vector<double> relax_target = moves_points ? core::piece_volumes(surface, relax_pieces) : std::vector<double>{};
+    // The simplifier keeps volumes where it can place a vertex freely, not along junction
+    // curves, and its angle guard refuses many of those placements: a thin label loses volume
+    // (the demo's vessel at 40^3: 7.7%). The correction below also gives back what it lost: each
+    // closed piece's target is scaled by its label's volume before simplification over after.
+    bool restores_simplification = false;
+    if (options.simplify && !relax_target.empty()) {
+      const auto now = core::enclosed_volume_per_label(surface);
+      for (std::size_t p = 0; p < relax_target.size(); ++p) {
+        const Label l = relax_pieces.piece_label[p];
+        const auto before = repaired_volume.find(l), after = now.find(l);
+        if (l == 0 || before == repaired_volume.end() || after == now.end() || !(after->second > 0)) continue;
+        const double scale = before->second / after->second;
+        if (scale != 1.0) {
+          relax_target[p] *= scale;
+          restores_simplification = true;
+        }
+      }
+    }
     meshing::PatchFlipOptions fo;
     fo.max_fold_deg = options.patch_flip_fold_deg;
     fo.max_deviation = options.patch_flip_deviation_voxels * min_spacing;
@@ -478,18 +496,24 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     // micrometres, yet the moved stars are re-checked and the correction undone if they cross.
     const bool points_moved = (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) ||
                               (!wedge_json.is_null() && wedge_json["moves"].get<std::int64_t>() > 0);
-    if (points_moved) {
+    if (points_moved || restores_simplification) {
       const std::vector<Vec3> before_correction = surface.points;
       core::VolumeCorrectionOptions vc;
       vc.threads = options.threads;
-      const double left = stages.run("relax_volume", [&](auto) {
-        return core::correct_piece_volumes(surface, relax_pieces, relax_target, vc);
-      });
-      // Where an offset made two triangles cross (surfaces already touching), those vertices go
-      // back; a few rounds, then the whole correction is undone if crossings remain.
-      std::int64_t reverted = 0;
+      // Where an offset makes two triangles cross (surfaces already touching), the vertices of
+      // the crossing triangles are held where they were (as frozen, for the correction only) and
+      // the correction runs again, so that the other vertices of those pieces make up the
+      // volume; after a few rounds the whole correction is undone if crossings remain.
+      const std::vector<NodeClass> classes = surface.node_classes;
+      if (surface.node_classes.empty()) surface.node_classes.assign(surface.points.size(), NodeClass::kDomain);
+      std::int64_t held = 0;
+      double left = 0;
       bool crossed = true;
       for (int round = 0; round < 4 && crossed; ++round) {
+        surface.points = before_correction;
+        left = stages.run("relax_volume", [&](auto) {
+          return core::correct_piece_volumes(surface, relax_pieces, relax_target, vc);
+        });
         std::vector<std::uint8_t> moved(surface.points.size(), 0);
         for (std::size_t v = 0; v < surface.points.size(); ++v) moved[v] = surface.points[v] != before_correction[v];
         std::vector<std::int32_t> subset;
@@ -503,22 +527,26 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         for (const auto& pr : crossings)
           for (std::int32_t t : pr)
             for (std::int32_t v : surface.triangles[t])
-              if (moved[v]) {
-                surface.points[v] = before_correction[v];
-                moved[v] = 0;
-                ++reverted;
+              if (moved[v] && surface.node_classes[v] != NodeClass::kFrozen) {
+                surface.node_classes[v] = NodeClass::kFrozen;
+                ++held;
               }
       }
+      surface.node_classes = classes;
       if (crossed) surface.points = before_correction;
       const json correction = {{"applied", !crossed},
-                               {"vertices_left_uncorrected", crossed ? -1 : reverted},
-                               {"largest_relative_error_before_reverts", crossed ? -1.0 : left}};
+                               {"restores_simplification_volume", restores_simplification},
+                               {"vertices_held", crossed ? -1 : held},
+                               {"largest_relative_error", crossed ? -1.0 : left}};
       (relax_json.is_null() ? wedge_json : relax_json)["volume_correction"] = correction;
     }
+    // What the passes left of a change to a label's volume: against its volume before them, or,
+    // when the correction gave back the simplifier's change, before simplification.
     const auto volume_after = core::enclosed_volume_per_label(surface);
+    const auto& reference = restores_simplification ? repaired_volume : volume_before;
     double worst = 0;
-    for (const auto& [l, v] : volume_before)
-      if (v != 0 && volume_after.count(l)) worst = std::max(worst, std::abs(100.0 * (volume_after.at(l) - v) / v));
+    for (const auto& [l, v] : reference)
+      if (l != 0 && v != 0 && volume_after.count(l)) worst = std::max(worst, std::abs(100.0 * (volume_after.at(l) - v) / v));
     if (options.patch_flips)
       flip_json = {{"flips", flips.flips},
                    {"flips_undone", flips.flips_undone},
@@ -719,8 +747,12 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"tetgen_parts", tr.parts}};
     if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
 
+    // A hard bound above the report's target widens the list of bad tets to every tet under the
+    // bound, so that report.failed.json lists what the user asked about.
+    tetra::QualityOptions quality_options = options.quality_options;
+    quality_options.min_dihedral_deg = std::max(quality_options.min_dihedral_deg, options.require_min_dihedral_deg);
     const auto q = stages.run("quality", [&](auto) {
-      return tetra::measure_quality(surface, result.tets, options.quality_options);
+      return tetra::measure_quality(surface, result.tets, quality_options);
     });
     json per_label = json::array();
     for (const auto& lq : q.per_label)
@@ -767,8 +799,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                                       {"narrowest_wedges", wedge_list}}},
                          {"bad_tets", bad},
                          {"bad_tets_total", q.bad_tets_total},
-                         {"targets", {{"min_dihedral_deg", options.quality_options.min_dihedral_deg},
-                                      {"max_dihedral_deg", options.quality_options.max_dihedral_deg}}}};
+                         {"targets", {{"min_dihedral_deg", quality_options.min_dihedral_deg},
+                                      {"max_dihedral_deg", quality_options.max_dihedral_deg}}}};
     double min_dihedral = 180;
     for (const auto& lq : q.per_label) min_dihedral = std::min(min_dihedral, lq.min_dihedral_deg);
     if (options.require_min_dihedral_deg > 0 && min_dihedral < options.require_min_dihedral_deg) {

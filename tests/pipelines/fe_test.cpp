@@ -226,12 +226,15 @@ TEST(FeQuality, SliverPassReducesBadTets) {
 
 // The edge flips and the vertex relaxation inside patches (meshing/patch_flips.h,
 // meshing/patch_relaxation.h) take away the flat pairs and thin triangles TetGen fills with
-// slivers: fewer tets outside 10-165 degrees, while every label's volume stays put.
+// slivers: fewer tets outside 10-165 degrees, while every label's volume stays put. Measured
+// with the library's 10 degree angle guard in the simplifier: the pipeline's 20 degrees leaves
+// the 40^3 demo so few bad tets (7 without either pass) that the comparison says little.
 TEST(FeQuality, PatchFlipsAndRelaxationReduceBadTets) {
   const fs::path out = temp_dir("flips");
-  ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);
-  ASSERT_EQ(cli("demo --size 40 -q --no-relax-vertices -o " + (out / "flips").string()).code, 0);
-  ASSERT_EQ(cli("demo --size 40 -q --no-flip-edges --no-relax-vertices -o " + (out / "off").string()).code, 0);
+  const std::string demo = "demo --size 40 -q --min-angle 10 ";
+  ASSERT_EQ(cli(demo + "-o " + (out / "on").string()).code, 0);
+  ASSERT_EQ(cli(demo + "--no-relax-vertices -o " + (out / "flips").string()).code, 0);
+  ASSERT_EQ(cli(demo + "--no-flip-edges --no-relax-vertices -o " + (out / "off").string()).code, 0);
   const json on = dihedrals(out / "on" / "tets.vtu"), flips = dihedrals(out / "flips" / "tets.vtu"),
              off = dihedrals(out / "off" / "tets.vtu");
   EXPECT_LT(flips["outside_10_165"].get<int>(), off["outside_10_165"].get<int>());
@@ -280,6 +283,31 @@ TEST(FeQuality, WedgeOpeningWidensNarrowWedges) {
   for (const json& l : rep_off["tets"]["per_label"]) off_volume[l["label"].get<int>()] = l["volume_mm3"].get<double>();
   for (const json& l : rep["tets"]["per_label"])
     EXPECT_NEAR(l["volume_mm3"].get<double>(), off_volume.at(l["label"].get<int>()), 5e-4 * l["volume_mm3"].get<double>());
+  fs::remove_all(out);
+}
+
+// The simplifier loses volume along junction curves, and its angle guard refuses many of the
+// placements that keep it: on the 24^3 demo the vessel (two voxels across) loses a quarter of
+// its volume. The volume correction after the surface passes gives back what simplification
+// took, piece by piece: every label ends at its volume from before simplification.
+TEST(FeQuality, SimplificationVolumeIsRestoredPerLabel) {
+  const fs::path out = temp_dir("restore");
+  ASSERT_EQ(cli("demo --size 24 -q --no-tets -o " + (out / "on").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 24 -q --no-tets --no-relax-vertices --open-wedges-deg 0 -o " + (out / "off").string()).code, 0);
+  auto change = [](const json& l) { return l["final_mm3"].get<double>() / l["repaired_mm3"].get<double>() - 1; };
+  const json on = read_json(out / "on" / "report.json"), off = read_json(out / "off" / "report.json");
+  double worst_off = 0;
+  for (const json& l : off["surface"]["volume_per_label"]) worst_off = std::max(worst_off, std::abs(change(l)));
+  EXPECT_GT(worst_off, 0.05);  // what the correction has to give back (the vessel: -25%)
+  for (const json& l : on["surface"]["volume_per_label"]) {
+    EXPECT_LT(std::abs(change(l)), 1e-4) << l.dump();
+    if (l["label"].get<int>() == 9)  // the vessel, against its voxels
+      EXPECT_LT(std::abs(l["final_mm3"].get<double>() / l["voxel_mm3"].get<double>() - 1), 0.01) << l.dump();
+  }
+  const json& c = on["surface"]["vertex_relaxation"]["volume_correction"];
+  EXPECT_TRUE(c["applied"].get<bool>());
+  EXPECT_TRUE(c["restores_simplification_volume"].get<bool>());
+  EXPECT_LT(on["surface"]["vertex_relaxation"]["worst_volume_change_percent"].get<double>(), 0.01);
   fs::remove_all(out);
 }
 

@@ -57,7 +57,14 @@ struct PipelineOptions {
   // slivers. 0 = by the job: 1/2 when tets follow, 1/16 for a surface-only run.
   double repair_first_step = 0;
   bool simplify = true;              // QEM simplification before tetrahedralisation
-  meshing::SimplifyOptions simplify_options;
+  // The pipeline's simplifier: the library's defaults but a 20 degree angle guard (the library
+  // keeps 10): on the demo tets under 10 degrees 48 -> 24 and none under 5, on cgal_liver under
+  // 10 degrees 271 -> 95 (README, "Defaults").
+  meshing::SimplifyOptions simplify_options = [] {
+    meshing::SimplifyOptions o;
+    o.min_angle_deg = 20;
+    return o;
+  }();
   // Element size (meshing/sizing.h): a target edge length in mm, for everything and per label.
   // When set, it replaces the simplification's triangle targets: edges longer than 4/3 of the
   // target are split (meshing::split_long_edges), those shorter than 4/5 of it collapsed (the
