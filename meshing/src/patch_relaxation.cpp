@@ -2,6 +2,7 @@
 #include "labelmesh/meshing/patch_relaxation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -29,7 +30,11 @@ class Relaxer {
     const auto n = static_cast<std::int32_t>(m_.points.size());
     std::vector<std::uint8_t> eligible(m_.points.size(), 0), blocked(m_.points.size(), 0);
     std::vector<std::uint8_t> locked(m_.points.size(), 0);
-    for (std::int32_t v = 0; v < n; ++v) eligible[v] = detail::is_patch_interior(m_, stars_, v, star_);
+    curve_.assign(m_.points.size(), {-1, -1});
+    for (std::int32_t v = 0; v < n; ++v) {
+      eligible[v] = detail::is_patch_interior(m_, stars_, v, star_);
+      if (!eligible[v] && o_.relax_curves) eligible[v] = curve_neighbours(v, curve_[v]);
+    }
     std::vector<std::uint8_t> active(m_.points.size(), 1);  // round 0: every vertex
     for (int round = 0; round < o_.max_rounds; ++round) {
       // After the first round only the vertices next to a move can gain.
@@ -86,8 +91,98 @@ class Relaxer {
     return best;
   }
 
+  // The label pairs of the triangles on edge a-b, sorted, into out; false for a patch-interior
+  // edge (two triangles of one label pair).
+  bool curve_edge(std::int32_t a, std::int32_t b, std::vector<LabelPair>& out) {
+    guard_.edge_triangles(a, b, ids_);
+    out.clear();
+    for (std::int32_t t : ids_) out.push_back(m_.labels[t]);
+    std::sort(out.begin(), out.end());
+    return !(out.size() == 2 && out[0] == out[1]);
+  }
+
+  // A vertex inside one junction curve: not frozen, exactly two of its edges on junction curves,
+  // both with the same label pairs around them (not a point where curves meet). Its two
+  // neighbours along the curve into ends.
+  bool curve_neighbours(std::int32_t v, std::array<std::int32_t, 2>& ends) {
+    if (!m_.node_classes.empty() && m_.node_classes[v] == NodeClass::kFrozen) return false;
+    stars_.gather(m_.triangles, v, star_);
+    std::vector<std::int32_t> around;
+    for (std::int32_t t : star_)
+      for (std::int32_t w : m_.triangles[t])
+        if (w != v) around.push_back(w);
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    int found = 0;
+    std::vector<LabelPair> pairs, first;
+    for (std::int32_t w : around) {
+      if (!curve_edge(v, w, pairs)) continue;
+      if (found == 2) return false;
+      if (found == 0) {
+        first = pairs;
+      } else if (pairs != first) {
+        return false;
+      }
+      ends[found++] = w;
+    }
+    return found == 2;
+  }
+
+  // Moves a curve vertex along its curve toward the mid-point of its two curve neighbours, onto
+  // the curve as it was (the two reference segments); kept when it raises its star's smallest
+  // angle, turns no triangle much and keeps every fan of the star in label order.
+  bool try_move_curve(std::int32_t v, const std::array<std::int32_t, 2>& ends) {
+    stars_.gather(m_.triangles, v, star_);
+    const std::vector<std::int32_t> star = star_;
+    const Vec3 p = m_.points[v];
+    const Vec3 &e0 = m_.points[ends[0]], &e1 = m_.points[ends[1]];
+    Vec3 target;
+    for (int d = 0; d < 3; ++d) target[d] = p[d] + o_.step * ((e0[d] + e1[d]) / 2 - p[d]);
+    Vec3 projected = target;
+    double best = -1;
+    for (std::int32_t e : ends) {
+      const Vec3 q = closest_on_segment(target, reference_[v], reference_[e]);
+      const Vec3 d = sub(q, target);
+      if (best < 0 || dot(d, d) < best) {
+        best = dot(d, d);
+        projected = q;
+      }
+    }
+    old_normals_.clear();
+    sides_.clear();
+    for (std::int32_t t : star) {
+      const Triangle& tr = m_.triangles[t];
+      old_normals_.push_back(detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]).first);
+      for (int c = 0; c < 3; ++c) sides_.push_back({std::min(tr[c], tr[(c + 1) % 3]), std::max(tr[c], tr[(c + 1) % 3])});
+    }
+    std::sort(sides_.begin(), sides_.end());
+    sides_.erase(std::unique(sides_.begin(), sides_.end()), sides_.end());
+    states_.clear();
+    for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
+    const double before = star_min_angle(star);
+    m_.points[v] = projected;
+    bool ok = star_min_angle(star) > before + gain_;
+    for (std::size_t i = 0; ok && i < star.size(); ++i) {
+      const Triangle& tr = m_.triangles[star[i]];
+      const auto [nt, at] = detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]);
+      ok = at > 0 && dot(nt, old_normals_[i]) >= cos_turn_;
+    }
+    for (std::size_t i = 0; ok && i < sides_.size(); ++i)
+      ok = detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]));
+    if (!ok) m_.points[v] = p;
+    return ok;
+  }
+
+  static Vec3 closest_on_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
+    const Vec3 d = sub(b, a);
+    const double l2 = dot(d, d);
+    const double s = l2 > 0 ? std::clamp(dot(sub(x, a), d) / l2, 0.0, 1.0) : 0.0;
+    return {a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]};
+  }
+
   // Moves v if that improves its star; true when moved.
   bool try_move(std::int32_t v) {
+    if (curve_[v][0] >= 0) return try_move_curve(v, curve_[v]);
     stars_.gather(m_.triangles, v, star_);
     const std::vector<std::int32_t> star = star_;
     const Vec3 p = m_.points[v];
@@ -158,7 +253,8 @@ class Relaxer {
   detail::WedgeGuard guard_;
   const std::vector<Vec3> reference_;
   double cos_turn_, cos_fold_, gain_;
-  std::vector<std::int32_t> star_;
+  std::vector<std::int32_t> star_, ids_;
+  std::vector<std::array<std::int32_t, 2>> curve_;  // curve neighbours of curve vertices
   std::vector<Vec3> old_normals_;
   std::vector<std::array<std::int32_t, 2>> sides_;
   std::vector<int> states_;

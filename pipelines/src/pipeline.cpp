@@ -459,6 +459,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     if (options.patch_relaxation) {
       meshing::PatchRelaxOptions ro;
       ro.threads = options.threads;
+      ro.relax_curves = options.relax_curves;
       auto relaxed = stages.run("relax", [&](auto) { return meshing::relax_patch_vertices(surface, ro); });
       if (!relaxed.ok()) return fail(relaxed.status());
       relax_json = {{"moves", relaxed->moves},

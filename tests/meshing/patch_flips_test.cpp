@@ -206,7 +206,9 @@ TEST(PatchRelaxation, LeavesVerticesOnTwoPatchesFrozenOnesAndBadOptionsAlone) {
     SurfaceMesh m = cube_with_off_centre_top();
     m.labels[2] = LabelPair{1, 2};  // vertex 8's star spans two patches now
     const SurfaceMesh before = m;
-    ASSERT_TRUE(relax_patch_vertices(m, PatchRelaxOptions{}).ok());
+    PatchRelaxOptions o;
+    o.relax_curves = false;  // (with it, 8 may slide along the edges of triangle 2, a curve now)
+    ASSERT_TRUE(relax_patch_vertices(m, o).ok());
     EXPECT_EQ(m.points, before.points);
   }
   {
@@ -225,6 +227,70 @@ TEST(PatchRelaxation, LeavesVerticesOnTwoPatchesFrozenOnesAndBadOptionsAlone) {
   EXPECT_EQ(relax_patch_vertices(m, PatchRelaxOptions{}).status().code(), StatusCode::kInvalidArgument);
 }
 
+double segment_distance(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{x[0] - a[0], x[1] - a[1], x[2] - a[2]};
+  const double l2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  const double s = l2 > 0 ? std::clamp((w[0] * d[0] + w[1] * d[1] + w[2] * d[2]) / l2, 0.0, 1.0) : 0.0;
+  const Vec3 e{w[0] - s * d[0], w[1] - s * d[1], w[2] - s * d[2]};
+  return std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+}
+
+// Three pages (half-planes) at 0, 120 and 240 degrees around the z axis, each a strip of quads
+// one unit wide: the axis is a junction curve of three labels whose vertex 3 (of 0..6) sits at
+// z = 3.6 instead of 3, so the triangles beside it are skewed.
+SurfaceMesh three_page_book() {
+  SurfaceMesh m;
+  const int n = 6;
+  for (int i = 0; i <= n; ++i) m.points.push_back({0, 0, i == 3 ? 3.6 : double(i)});
+  m.node_classes.assign(m.points.size(), NodeClass::kJunction);
+  m.node_classes[0] = m.node_classes[n] = NodeClass::kFrozen;  // the curve's ends
+  const std::array<LabelPair, 3> labels{LabelPair{1, 3}, LabelPair{1, 2}, LabelPair{2, 3}};
+  for (int k = 0; k < 3; ++k) {
+    const double a = k * 2.0943951023931953;
+    const auto first = static_cast<std::int32_t>(m.points.size());
+    for (int i = 0; i <= n; ++i) {
+      m.points.push_back({std::cos(a), std::sin(a), double(i)});
+      m.node_classes.push_back(NodeClass::kFrozen);  // the pages' far edges stay
+    }
+    for (int i = 0; i < n; ++i) {
+      Triangle t1{i, i + 1, first + i}, t2{i + 1, first + i + 1, first + i};
+      if (k == 0) {
+        std::swap(t1[0], t1[1]);
+        std::swap(t2[0], t2[1]);
+      }
+      m.triangles.push_back(t1);
+      m.triangles.push_back(t2);
+      m.labels.push_back(labels[k]);
+      m.labels.push_back(labels[k]);
+    }
+  }
+  return m;
+}
+
+TEST(PatchRelaxation, SlidesAJunctionVertexAlongItsCurve) {
+  SurfaceMesh m = three_page_book();
+  ASSERT_TRUE(find_wedge_violations(m).empty());
+  const SurfaceMesh before = m;
+  auto r = relax_patch_vertices(m, PatchRelaxOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GT(r->moves, 0);
+  // Vertex 3 moved back towards z = 3, staying on the axis; nothing else moved (all frozen).
+  EXPECT_EQ(m.points[3][0], 0.0);
+  EXPECT_EQ(m.points[3][1], 0.0);
+  EXPECT_LT(m.points[3][2], 3.4);
+  EXPECT_GE(m.points[3][2], 3.0);
+  for (std::size_t v = 0; v < m.points.size(); ++v)
+    if (v != 3) EXPECT_EQ(m.points[v], before.points[v]) << v;
+  EXPECT_GT(r->min_angle_deg_after, r->min_angle_deg_before);
+  EXPECT_TRUE(find_wedge_violations(m).empty());
+  // Off, the curve stays.
+  SurfaceMesh off = before;
+  PatchRelaxOptions o;
+  o.relax_curves = false;
+  ASSERT_TRUE(relax_patch_vertices(off, o).ok());
+  EXPECT_EQ(off.points, before.points);
+}
+
 TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
   SurfaceMesh m = simplified_cut_ball();
   PatchFlipOptions fo;
@@ -236,11 +302,24 @@ TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
   EXPECT_GT(r->moves, 100);
   EXPECT_EQ(m.triangles, before.triangles);
   EXPECT_EQ(m.labels, before.labels);
-  // Junction and domain-junction vertices (on curves where three or more labels meet) stay.
-  for (std::size_t v = 0; v < m.points.size(); ++v)
-    if (before.node_classes[v] == NodeClass::kJunction || before.node_classes[v] == NodeClass::kDomainJunction ||
-        before.node_classes[v] == NodeClass::kFrozen)
-      EXPECT_EQ(m.points[v], before.points[v]) << v;
+  // Frozen vertices stay; junction and domain-junction vertices (on curves where three or more
+  // labels meet) stay on their curve as it was: on a segment from where they were to one of
+  // their neighbours.
+  const core::Csr vt = core::vertex_triangles(before);
+  int curve_moves = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const NodeClass c = before.node_classes[v];
+    if (c == NodeClass::kFrozen) EXPECT_EQ(m.points[v], before.points[v]) << v;
+    if ((c != NodeClass::kJunction && c != NodeClass::kDomainJunction) || m.points[v] == before.points[v]) continue;
+    ++curve_moves;
+    double nearest = 1e300;
+    for (std::int64_t k = vt.offsets[v]; k < vt.offsets[v + 1]; ++k)
+      for (std::int32_t w : before.triangles[vt.ids[k]])
+        if (w != static_cast<std::int32_t>(v))
+          nearest = std::min(nearest, segment_distance(m.points[v], before.points[v], before.points[w]));
+    EXPECT_LT(nearest, 1e-9) << v;
+  }
+  EXPECT_GT(curve_moves, 10);
   EXPECT_TRUE(find_self_intersections(m).empty());
   EXPECT_TRUE(find_wedge_violations(m).empty());
   EXPECT_TRUE(find_degenerate_triangles(m).empty());

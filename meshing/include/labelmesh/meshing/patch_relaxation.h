@@ -4,8 +4,10 @@
 // A vertex inside a patch (all its triangles between the same two labels, its star a closed
 // fan) moves toward the area-weighted centroid of its star within the tangent plane and is then
 // projected back onto the surface as it was when the pass began, so that the surface's shape
-// stays and its triangles become rounder. Junction curves, domain boundaries of other patches,
-// frozen points and every vertex whose star touches two patches stay where they are.
+// stays and its triangles become rounder. A vertex inside a junction curve (relax_curves) moves
+// along the curve toward the mid-point of its two curve neighbours, back onto the curve as it
+// was. Points where curves meet, frozen points and every other vertex whose star touches two
+// patches stay where they are.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +30,10 @@ struct PatchRelaxOptions {
   // Junction wedges next to a moved star stay in label order; one at least this wide before
   // the move must stay so (degrees).
   double min_wedge_deg = 10;
+  // Also move the vertices inside junction curves (not frozen, not where curves meet) along
+  // their curve, toward the mid-point of their two curve neighbours and back onto the curve as
+  // it was, where that raises their star's smallest angle.
+  bool relax_curves = true;
   int max_rounds = 5;
   int threads = 0;  // for the intersection re-check; 0 = all cores
 };
@@ -41,9 +47,9 @@ struct PatchRelaxReport {
   double min_angle_deg_after = 0;
 };
 
-// Moves patch-interior vertices as described above. A move is kept only when it raises the
-// smallest angle of the vertex's star by min_gain_deg, turns no star triangle's normal by more
-// than max_normal_turn_deg, keeps the neighbouring junction wedges (see min_wedge_deg), and
+// Moves patch-interior (and curve) vertices as described above. A move is kept only when it
+// raises the smallest angle of the vertex's star by min_gain_deg, turns no star triangle's normal
+// by more than max_normal_turn_deg, keeps the junction wedges around it (see min_wedge_deg), and
 // (checked per round with exact predicates) makes no triangle intersect another. In each round
 // no two moved vertices share a triangle. No vertex is added or removed and no triangle changes
 // its vertices, so label pairs, closed regions and patch topology are kept.

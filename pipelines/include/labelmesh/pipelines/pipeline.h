@@ -38,6 +38,11 @@ struct PipelineOptions {
   // Between two flip passes, move each patch-interior vertex toward its star's centroid in the
   // tangent plane, projected back onto the surface (meshing::relax_patch_vertices).
   bool patch_relaxation = true;
+  // The relaxation also slides the vertices inside junction curves along them
+  // (meshing::PatchRelaxOptions::relax_curves). Off by default: on cgal_liver it takes tets under
+  // 10 degrees from 100 to 74, but TetGen 1.5 then aborts on one part of itk_KmeansT1PrelimSeg
+  // (addsteiner4recoversegment), and on the surface from before the flips too.
+  bool relax_curves = false;
   // Then open the material wedges narrower than this (degrees) at junction curves and creases
   // by turning the patch vertices next to them about the edge (meshing::open_narrow_wedges),
   // each vertex by at most open_wedge_max_move_voxels (times the smallest spacing). 0 = off.
