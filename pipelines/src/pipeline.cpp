@@ -492,9 +492,11 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                     {"largest_move_mm", opened->max_move_mm}};
     }
     // Relaxation keeps vertices on the surface, but on its flat triangles, so a curved region
-    // loses a little volume (the demo's vessel: 0.3%). Restore every closed piece's volume as
-    // smoothing does (core::correct_piece_volumes, offsets along the normals); the offsets are
-    // micrometres, yet the moved stars are re-checked and the correction undone if they cross.
+    // loses a little volume (the demo's vessel: 0.3%); the wedge opening moves some too, and the
+    // simplification's loss is given back here as well (above). Restore every closed piece's
+    // volume as smoothing does (core::correct_piece_volumes, offsets along the normals), with the
+    // moved stars re-checked for crossings. The fallback surface for TetGen (pre_remesh) is from
+    // before all this and keeps the simplification's loss.
     const bool points_moved = (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) ||
                               (!wedge_json.is_null() && wedge_json["moves"].get<std::int64_t>() > 0);
     if (points_moved || restores_simplification) {
