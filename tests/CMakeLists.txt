@@ -30,3 +30,9 @@ if(TARGET pipelines_tests)
   target_link_libraries(pipelines_tests PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
   add_dependencies(pipelines_tests labelmesh)
 endif()
+
+# The meshing tests check some internal parts (the broad phase of the self-intersection check)
+# on their own.
+if(TARGET meshing_tests)
+  target_include_directories(meshing_tests PRIVATE ${PROJECT_SOURCE_DIR}/meshing/src)
+endif()

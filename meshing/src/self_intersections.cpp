@@ -35,6 +35,8 @@
 
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/validate.h"
+#include "box_grid.h"
+#include "star_certificate.h"
 
 namespace labelmesh::meshing {
 namespace {
@@ -82,8 +84,20 @@ bool ids_valid(const Triangle& t, std::size_t n_points) {
 bool is_degenerate(const SurfaceMesh& mesh, const Triangle& t) {
   if (!ids_valid(t, mesh.points.size())) return true;
   if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return true;
-  return CGAL::collinear(to_point(mesh.points[t[0]]), to_point(mesh.points[t[1]]),
-                         to_point(mesh.points[t[2]]));
+  // A filter first: each difference is rounded with relative error 2^-53 and each cross product
+  // component of those has an error under 8 * 2^-53 * |e1|max * |e2|max, so a component above
+  // 1e-14 times that proves the points are not collinear. CGAL's exact test decides the rest.
+  const Vec3 &p = mesh.points[t[0]], &q = mesh.points[t[1]], &r = mesh.points[t[2]];
+  const double e1[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+  const double e2[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+  const double m1 = std::max({std::abs(e1[0]), std::abs(e1[1]), std::abs(e1[2])});
+  const double m2 = std::max({std::abs(e2[0]), std::abs(e2[1]), std::abs(e2[2])});
+  const double bound = 1e-14 * m1 * m2;
+  if (std::abs(e1[1] * e2[2] - e1[2] * e2[1]) > bound || std::abs(e1[2] * e2[0] - e1[0] * e2[2]) > bound ||
+      std::abs(e1[0] * e2[1] - e1[1] * e2[0]) > bound) {
+    return false;
+  }
+  return CGAL::collinear(to_point(p), to_point(q), to_point(r));
 }
 
 TriBox make_box(const SurfaceMesh& mesh, std::int32_t id) {
@@ -477,10 +491,80 @@ std::vector<std::int32_t> find_degenerate_triangles(const SurfaceMesh& mesh) {
   return ids;
 }
 
+// The global check: the home-cell grid (box_grid.h) as broad phase, and no exact test for pairs
+// that share a vertex whose star cannot self-intersect (star_certificate.h). Those pairs are
+// most of the overlapping ones on a smooth surface. Falls back to box_intersection_d when no
+// grid fits.
 std::vector<std::array<std::int32_t, 2>> find_self_intersections(const SurfaceMesh& mesh,
                                                                  int threads) {
-  const std::vector<TriBox> boxes = make_boxes(mesh, nullptr, nullptr);
-  return intersecting_pairs(mesh, boxes, boxes, /*self=*/true, threads);
+  // Boxes of the non-degenerate triangles, in triangle order: flags, then counts per chunk,
+  // then each chunk writes at its offset.
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  constexpr std::int64_t kChunk = 1 << 14;
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(nt), 0);
+  std::vector<std::int64_t> start(static_cast<std::size_t>((nt + kChunk - 1) / kChunk) + 1, 0);
+  core::parallel_for_chunks(0, nt, kChunk, threads, [&](std::int64_t t0, std::int64_t t1, std::int64_t c) {
+    std::int64_t kept = 0;
+    for (std::int64_t t = t0; t < t1; ++t) {
+      const Triangle& tr = mesh.triangles[t];
+      keep[t] = ids_valid(tr, mesh.points.size()) && !is_degenerate(mesh, tr);
+      kept += keep[t];
+    }
+    start[c + 1] = kept;
+  });
+  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  std::vector<std::int32_t> tri(static_cast<std::size_t>(start.back()));
+  std::vector<detail::FloatBox> boxes(tri.size());
+  core::parallel_for_chunks(0, nt, kChunk, threads, [&](std::int64_t t0, std::int64_t t1, std::int64_t c) {
+    std::int64_t at = start[c];
+    for (std::int64_t t = t0; t < t1; ++t) {
+      if (!keep[t]) continue;
+      const TriBox b = make_box(mesh, static_cast<std::int32_t>(t));
+      tri[at] = static_cast<std::int32_t>(t);
+      boxes[at++] = {b.lo, b.hi};
+    }
+  });
+  keep = {};
+  const detail::BoxGrid grid(std::move(boxes), threads);
+  if (!grid.usable()) {
+    const std::vector<TriBox> tri_boxes = make_boxes(mesh, nullptr, nullptr);
+    return intersecting_pairs(mesh, tri_boxes, tri_boxes, /*self=*/true, threads);
+  }
+  const std::vector<std::uint8_t> separated = detail::separated_stars(mesh, threads);
+  // Per grid position: the triangle, its corners, and which of them have separated stars (read
+  // in the grid's order, so a pair's data is near its boxes').
+  struct Corners {
+    Triangle v;
+    std::int32_t tri;
+    std::uint32_t separated;
+  };
+  std::vector<Corners> at(static_cast<std::size_t>(grid.positions()));
+  core::parallel_for_chunks(0, grid.positions(), 1 << 14, threads, [&](std::int64_t s0, std::int64_t s1, std::int64_t) {
+    for (std::int64_t s = s0; s < s1; ++s) {
+      const std::int32_t t = tri[grid.box_of(s)];
+      const Triangle& tr = mesh.triangles[t];
+      at[s] = {tr, t, std::uint32_t(separated[tr[0]]) | std::uint32_t(separated[tr[1]]) << 1 |
+                          std::uint32_t(separated[tr[2]]) << 2};
+    }
+  });
+  std::vector<std::vector<Pair>> found(static_cast<std::size_t>(grid.chunks()));
+  core::parallel_for_chunks(0, grid.chunks(), 1, threads, [&](std::int64_t c, std::int64_t, std::int64_t) {
+    std::vector<Pair>& out = found[static_cast<std::size_t>(c)];
+    grid.visit(c, [&](std::int64_t s, std::int64_t t) {
+      const Corners& A = at[s];
+      const Corners& B = at[t];
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t v = A.v[k];
+        if ((A.separated >> k & 1) && (B.v[0] == v || B.v[1] == v || B.v[2] == v)) return;
+      }
+      if (triangles_intersect(mesh, A.tri, B.tri)) out.push_back({std::min(A.tri, B.tri), std::max(A.tri, B.tri)});
+    });
+  });
+  std::vector<Pair> pairs;
+  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
 }
 
 std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(
