@@ -46,7 +46,11 @@ std::map<Label, double> enclosed_volume_per_label(const SurfaceMesh& mesh) {
   return volume;
 }
 
-std::map<Label, std::int64_t> open_edges_per_label(const SurfaceMesh& mesh) {
+namespace {
+
+// open_edges_per_label for any vertex ids: every (label, edge) of every triangle, sorted.
+std::map<Label, std::int64_t> open_edges_by_sorting(const SurfaceMesh& mesh) {
+
   struct Entry {
     Label label;
     std::int32_t a, b;
@@ -79,6 +83,61 @@ std::map<Label, std::int64_t> open_edges_per_label(const SurfaceMesh& mesh) {
     if ((j - i) % 2 == 1) ++open[entries[i].label];
     i = j;
   }
+  return open;
+}
+
+}  // namespace
+
+// Vertex by vertex: the edges (a, b) with a < b are counted in a's star, which holds every
+// triangle on them, so only one star's entries are sorted at a time (the sort of all 6 entries
+// per triangle took seconds on atlas-sized surfaces).
+std::map<Label, std::int64_t> open_edges_per_label(const SurfaceMesh& mesh) {
+  const auto np = static_cast<std::int64_t>(mesh.points.size());
+  for (const Triangle& t : mesh.triangles) {
+    for (std::int32_t v : t) {
+      if (v < 0 || v >= np) return open_edges_by_sorting(mesh);
+    }
+  }
+  std::map<Label, std::int64_t> open;
+  {
+    std::set<Label> labels;
+    for (const LabelPair& lp : mesh.labels)
+      for (Label l : lp)
+        if (l != 0) labels.insert(l);
+    for (Label l : labels) open[l] = 0;
+  }
+  const Csr stars = vertex_triangles(mesh);
+  constexpr std::int64_t kChunk = 1 << 14;
+  std::vector<std::map<Label, std::int64_t>> found(static_cast<std::size_t>((np + kChunk - 1) / kChunk));
+  parallel_for_chunks(0, np, kChunk, 0, [&](std::int64_t v0, std::int64_t v1, std::int64_t c) {
+    std::vector<std::pair<std::int32_t, Label>> entries;  // (b, label) for edges (a, b), a < b
+    std::map<Label, std::int64_t>& out = found[static_cast<std::size_t>(c)];
+    for (std::int64_t a = v0; a < v1; ++a) {
+      entries.clear();
+      std::int32_t previous = -1;
+      for (std::int64_t k = stars.offsets[a]; k < stars.offsets[a + 1]; ++k) {
+        const std::int32_t t = stars.ids[k];
+        if (t == previous) continue;  // a triangle with a repeated corner is listed per corner
+        previous = t;
+        const Triangle& tri = mesh.triangles[t];
+        for (int e = 0; e < 3; ++e) {
+          const std::int32_t u = std::min(tri[e], tri[(e + 1) % 3]), w = std::max(tri[e], tri[(e + 1) % 3]);
+          if (u != a) continue;
+          for (Label l : mesh.labels[t])
+            if (l != 0) entries.push_back({w, l});
+        }
+      }
+      std::sort(entries.begin(), entries.end());
+      for (std::size_t i = 0; i < entries.size();) {
+        std::size_t j = i + 1;
+        while (j < entries.size() && entries[j] == entries[i]) ++j;
+        if ((j - i) % 2 == 1) ++out[entries[i].second];
+        i = j;
+      }
+    }
+  });
+  for (const auto& f : found)
+    for (const auto& [l, n] : f) open[l] += n;
   return open;
 }
 
