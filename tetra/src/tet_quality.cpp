@@ -11,11 +11,16 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "labelmesh/core/parallel.h"
 
 namespace labelmesh::tetra {
 
@@ -159,6 +164,20 @@ std::size_t bin_of(const std::vector<double>& edges, double v) {
   return std::min(i, edges.size() - 2);  // 180 goes to the last bin
 }
 
+// Bit pattern hash of a point (points are matched exactly).
+struct PointHash {
+  std::size_t operator()(const Vec3& p) const {
+    std::uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (double x : p) {
+      std::uint64_t u;
+      std::memcpy(&u, &x, sizeof u);
+      h = (h ^ u) * 0xBF58476D1CE4E5B9ull;
+      h ^= h >> 31;
+    }
+    return static_cast<std::size_t>(h);
+  }
+};
+
 struct KeyHash {
   std::size_t operator()(const std::array<std::int32_t, 3>& k) const {
     std::size_t h = static_cast<std::uint32_t>(k[0]);
@@ -166,6 +185,55 @@ struct KeyHash {
     return h * 1000003u ^ static_cast<std::uint32_t>(k[2]);
   }
 };
+
+constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+// One chunk's share of the per-label figures and bad tets (merged in chunk order).
+struct Partial {
+  std::map<Label, LabelQuality> per;
+  std::vector<BadTet> bad;
+};
+
+// Lengths of the edges of each label's tets, each edge once per label: vertex by vertex, the
+// edges (a, b) with a < b from a's tets (no global sort of 6 entries per tet).
+std::map<Label, std::vector<double>> edge_lengths(const TetMesh& mesh) {
+  const auto np = static_cast<std::int64_t>(mesh.points.size());
+  std::vector<std::int64_t> begin(static_cast<std::size_t>(np) + 1, 0);
+  for (const Tet& t : mesh.tets)
+    for (std::int32_t v : t) ++begin[v + 1];
+  for (std::int64_t v = 0; v < np; ++v) begin[v + 1] += begin[v];
+  std::vector<std::int32_t> refs(static_cast<std::size_t>(begin[np]));
+  {
+    std::vector<std::int64_t> fill(begin.begin(), begin.end() - 1);
+    for (std::size_t t = 0; t < mesh.tets.size(); ++t)
+      for (std::int32_t v : mesh.tets[t]) refs[fill[v]++] = static_cast<std::int32_t>(t);
+  }
+  constexpr std::int64_t kChunk = 1 << 14;
+  std::vector<std::map<Label, std::vector<double>>> found(static_cast<std::size_t>((np + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, np, kChunk, 0, [&](std::int64_t v0, std::int64_t v1, std::int64_t c) {
+    std::vector<std::pair<Label, std::int32_t>> ends;
+    auto& out = found[static_cast<std::size_t>(c)];
+    for (std::int64_t a = v0; a < v1; ++a) {
+      ends.clear();
+      for (std::int64_t k = begin[a]; k < begin[a + 1]; ++k) {
+        const std::int32_t t = refs[k];
+        const Label label = static_cast<std::size_t>(t) < mesh.labels.size() ? mesh.labels[t] : 0;
+        for (std::int32_t b : mesh.tets[t])
+          if (b > a) ends.push_back({label, b});
+      }
+      std::sort(ends.begin(), ends.end());
+      ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+      for (const auto& [label, b] : ends) {
+        const Vec3 d = sub(mesh.points[a], mesh.points[b]);
+        out[label].push_back(std::sqrt(dot(d, d)));
+      }
+    }
+  });
+  std::map<Label, std::vector<double>> lengths;
+  for (auto& f : found)
+    for (auto& [label, len] : f) lengths[label].insert(lengths[label].end(), len.begin(), len.end());
+  return lengths;
+}
 
 }  // namespace
 
@@ -186,88 +254,122 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
       ++q.triangle_angle_histogram[bin_of(q.triangle_angle_bins_deg, angle)];
     }
   }
-  // Surface points and faces in tet point ids (matched by position).
-  std::map<Vec3, std::int32_t> surface_point;
-  for (const auto& t : surface.triangles)
-    for (std::int32_t v : t) surface_point.emplace(surface.points[v], v);
-  std::vector<char> on_surface(mesh.points.size(), 0);
-  std::vector<std::int32_t> tet_id_of(surface.points.size(), -1);
-  for (std::size_t i = 0; i < mesh.points.size(); ++i) {
-    auto it = surface_point.find(mesh.points[i]);
-    if (it != surface_point.end()) {
-      on_surface[i] = 1;
-      tet_id_of[it->second] = static_cast<std::int32_t>(i);
-    }
-  }
-  std::unordered_map<std::array<std::int32_t, 3>, char, KeyHash> surface_faces;
-  for (const auto& t : surface.triangles) {
-    std::array<std::int32_t, 3> k{tet_id_of[t[0]], tet_id_of[t[1]], tet_id_of[t[2]]};
-    if (k[0] < 0 || k[1] < 0 || k[2] < 0) continue;
-    std::sort(k.begin(), k.end());
-    surface_faces.emplace(k, 1);
-  }
-  // Per label.
-  std::map<Label, LabelQuality> per;
-  std::map<Label, std::vector<std::array<std::int32_t, 2>>> edges;
+  // Per label, chunk by chunk in parallel; merged in chunk order, so the bad tets stay in tet
+  // order and every figure is as from one pass.
   const std::size_t nbins = q.dihedral_bins_deg.size() - 1;
-  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-  std::vector<BadTet> bad;
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    const Tet& v = mesh.tets[t];
-    const Label label = t < mesh.labels.size() ? mesh.labels[t] : 0;
-    const Vec3 p[4] = {mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]};
-    const TetShape s = tet_shape(p[0], p[1], p[2], p[3]);
-    auto [it, fresh] = per.try_emplace(label);
-    LabelQuality& lq = it->second;
-    if (fresh) {
-      lq.label = label;
-      lq.dihedral_histogram.assign(nbins, 0);
-      lq.min_dihedral_deg = 180;
-      lq.min_scaled_jacobian = 1;
-    }
-    ++lq.tets;
-    lq.min_dihedral_deg = std::min(lq.min_dihedral_deg, s.min_dihedral_deg);
-    lq.max_dihedral_deg = std::max(lq.max_dihedral_deg, s.max_dihedral_deg);
-    lq.max_radius_edge = std::max(lq.max_radius_edge, s.radius_edge);
-    lq.max_aspect_ratio = std::max(lq.max_aspect_ratio, s.aspect_ratio);
-    lq.min_scaled_jacobian = std::min(lq.min_scaled_jacobian, s.scaled_jacobian);
-    // All six dihedral angles into the histogram.
-    if (s.volume > 0) {
-      Vec3 n[4];
-      for (int f = 0; f < 4; ++f) {
-        n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
-        const double len = std::sqrt(dot(n[f], n[f]));
-        for (double& x : n[f]) x /= len;
+  const auto nt = static_cast<std::int64_t>(mesh.tets.size());
+  constexpr std::int64_t kChunk = 1 << 14;
+  std::vector<Partial> parts(static_cast<std::size_t>((nt + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t t0, std::int64_t t1, std::int64_t c) {
+    Partial& part = parts[static_cast<std::size_t>(c)];
+    for (std::int64_t t = t0; t < t1; ++t) {
+      const Tet& v = mesh.tets[t];
+      const Label label = static_cast<std::size_t>(t) < mesh.labels.size() ? mesh.labels[t] : 0;
+      const Vec3 p[4] = {mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]};
+      const TetShape s = tet_shape(p[0], p[1], p[2], p[3]);
+      auto [it, fresh] = part.per.try_emplace(label);
+      LabelQuality& lq = it->second;
+      if (fresh) {
+        lq.label = label;
+        lq.dihedral_histogram.assign(nbins, 0);
+        lq.min_dihedral_deg = 180;
+        lq.min_scaled_jacobian = 1;
       }
-      for (int f = 0; f < 4; ++f)
-        for (int g = f + 1; g < 4; ++g)
-          ++lq.dihedral_histogram[bin_of(q.dihedral_bins_deg, 180.0 - std::acos(std::clamp(dot(n[f], n[g]), -1.0, 1.0)) * 180.0 / kPi)];
-    } else {
-      lq.dihedral_histogram[0] += 6;
+      ++lq.tets;
+      lq.min_dihedral_deg = std::min(lq.min_dihedral_deg, s.min_dihedral_deg);
+      lq.max_dihedral_deg = std::max(lq.max_dihedral_deg, s.max_dihedral_deg);
+      lq.max_radius_edge = std::max(lq.max_radius_edge, s.radius_edge);
+      lq.max_aspect_ratio = std::max(lq.max_aspect_ratio, s.aspect_ratio);
+      lq.min_scaled_jacobian = std::min(lq.min_scaled_jacobian, s.scaled_jacobian);
+      // All six dihedral angles into the histogram.
+      if (s.volume > 0) {
+        Vec3 n[4];
+        for (int f = 0; f < 4; ++f) {
+          n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
+          const double len = std::sqrt(dot(n[f], n[f]));
+          for (double& x : n[f]) x /= len;
+        }
+        for (int f = 0; f < 4; ++f)
+          for (int g = f + 1; g < 4; ++g)
+            ++lq.dihedral_histogram[bin_of(q.dihedral_bins_deg, 180.0 - std::acos(std::clamp(dot(n[f], n[g]), -1.0, 1.0)) * 180.0 / kPi)];
+      } else {
+        lq.dihedral_histogram[0] += 6;
+      }
+      if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
+        BadTet b;
+        b.tet = t;
+        b.label = label;
+        b.min_dihedral_deg = s.min_dihedral_deg;
+        b.max_dihedral_deg = s.max_dihedral_deg;
+        part.bad.push_back(std::move(b));
+      }
     }
-    auto& el = edges[label];
-    for (int i = 0; i < 4; ++i)
-      for (int j = i + 1; j < 4; ++j) el.push_back({std::min(v[i], v[j]), std::max(v[i], v[j])});
-    if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
-      BadTet b;
-      b.tet = static_cast<std::int64_t>(t);
-      b.label = label;
-      b.min_dihedral_deg = s.min_dihedral_deg;
-      b.max_dihedral_deg = s.max_dihedral_deg;
+  });
+  std::map<Label, LabelQuality> per;
+  std::vector<BadTet> bad;
+  for (Partial& part : parts) {
+    for (auto& [label, lq] : part.per) {
+      auto [it, fresh] = per.try_emplace(label, lq);
+      if (fresh) continue;
+      LabelQuality& to = it->second;
+      to.tets += lq.tets;
+      to.min_dihedral_deg = std::min(to.min_dihedral_deg, lq.min_dihedral_deg);
+      to.max_dihedral_deg = std::max(to.max_dihedral_deg, lq.max_dihedral_deg);
+      to.max_radius_edge = std::max(to.max_radius_edge, lq.max_radius_edge);
+      to.max_aspect_ratio = std::max(to.max_aspect_ratio, lq.max_aspect_ratio);
+      to.min_scaled_jacobian = std::min(to.min_scaled_jacobian, lq.min_scaled_jacobian);
+      for (std::size_t i = 0; i < nbins; ++i) to.dihedral_histogram[i] += lq.dihedral_histogram[i];
+    }
+    bad.insert(bad.end(), std::make_move_iterator(part.bad.begin()), std::make_move_iterator(part.bad.end()));
+  }
+  parts.clear();
+
+  // Why each bad tet is bad: its vertices and faces on the surface (points matched by position).
+  if (!bad.empty()) {
+    std::unordered_map<Vec3, std::int32_t, PointHash> surface_point;
+    surface_point.reserve(surface.points.size());
+    for (const auto& t : surface.triangles)
+      for (std::int32_t v : t) surface_point.emplace(surface.points[v], v);
+    std::vector<std::int32_t> tet_id_of(surface.points.size(), -1);
+    std::vector<char> on_surface(mesh.points.size(), 0);
+    for (std::size_t i = 0; i < mesh.points.size(); ++i) {
+      auto it = surface_point.find(mesh.points[i]);
+      if (it != surface_point.end()) {
+        on_surface[i] = 1;
+        tet_id_of[it->second] = static_cast<std::int32_t>(i);
+      }
+    }
+    // The bad tets' faces, then one pass over the surface triangles marks those that are on it.
+    std::unordered_map<std::array<std::int32_t, 3>, char, KeyHash> faces;
+    auto face_key = [&](const Tet& v, int f) {
+      std::array<std::int32_t, 3> k{v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]};
+      std::sort(k.begin(), k.end());
+      return k;
+    };
+    for (const BadTet& b : bad)
+      for (int f = 0; f < 4; ++f) faces.emplace(face_key(mesh.tets[b.tet], f), 0);
+    for (const auto& t : surface.triangles) {
+      std::array<std::int32_t, 3> k{tet_id_of[t[0]], tet_id_of[t[1]], tet_id_of[t[2]]};
+      if (k[0] < 0 || k[1] < 0 || k[2] < 0) continue;
+      std::sort(k.begin(), k.end());
+      auto it = faces.find(k);
+      if (it != faces.end()) it->second = 1;
+    }
+    auto fmt = [](double x) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.1f", x);
+      return std::string(buf);
+    };
+    const std::string none = "no better local re-tetrahedralization was found (sliver pass)";
+    for (BadTet& b : bad) {
+      const Tet& v = mesh.tets[b.tet];
+      const Vec3 p[4] = {mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]};
       for (int k = 0; k < 4; ++k) b.surface_vertices += on_surface[v[k]];
       int on[4] = {};
       for (int f = 0; f < 4; ++f) {
-        std::array<std::int32_t, 3> k{v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]};
-        std::sort(k.begin(), k.end());
-        on[f] = static_cast<int>(surface_faces.count(k));
+        on[f] = faces.at(face_key(v, f));
         b.surface_faces += on[f];
       }
-      auto fmt = [](double x) {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.1f", x);
-        return std::string(buf);
-      };
-      const std::string none = "no better local re-tetrahedralization was found (sliver pass)";
       if (b.surface_faces >= 3) {
         b.reason = "3 faces on the surface: its shape is fixed by the surface triangles (needs surface remeshing)";
       } else if (b.surface_faces == 2) {
@@ -300,25 +402,17 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
       } else {
         b.reason = "interior tet; " + none;
       }
-      bad.push_back(std::move(b));
     }
   }
-  for (auto& [label, el] : edges) {
-    std::sort(el.begin(), el.end());
-    el.erase(std::unique(el.begin(), el.end()), el.end());
-    std::vector<double> len;
-    len.reserve(el.size());
-    for (const auto& e : el) {
-      const Vec3 d = sub(mesh.points[e[0]], mesh.points[e[1]]);
-      len.push_back(std::sqrt(dot(d, d)));
-    }
-    LabelQuality& lq = per[label];
-    if (!len.empty()) {
-      std::nth_element(len.begin(), len.begin() + len.size() / 2, len.end());
-      lq.edge_median_mm = len[len.size() / 2];
-      lq.edge_min_mm = *std::min_element(len.begin(), len.end());
-      lq.edge_max_mm = *std::max_element(len.begin(), len.end());
-    }
+
+  for (auto& [label, len] : edge_lengths(mesh)) {
+    auto it = per.find(label);
+    if (it == per.end() || len.empty()) continue;
+    LabelQuality& lq = it->second;
+    std::nth_element(len.begin(), len.begin() + static_cast<std::ptrdiff_t>(len.size() / 2), len.end());
+    lq.edge_median_mm = len[len.size() / 2];
+    lq.edge_min_mm = *std::min_element(len.begin(), len.end());
+    lq.edge_max_mm = *std::max_element(len.begin(), len.end());
   }
   for (auto& [label, lq] : per) q.per_label.push_back(std::move(lq));
   q.bad_tets_total = static_cast<std::int64_t>(bad.size());
