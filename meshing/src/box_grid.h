@@ -69,6 +69,12 @@ class BoxGrid {
     }
   }
 
+  // Calls f(position) for every small box overlapping `box` (any box, not only one of the
+  // grid's); the big ones are positions() - big_boxes() .. positions() - 1, for the caller.
+  template <class F>
+  void query_small(const FloatBox& box, F&& f) const;
+  const FloatBox& box_at(std::int64_t position) const { return box_[position]; }
+
   double cell_size() const { return cell_; }
   std::int64_t big_boxes() const { return static_cast<std::int64_t>(id_.size()) - n_small_; }
 
@@ -142,29 +148,31 @@ void BoxGrid::visit_columns(std::int64_t chunk, F& pair) const {
 }
 
 template <class F>
-void BoxGrid::visit_big(std::int64_t chunk, F& pair) const {
+void BoxGrid::query_small(const FloatBox& box, F&& f) const {
   const std::int64_t nz = n_[2];
-  const std::int64_t g0 = n_small_ + chunk * kBigPerChunk;
-  const std::int64_t g1 = std::min<std::int64_t>(g0 + kBigPerChunk, positions());
-  for (std::int64_t g = g0; g < g1; ++g) {
-    const FloatBox& box = box_[g];
-    // A small box overlapping this one has its lower corner less than a cell below box.lo.
-    auto c0 = cell_of(box.lo);
-    const auto c1 = cell_of(box.hi);
-    for (int d = 0; d < 3; ++d) c0[d] = c0[d] > 0 ? c0[d] - 1 : 0;
-    for (std::int64_t i = c0[0]; i <= c1[0]; ++i) {
-      const auto first = plane_.begin() + col_begin_[i], last = plane_.begin() + col_begin_[i + 1];
-      if (first == last) continue;
-      for (std::int64_t j = c0[1]; j <= c1[1]; ++j) {
-        const auto s = std::lower_bound(first, last, static_cast<std::int32_t>(j * nz + c0[2]));
-        const auto e = std::upper_bound(s, last, static_cast<std::int32_t>(j * nz + c1[2]));
-        for (auto it = s; it != e; ++it) {
-          const std::int64_t t = it - plane_.begin();
-          if (boxes_overlap(box, box_[t])) pair(g, t);
-        }
+  // A small box overlapping `box` has its lower corner less than a cell below box.lo.
+  auto c0 = cell_of(box.lo);
+  const auto c1 = cell_of(box.hi);
+  for (int d = 0; d < 3; ++d) c0[d] = c0[d] > 0 ? c0[d] - 1 : 0;
+  for (std::int64_t i = c0[0]; i <= c1[0]; ++i) {
+    const auto first = plane_.begin() + col_begin_[i], last = plane_.begin() + col_begin_[i + 1];
+    if (first == last) continue;
+    for (std::int64_t j = c0[1]; j <= c1[1]; ++j) {
+      const auto s = std::lower_bound(first, last, static_cast<std::int32_t>(j * nz + c0[2]));
+      const auto e = std::upper_bound(s, last, static_cast<std::int32_t>(j * nz + c1[2]));
+      for (auto it = s; it != e; ++it) {
+        const std::int64_t t = it - plane_.begin();
+        if (boxes_overlap(box, box_[t])) f(t);
       }
     }
   }
+}
+
+template <class F>
+void BoxGrid::visit_big(std::int64_t chunk, F& pair) const {
+  const std::int64_t g0 = n_small_ + chunk * kBigPerChunk;
+  const std::int64_t g1 = std::min<std::int64_t>(g0 + kBigPerChunk, positions());
+  for (std::int64_t g = g0; g < g1; ++g) query_small(box_[g], [&](std::int64_t t) { pair(g, t); });
 }
 
 }  // namespace labelmesh::meshing::detail

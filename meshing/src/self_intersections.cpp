@@ -36,6 +36,7 @@
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/validate.h"
 #include "box_grid.h"
+#include "self_intersections_reference.h"
 #include "star_certificate.h"
 
 namespace labelmesh::meshing {
@@ -294,6 +295,7 @@ std::vector<TriBox> make_boxes(const SurfaceMesh& mesh, const std::vector<std::i
 // too large for the grid to help.
 class QueryCells {
  public:
+  QueryCells() = default;  // not usable
   QueryCells(const std::vector<TriBox>& queries, const TriBox& clip) {
     if (queries.size() < 16) return;
     std::vector<float> extent;
@@ -481,7 +483,101 @@ std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<
   return pairs;
 }
 
+// Does some vertex of `a` with a separated star (star_certificate.h) also belong to `b`? Then
+// the two triangles meet only there or along their shared edge.
+bool share_separated_vertex(const Triangle& a, const Triangle& b, const std::vector<std::uint8_t>& separated) {
+  for (const std::int32_t v : a) {
+    if (separated[v] && (b[0] == v || b[1] == v || b[2] == v)) return true;
+  }
+  return false;
+}
+
+// The local re-check's pairs: every query against the targets (which hold the queries too), with
+// the home-cell grid over the targets (box_grid.h) and the star certificate for the queries'
+// corners; box_intersection_d when no grid fits, and for the big targets when they are many.
+std::vector<Pair> pairs_with_queries(const SurfaceMesh& mesh, const std::vector<TriBox>& queries,
+                                     const std::vector<TriBox>& targets, int threads) {
+  if (queries.empty() || targets.empty()) return {};
+  std::vector<detail::FloatBox> boxes(targets.size());
+  for (std::size_t i = 0; i < targets.size(); ++i) boxes[i] = {targets[i].lo, targets[i].hi};
+  const detail::BoxGrid grid(std::move(boxes), threads);
+  if (!grid.usable()) return intersecting_pairs(mesh, queries, targets, /*self=*/false, threads);
+  std::vector<std::uint8_t> corner(mesh.points.size(), 0);
+  for (const TriBox& q : queries)
+    for (std::int32_t v : mesh.triangles[q.tri]) corner[v] = 1;
+  const std::vector<std::uint8_t> separated = detail::separated_stars(mesh, threads, &corner);
+  if (queries.size() * 4 >= targets.size()) {
+    // Queries are a large share of the targets: every overlapping pair among the targets, kept
+    // when it holds a query (cheaper than one grid query per query box).
+    std::vector<std::uint8_t> is_query(mesh.triangles.size(), 0);
+    for (const TriBox& q : queries) is_query[q.tri] = 1;
+    std::vector<std::vector<Pair>> found(static_cast<std::size_t>(grid.chunks()));
+    core::parallel_for_chunks(0, grid.chunks(), 1, threads, [&](std::int64_t c, std::int64_t, std::int64_t) {
+      std::vector<Pair>& out = found[static_cast<std::size_t>(c)];
+      grid.visit(c, [&](std::int64_t s, std::int64_t t) {
+        const std::int32_t a = targets[grid.box_of(s)].tri, b = targets[grid.box_of(t)].tri;
+        if (!is_query[a] && !is_query[b]) return;
+        const Triangle& ta = mesh.triangles[a];
+        const Triangle& tb = mesh.triangles[b];
+        // Only query corners have certificates: test from the query's side.
+        if (share_separated_vertex(is_query[a] ? ta : tb, is_query[a] ? tb : ta, separated)) return;
+        if (triangles_intersect(mesh, a, b)) out.push_back({std::min(a, b), std::max(a, b)});
+      });
+    });
+    std::vector<Pair> pairs;
+    for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+    return pairs;
+  }
+  const std::int64_t big0 = grid.positions() - grid.big_boxes();
+  constexpr std::int64_t kBruteForceBig = 1 << 20;  // query x big box tests done one by one
+  const auto nq = static_cast<std::int64_t>(queries.size());
+  const bool brute_big = nq * grid.big_boxes() <= kBruteForceBig;
+  constexpr std::int64_t kChunk = 512;
+  std::vector<std::vector<Pair>> found(static_cast<std::size_t>((nq + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, nq, kChunk, threads, [&](std::int64_t q0, std::int64_t q1, std::int64_t c) {
+    std::vector<Pair>& out = found[static_cast<std::size_t>(c)];
+    for (std::int64_t q = q0; q < q1; ++q) {
+      const TriBox& qb = queries[q];
+      const Triangle& qt = mesh.triangles[qb.tri];
+      const detail::FloatBox box{qb.lo, qb.hi};
+      auto test = [&](std::int64_t position) {
+        const std::int32_t t = targets[grid.box_of(position)].tri;
+        if (t == qb.tri || share_separated_vertex(qt, mesh.triangles[t], separated)) return;
+        if (triangles_intersect(mesh, qb.tri, t)) out.push_back({std::min(qb.tri, t), std::max(qb.tri, t)});
+      };
+      grid.query_small(box, test);
+      if (brute_big) {
+        for (std::int64_t g = big0; g < grid.positions(); ++g)
+          if (detail::boxes_overlap(box, grid.box_at(g))) test(g);
+      }
+    }
+  });
+  std::vector<Pair> pairs;
+  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+  if (!brute_big) {
+    std::vector<TriBox> big;
+    for (std::int64_t g = big0; g < grid.positions(); ++g) big.push_back(targets[grid.box_of(g)]);
+    const auto more = intersecting_pairs(mesh, queries, big, /*self=*/false, threads);
+    pairs.insert(pairs.end(), more.begin(), more.end());
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
 }  // namespace
+
+namespace detail {
+
+std::vector<std::array<std::int32_t, 2>> self_intersections_by_box_intersection(const SurfaceMesh& mesh,
+                                                                                int threads) {
+  const std::vector<TriBox> boxes = make_boxes(mesh, nullptr, nullptr);
+  return intersecting_pairs(mesh, boxes, boxes, /*self=*/true, threads);
+}
+
+}  // namespace detail
 
 std::vector<std::int32_t> find_degenerate_triangles(const SurfaceMesh& mesh) {
   std::vector<std::int32_t> ids;
@@ -526,10 +622,7 @@ std::vector<std::array<std::int32_t, 2>> find_self_intersections(const SurfaceMe
   });
   keep = {};
   const detail::BoxGrid grid(std::move(boxes), threads);
-  if (!grid.usable()) {
-    const std::vector<TriBox> tri_boxes = make_boxes(mesh, nullptr, nullptr);
-    return intersecting_pairs(mesh, tri_boxes, tri_boxes, /*self=*/true, threads);
-  }
+  if (!grid.usable()) return detail::self_intersections_by_box_intersection(mesh, threads);
   const std::vector<std::uint8_t> separated = detail::separated_stars(mesh, threads);
   // Per grid position: the triangle, its corners, and which of them have separated stars (read
   // in the grid's order, so a pair's data is near its boxes').
@@ -586,8 +679,10 @@ std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(
       clip.hi[d] = std::max(clip.hi[d], b.hi[d]);
     }
   }
-  const std::vector<TriBox> targets = near_boxes(mesh, clip, QueryCells(queries, clip));
-  return intersecting_pairs(mesh, queries, targets, /*self=*/false, threads);
+  // Query cells pay off for a few queries spread over the surface; for many, the clip alone.
+  const bool many = queries.size() * 8 >= mesh.triangles.size();
+  const std::vector<TriBox> targets = near_boxes(mesh, clip, many ? QueryCells() : QueryCells(queries, clip));
+  return pairs_with_queries(mesh, queries, targets, threads);
 }
 
 }  // namespace labelmesh::meshing

@@ -88,7 +88,8 @@ bool qualifies(const SurfaceMesh& mesh, std::int32_t v, const std::int32_t* refs
 
 }  // namespace
 
-std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads) {
+std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
+                                          const std::vector<std::uint8_t>* only) {
   const auto np = static_cast<std::int64_t>(mesh.points.size());
   const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
   std::vector<std::uint8_t> out(static_cast<std::size_t>(np), 0);
@@ -106,7 +107,8 @@ std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads) 
         if (a >= 0 && a < np) bad[a] = 1;
       continue;
     }
-    for (std::int32_t a : t) ++begin[a + 1];
+    for (std::int32_t a : t)
+      if (!only || (*only)[a]) ++begin[a + 1];
   }
   for (std::int64_t v = 0; v < np; ++v) begin[v + 1] += begin[v];
   std::vector<std::int32_t> refs(static_cast<std::size_t>(begin[np]));
@@ -115,12 +117,13 @@ std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads) 
     for (std::int64_t t = 0; t < nt; ++t) {
       const Triangle& tr = mesh.triangles[t];
       if (!valid(tr)) continue;
-      for (std::int32_t a : tr) refs[fill[a]++] = static_cast<std::int32_t>(t);
+      for (std::int32_t a : tr)
+        if (!only || (*only)[a]) refs[fill[a]++] = static_cast<std::int32_t>(t);
     }
   }
   core::parallel_for_chunks(0, np, 1 << 14, threads, [&](std::int64_t v0, std::int64_t v1, std::int64_t) {
     for (std::int64_t v = v0; v < v1; ++v) {
-      if (bad[v]) continue;
+      if (bad[v] || (only && !(*only)[v])) continue;
       out[v] = qualifies(mesh, static_cast<std::int32_t>(v), refs.data() + begin[v],
                          static_cast<int>(begin[v + 1] - begin[v]))
                    ? 1

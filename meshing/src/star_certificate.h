@@ -18,7 +18,9 @@
 
 namespace labelmesh::meshing::detail {
 
-// Per point: 1 when its star qualifies (see above), else 0. threads: 0 = the current arena's.
-std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads);
+// Per point: 1 when its star qualifies (see above), else 0. With `only`, just the points marked
+// there are examined (the rest get 0). threads: 0 = the current arena's.
+std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
+                                          const std::vector<std::uint8_t>* only = nullptr);
 
 }  // namespace labelmesh::meshing::detail

@@ -1,7 +1,7 @@
-// Tests of the global self-intersection check's parts: the home-cell grid of boxes against a
-// brute-force pair search, the star certificate on hand-made stars, and the whole check against
-// the other broad phase (box_intersection_d, which find_self_intersections_among uses) on
-// surfaces with many intersections.
+// Tests of the self-intersection checks' parts: the home-cell grid of boxes against a brute-force
+// pair search, the star certificate on hand-made stars, and the global and local checks against
+// the reference (box_intersection_d and the exact test on every box pair) on surfaces with many
+// intersections.
 #include "box_grid.h"
 
 #include <gtest/gtest.h>
@@ -18,6 +18,7 @@
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/meshing/validate.h"
 #include "meshing/validate_fixtures.h"
+#include "self_intersections_reference.h"
 #include "star_certificate.h"
 
 namespace labelmesh::meshing {
@@ -169,9 +170,22 @@ TEST(StarCertificate, VouchesForFansThatProjectOneToOneOnly) {
 }
 
 std::vector<std::array<std::int32_t, 2>> with_other_broad_phase(const SurfaceMesh& mesh) {
-  std::vector<std::int32_t> all(mesh.triangles.size());
-  std::iota(all.begin(), all.end(), 0);
-  return find_self_intersections_among(mesh, all, 2);
+  return detail::self_intersections_by_box_intersection(mesh, 2);
+}
+
+// The local re-check on `subset` against the reference's pairs that touch it; and the whole
+// surface as the subset.
+void expect_local_checks_agree(const SurfaceMesh& mesh, const std::vector<std::array<std::int32_t, 2>>& all,
+                               const std::vector<std::int32_t>& subset) {
+  const std::set<std::int32_t> in(subset.begin(), subset.end());
+  std::vector<std::array<std::int32_t, 2>> expected;
+  for (const auto& p : all)
+    if (in.count(p[0]) || in.count(p[1])) expected.push_back(p);
+  EXPECT_EQ(find_self_intersections_among(mesh, subset, 1), expected);
+  EXPECT_EQ(find_self_intersections_among(mesh, subset, 2), expected);
+  std::vector<std::int32_t> every(mesh.triangles.size());
+  std::iota(every.begin(), every.end(), 0);
+  EXPECT_EQ(find_self_intersections_among(mesh, every, 2), all);
 }
 
 TEST(SelfIntersectionsGrid, AgreesWithBoxIntersectionOnJitteredAndSmoothedPhantoms) {
@@ -206,6 +220,13 @@ TEST(SelfIntersectionsGrid, AgreesWithBoxIntersectionOnJitteredAndSmoothedPhanto
     for (std::int32_t v : a) sharing += (b[0] == v || b[1] == v || b[2] == v);
   }
   EXPECT_GT(sharing, 0);
+  // Local re-checks: triangles of crossing pairs and a spread of others (the query grid path),
+  // and only a few (too few for the query cells).
+  std::vector<std::int32_t> subset;
+  for (std::size_t k = 0; k < expected.size(); k += 5) subset.push_back(expected[k][k % 2]);
+  for (std::size_t t = 0; t < jittered.triangles.size(); t += 53) subset.push_back(static_cast<std::int32_t>(t));
+  expect_local_checks_agree(jittered, expected, subset);
+  expect_local_checks_agree(jittered, expected, {expected[0][0], expected[1][1], 17});
 
   // Strongly smoothed (no voxel frame, so no feature guard): a few real intersections.
   SurfaceMesh smoothed = *raw;
