@@ -27,6 +27,7 @@
 #include <limits>
 #include <vector>
 
+#include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
 #include "simplify/geometry.h"
 #include "triangle_distance.h"
@@ -255,6 +256,30 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
   }
   const auto nv = static_cast<std::int64_t>(used_points.size());
   const std::int64_t per_tri = options.sample_triangles ? 4 : 0;
+  // An edge's mid-point is sampled once, from the lowest-numbered triangle on the edge (bit e of
+  // owns[t]: edge (t[e], t[e+1]) is t's to sample): the same points, a third fewer queries.
+  std::vector<std::uint8_t> owns;
+  if (options.sample_triangles) {
+    const core::Csr stars = core::vertex_triangles(from);
+    owns.assign(from.triangles.size(), 0);
+    core::parallel_for_chunks(0, static_cast<std::int64_t>(from.triangles.size()), 1 << 14, options.threads,
+                              [&](std::int64_t t0, std::int64_t t1, std::int64_t) {
+                                for (std::int64_t t = t0; t < t1; ++t) {
+                                  const auto& tri = from.triangles[t];
+                                  for (int e = 0; e < 3; ++e) {
+                                    const std::int32_t p = tri[e], q = tri[(e + 1) % 3];
+                                    bool first = true;
+                                    for (std::int64_t k = stars.offsets[p]; k < stars.offsets[p + 1] && first; ++k) {
+                                      const std::int32_t u = stars.ids[k];
+                                      if (u >= t) break;  // rows are ascending
+                                      const auto& o = from.triangles[u];
+                                      first = !(o[0] == q || o[1] == q || o[2] == q);
+                                    }
+                                    if (first) owns[t] |= static_cast<std::uint8_t>(1u << e);
+                                  }
+                                }
+                              });
+  }
   const std::int64_t total = nv + per_tri * static_cast<std::int64_t>(from.triangles.size());
   if (total == 0) return 0.0;
   // Sample i: a used vertex, then per triangle its centroid and three edge mid-points.
@@ -293,6 +318,10 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
           Vec3 prev{0, 0, 0};
           double prev_d = kInf, w = 0;
           for (std::int64_t i = ch * kChunk; i < end; ++i) {
+            if (i >= nv) {  // an edge mid-point another triangle samples
+              const std::int64_t j = i - nv, s = j % 4;
+              if (s != 0 && !(owns[j / 4] >> (s - 1) & 1)) continue;
+            }
             const Vec3 q = sample(i);
             double bound2 = kInf;
             if (std::isfinite(prev_d)) {
