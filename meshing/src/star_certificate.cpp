@@ -3,6 +3,7 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -88,11 +89,57 @@ bool qualifies(const SurfaceMesh& mesh, std::int32_t v, const std::int32_t* refs
 
 }  // namespace
 
+namespace {
+
+// The stars of the marked points only, as (point, triangle) pairs gathered in one pass and sorted:
+// no table of the size of the points for a local re-check of a few triangles.
+void separated_few(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& only, std::vector<std::uint8_t>& out) {
+  const auto np = static_cast<std::int64_t>(mesh.points.size());
+  std::vector<std::pair<std::int32_t, std::int32_t>> star;  // (point, triangle), point marked
+  std::vector<std::int32_t> broken;                          // marked points of invalid triangles
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Triangle& tr = mesh.triangles[t];
+    const bool valid = tr[0] >= 0 && tr[0] < np && tr[1] >= 0 && tr[1] < np && tr[2] >= 0 && tr[2] < np &&
+                       tr[0] != tr[1] && tr[1] != tr[2] && tr[0] != tr[2];
+    for (std::int32_t a : tr) {
+      if (a < 0 || a >= np || !only[a]) continue;
+      if (valid) {
+        star.push_back({a, static_cast<std::int32_t>(t)});
+      } else {
+        broken.push_back(a);
+      }
+    }
+  }
+  std::sort(star.begin(), star.end());
+  std::sort(broken.begin(), broken.end());
+  std::vector<std::int32_t> refs;
+  for (std::size_t i = 0; i < star.size();) {
+    std::size_t j = i;
+    refs.clear();
+    for (; j < star.size() && star[j].first == star[i].first; ++j) refs.push_back(star[j].second);
+    const std::int32_t v = star[i].first;
+    if (!std::binary_search(broken.begin(), broken.end(), v)) {
+      out[v] = qualifies(mesh, v, refs.data(), static_cast<int>(refs.size())) ? 1 : 0;
+    }
+    i = j;
+  }
+}
+
+}  // namespace
+
 std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
                                           const std::vector<std::uint8_t>* only) {
   const auto np = static_cast<std::int64_t>(mesh.points.size());
   const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
   std::vector<std::uint8_t> out(static_cast<std::size_t>(np), 0);
+  if (only) {
+    std::int64_t marked = 0;
+    for (std::uint8_t m : *only) marked += m;
+    if (marked * 16 < np) {
+      separated_few(mesh, *only, out);
+      return out;
+    }
+  }
   // Stars as a vertex -> triangles table (every triangle with valid, distinct ids).
   std::vector<std::int64_t> begin(static_cast<std::size_t>(np) + 1, 0);
   std::vector<std::uint8_t> bad(static_cast<std::size_t>(np), 0);

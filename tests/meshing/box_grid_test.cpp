@@ -169,6 +169,25 @@ TEST(StarCertificate, VouchesForFansThatProjectOneToOneOnly) {
   EXPECT_EQ(std::accumulate(all.begin(), all.end(), 0), static_cast<int>(sphere.points.size()));
 }
 
+TEST(StarCertificate, MarkedPointsOnlyGiveTheSameAnswers) {
+  // A jittered sphere: some stars fold. Few marked points take the sparse path, many the table.
+  auto sphere = testing::make_sphere({0, 0, 0}, 3.0, 4);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> off(-0.12, 0.12);
+  for (Vec3& p : sphere.points)
+    for (double& x : p) x += off(rng);
+  const auto all = detail::separated_stars(sphere, 1);
+  const int n = static_cast<int>(sphere.points.size());
+  EXPECT_GT(std::accumulate(all.begin(), all.end(), 0), n / 2);
+  EXPECT_LT(std::accumulate(all.begin(), all.end(), 0), n);
+  for (const int every : {97, 3}) {
+    std::vector<std::uint8_t> only(sphere.points.size(), 0);
+    for (int v = 0; v < n; v += every) only[v] = 1;
+    const auto some = detail::separated_stars(sphere, 2, &only);
+    for (int v = 0; v < n; ++v) EXPECT_EQ(some[v], only[v] ? all[v] : 0) << "point " << v << ", every " << every;
+  }
+}
+
 std::vector<std::array<std::int32_t, 2>> with_other_broad_phase(const SurfaceMesh& mesh) {
   return detail::self_intersections_by_box_intersection(mesh, 2);
 }
