@@ -67,9 +67,10 @@ BoxGrid::BoxGrid(std::vector<FloatBox> boxes, int threads) {
   }
   for (int d = 0; d < 3; ++d)
     if (!std::isfinite(lo[d]) || !std::isfinite(hi[d])) return;
-  // Cells: at most 2^20 per axis, and a (j, k) plane of at most max(2^16, 2 n) cells (its offset
-  // table is built once per column); coarser cells where the quantile would exceed that.
-  const double plane_cap = std::max<double>(1 << 16, 2.0 * double(n));
+  // Cells: at most 2^20 per axis, and a (j, k) plane of at most max(2^16, 2 n) cells, and 2^30
+  // (its offset table is built once per column; plane indices are 32-bit); coarser cells where
+  // the quantile would exceed that.
+  const double plane_cap = std::min<double>(std::max<double>(1 << 16, 2.0 * double(n)), double(1 << 30));
   for (int attempt = 0;; ++attempt) {
     if (attempt > 64) return;
     cell_ = kMargin * small_extent;
