@@ -252,6 +252,36 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     }
   }
   merged.node_classes = mesh.node_classes;
+  // The last run gets only the points the merged triangles use (about twice the target's share,
+  // so a fifth of them at the default ratio), numbered in the same order: its per-point arrays,
+  // the 80-byte quadrics above all, were sized for every original point, and that run was the
+  // peak of the whole pipeline's memory (887 of 887 MB on the half-size atlas, 1 thread).
+  {
+    std::vector<std::int32_t> remap(static_cast<std::size_t>(np), -1);
+    for (const Triangle& t : merged.triangles)
+      for (std::int32_t v : t) remap[v] = 0;
+    std::int32_t kept = 0;
+    for (std::int64_t v = 0; v < np; ++v)
+      if (remap[v] == 0) remap[v] = kept++;
+    std::vector<Vec3> points(static_cast<std::size_t>(kept));
+    std::vector<NodeClass> classes(merged.node_classes.empty() ? 0 : static_cast<std::size_t>(kept));
+    std::vector<Quadric> quadrics(static_cast<std::size_t>(kept));
+    std::vector<double> weights(static_cast<std::size_t>(kept));
+    for (std::int64_t v = 0; v < np; ++v) {
+      const std::int32_t to = remap[v];
+      if (to < 0) continue;
+      points[to] = merged.points[v];
+      if (!classes.empty()) classes[to] = merged.node_classes[v];
+      quadrics[to] = carry.quadrics_in[v];
+      weights[to] = carry.weights_in[v];
+    }
+    for (Triangle& t : merged.triangles)
+      for (std::int32_t& v : t) v = remap[v];
+    merged.points = std::move(points);
+    merged.node_classes = std::move(classes);
+    carry.quadrics_in = std::move(quadrics);
+    carry.weights_in = std::move(weights);
+  }
 
   // The seams: one run over the merged surface, measuring against the original planes.
   SimplifyOptions o = options;

@@ -154,9 +154,9 @@ void Simplifier::classify() {
       }
     }
   }
-  if (carry_ && !carry_->quadrics_in.empty()) {
-    quadric_ = carry_->quadrics_in;
-    weight_ = carry_->weights_in;
+  if (carry_ && !carry_->quadrics_in.empty()) {  // taken: the carry does not need them again
+    quadric_ = std::move(carry_->quadrics_in);
+    weight_ = std::move(carry_->weights_in);
   }
   heap_.clear();
   heap_.reserve(edges.size() + edges.size() / 2 + 64);
