@@ -209,19 +209,11 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   // triangles have every corner in their slab, unchanged ones are in each block they reach into.
   SurfaceMesh merged;
   merged.points = mesh.points;
-  Carry carry;
-  carry.quadrics_in.resize(static_cast<std::size_t>(np));
-  carry.weights_in.resize(static_cast<std::size_t>(np), 0.0);
-  std::vector<std::uint8_t> have_quadric(static_cast<std::size_t>(np), 0);
   for (std::int64_t j = 0; j < slabs; ++j) {
     const BlockResult& r = results[static_cast<std::size_t>(j)];
     for (std::size_t v = 0; v < r.mesh.points.size(); ++v) {
       const std::int32_t g = r.carry.point_ids[v];
-      if (slab[g] != j) continue;
-      merged.points[g] = r.mesh.points[v];
-      carry.quadrics_in[g] = r.carry.quadrics_out[v];
-      carry.weights_in[g] = r.carry.weights_out[v];
-      have_quadric[g] = 1;
+      if (slab[g] == j) merged.points[g] = r.mesh.points[v];
     }
   }
   SimplifyReport report;
@@ -243,19 +235,12 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     report.rejected_intersection += r.report.rejected_intersection;
     report.max_collapse_error = std::max(report.max_collapse_error, r.report.max_collapse_error);
   }
-  results.clear();
-  // Every point a merged triangle uses lies in some slab and got its block's quadric; a point no
-  // block kept (removed) is used by no triangle and dropped by the last run's compaction.
-  for (const Triangle& t : merged.triangles) {
-    for (std::int32_t v : t) {
-      if (!have_quadric[v]) return InternalError("simplify_surface: block merge lost a vertex's quadric");
-    }
-  }
-  merged.node_classes = mesh.node_classes;
   // The last run gets only the points the merged triangles use (about twice the target's share,
-  // so a fifth of them at the default ratio), numbered in the same order: its per-point arrays,
-  // the 80-byte quadrics above all, were sized for every original point, and that run was the
-  // peak of the whole pipeline's memory (887 of 887 MB on the half-size atlas, 1 thread).
+  // so a fifth of them at the default ratio), numbered in the same order, with their carried
+  // quadrics. Its per-point arrays, the 80-byte quadrics above all, were sized for every original
+  // point, and that run was the peak of the whole pipeline's memory (887 MB on the half-size
+  // atlas, 1 thread; 653 MB with this compaction after the merge, 4.15 -> 3.24 GB on the atlas).
+  Carry carry;
   {
     std::vector<std::int32_t> remap(static_cast<std::size_t>(np), -1);
     for (const Triangle& t : merged.triangles)
@@ -264,24 +249,39 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     for (std::int64_t v = 0; v < np; ++v)
       if (remap[v] == 0) remap[v] = kept++;
     std::vector<Vec3> points(static_cast<std::size_t>(kept));
-    std::vector<NodeClass> classes(merged.node_classes.empty() ? 0 : static_cast<std::size_t>(kept));
-    std::vector<Quadric> quadrics(static_cast<std::size_t>(kept));
-    std::vector<double> weights(static_cast<std::size_t>(kept));
+    std::vector<NodeClass> classes(mesh.node_classes.empty() ? 0 : static_cast<std::size_t>(kept));
     for (std::int64_t v = 0; v < np; ++v) {
       const std::int32_t to = remap[v];
       if (to < 0) continue;
       points[to] = merged.points[v];
-      if (!classes.empty()) classes[to] = merged.node_classes[v];
-      quadrics[to] = carry.quadrics_in[v];
-      weights[to] = carry.weights_in[v];
+      if (!classes.empty()) classes[to] = mesh.node_classes[v];
+    }
+    carry.quadrics_in.resize(static_cast<std::size_t>(kept));
+    carry.weights_in.resize(static_cast<std::size_t>(kept), 0.0);
+    std::vector<std::uint8_t> have_quadric(static_cast<std::size_t>(kept), 0);
+    for (std::int64_t j = 0; j < slabs; ++j) {
+      BlockResult& r = results[static_cast<std::size_t>(j)];
+      for (std::size_t v = 0; v < r.mesh.points.size(); ++v) {
+        const std::int32_t g = r.carry.point_ids[v];
+        const std::int32_t to = remap[g];
+        if (slab[g] != j || to < 0) continue;
+        carry.quadrics_in[to] = r.carry.quadrics_out[v];
+        carry.weights_in[to] = r.carry.weights_out[v];
+        have_quadric[to] = 1;
+      }
+      r = BlockResult{};  // each slab's result is freed once merged
+    }
+    // Every point a merged triangle uses lies in some slab and got its block's quadric; a point
+    // no block kept (removed) is used by no triangle and was dropped above.
+    if (std::find(have_quadric.begin(), have_quadric.end(), 0) != have_quadric.end()) {
+      return InternalError("simplify_surface: block merge lost a vertex's quadric");
     }
     for (Triangle& t : merged.triangles)
       for (std::int32_t& v : t) v = remap[v];
     merged.points = std::move(points);
     merged.node_classes = std::move(classes);
-    carry.quadrics_in = std::move(quadrics);
-    carry.weights_in = std::move(weights);
   }
+  results.clear();
 
   // The seams: one run over the merged surface, measuring against the original planes.
   SimplifyOptions o = options;
