@@ -238,8 +238,9 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   // The last run gets only the points the merged triangles use (about twice the target's share,
   // so a fifth of them at the default ratio), numbered in the same order, with their carried
   // quadrics. Its per-point arrays, the 80-byte quadrics above all, were sized for every original
-  // point, and that run was the peak of the whole pipeline's memory (887 MB on the half-size
-  // atlas, 1 thread; 653 MB with this compaction after the merge, 4.15 -> 3.24 GB on the atlas).
+  // point, and that run was the peak of the whole pipeline's memory. With this compaction (and
+  // each slab's result freed once merged) the peak went 887 -> 573 MB on the half-size atlas
+  // phantom (1 thread) and 4.15 -> 3.12 GB on the atlas phantom.
   Carry carry;
   {
     std::vector<std::int32_t> remap(static_cast<std::size_t>(np), -1);
