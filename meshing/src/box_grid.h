@@ -1,5 +1,5 @@
 // Internal to meshing: every pair of overlapping axis-aligned boxes, found in a uniform grid of
-// "home" cells. The global self-intersection check uses it as its broad phase.
+// "home" cells: the broad phase of the global self-intersection check and of the local re-checks.
 //
 // Each box is filed under the cell that holds its lower corner. The cell size c is a little more
 // than a high quantile (99%) of the boxes' extents. Two boxes of extent under c/1.01 that overlap
