@@ -48,9 +48,20 @@ std::map<Label, double> enclosed_volume_per_label(const SurfaceMesh& mesh) {
 
 namespace {
 
+// One more open edge of label_of(entry) for each run of equal entries of odd length in the
+// sorted `entries` (an edge a label's triangles hold an odd number of times).
+template <class Entry, class LabelOf>
+void count_odd_runs(const std::vector<Entry>& entries, LabelOf&& label_of, std::map<Label, std::int64_t>& open) {
+  for (std::size_t i = 0; i < entries.size();) {
+    std::size_t j = i + 1;
+    while (j < entries.size() && entries[j] == entries[i]) ++j;
+    if ((j - i) % 2 == 1) ++open[label_of(entries[i])];
+    i = j;
+  }
+}
+
 // open_edges_per_label for any vertex ids: every (label, edge) of every triangle, sorted.
 std::map<Label, std::int64_t> open_edges_by_sorting(const SurfaceMesh& mesh) {
-
   struct Entry {
     Label label;
     std::int32_t a, b;
@@ -77,12 +88,7 @@ std::map<Label, std::int64_t> open_edges_by_sorting(const SurfaceMesh& mesh) {
     }
   }
   std::sort(entries.begin(), entries.end());
-  for (std::size_t i = 0; i < entries.size();) {
-    std::size_t j = i + 1;
-    while (j < entries.size() && entries[j] == entries[i]) ++j;
-    if ((j - i) % 2 == 1) ++open[entries[i].label];
-    i = j;
-  }
+  count_odd_runs(entries, [](const Entry& e) { return e.label; }, open);
   return open;
 }
 
@@ -128,12 +134,7 @@ std::map<Label, std::int64_t> open_edges_per_label(const SurfaceMesh& mesh) {
         }
       }
       std::sort(entries.begin(), entries.end());
-      for (std::size_t i = 0; i < entries.size();) {
-        std::size_t j = i + 1;
-        while (j < entries.size() && entries[j] == entries[i]) ++j;
-        if ((j - i) % 2 == 1) ++out[entries[i].second];
-        i = j;
-      }
+      count_odd_runs(entries, [](const std::pair<std::int32_t, Label>& e) { return e.second; }, out);
     }
   });
   for (const auto& f : found)

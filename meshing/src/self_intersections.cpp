@@ -414,6 +414,18 @@ std::vector<TriBox> near_boxes(const SurfaceMesh& mesh, const TriBox& clip, cons
   return boxes;
 }
 
+// The pairs found per chunk, in one sorted list without repeats.
+std::vector<Pair> merged_pairs(const std::vector<std::vector<Pair>>& found) {
+  std::vector<Pair> pairs;
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  pairs.reserve(total);
+  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
 // All intersecting pairs between `queries` and `targets` (self: the two are the same list and
 // each unordered pair is wanted once), sorted, as {min, max}.
 std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<TriBox>& queries,
@@ -473,14 +485,7 @@ std::vector<Pair> intersecting_pairs(const SurfaceMesh& mesh, const std::vector<
           }
         }
       });
-  std::vector<Pair> pairs;
-  std::size_t total = 0;
-  for (const auto& f : found) total += f.size();
-  pairs.reserve(total);
-  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  return pairs;
+  return merged_pairs(found);
 }
 
 // Does some vertex of `a` with a separated star (star_certificate.h) also belong to `b`? Then
@@ -524,11 +529,7 @@ std::vector<Pair> pairs_with_queries(const SurfaceMesh& mesh, const std::vector<
         if (triangles_intersect(mesh, a, b)) out.push_back({std::min(a, b), std::max(a, b)});
       });
     });
-    std::vector<Pair> pairs;
-    for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
-    std::sort(pairs.begin(), pairs.end());
-    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-    return pairs;
+    return merged_pairs(found);
   }
   const std::int64_t big0 = grid.positions() - grid.big_boxes();
   constexpr std::int64_t kBruteForceBig = 1 << 20;  // query x big box tests done one by one
@@ -554,17 +555,12 @@ std::vector<Pair> pairs_with_queries(const SurfaceMesh& mesh, const std::vector<
       }
     }
   });
-  std::vector<Pair> pairs;
-  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
   if (!brute_big) {
     std::vector<TriBox> big;
     for (std::int64_t g = big0; g < grid.positions(); ++g) big.push_back(targets[grid.box_of(g)]);
-    const auto more = intersecting_pairs(mesh, queries, big, /*self=*/false, threads);
-    pairs.insert(pairs.end(), more.begin(), more.end());
+    found.push_back(intersecting_pairs(mesh, queries, big, /*self=*/false, threads));
   }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  return pairs;
+  return merged_pairs(found);
 }
 
 }  // namespace
@@ -653,11 +649,7 @@ std::vector<std::array<std::int32_t, 2>> find_self_intersections(const SurfaceMe
       if (triangles_intersect(mesh, A.tri, B.tri)) out.push_back({std::min(A.tri, B.tri), std::max(A.tri, B.tri)});
     });
   });
-  std::vector<Pair> pairs;
-  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  return pairs;
+  return merged_pairs(found);
 }
 
 std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 
+#include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
 
 namespace labelmesh::meshing::detail {
@@ -91,36 +92,22 @@ bool qualifies(const SurfaceMesh& mesh, std::int32_t v, const std::int32_t* refs
 
 namespace {
 
-// The stars of the marked points only, as (point, triangle) pairs gathered in one pass and sorted:
-// no table of the size of the points for a local re-check of a few triangles.
+// The stars of the marked points only, as (point, triangle) pairs gathered in one pass and sorted
+// (a triangle listed once per corner, as core::vertex_triangles does): no table of the size of
+// the points for a local re-check of a few triangles.
 void separated_few(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& only, std::vector<std::uint8_t>& out) {
-  const auto np = static_cast<std::int64_t>(mesh.points.size());
   std::vector<std::pair<std::int32_t, std::int32_t>> star;  // (point, triangle), point marked
-  std::vector<std::int32_t> broken;                          // marked points of invalid triangles
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const Triangle& tr = mesh.triangles[t];
-    const bool valid = tr[0] >= 0 && tr[0] < np && tr[1] >= 0 && tr[1] < np && tr[2] >= 0 && tr[2] < np &&
-                       tr[0] != tr[1] && tr[1] != tr[2] && tr[0] != tr[2];
-    for (std::int32_t a : tr) {
-      if (a < 0 || a >= np || !only[a]) continue;
-      if (valid) {
-        star.push_back({a, static_cast<std::int32_t>(t)});
-      } else {
-        broken.push_back(a);
-      }
-    }
-  }
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (std::int32_t a : mesh.triangles[t])
+      if (only[a]) star.push_back({a, static_cast<std::int32_t>(t)});
   std::sort(star.begin(), star.end());
-  std::sort(broken.begin(), broken.end());
   std::vector<std::int32_t> refs;
   for (std::size_t i = 0; i < star.size();) {
     std::size_t j = i;
     refs.clear();
     for (; j < star.size() && star[j].first == star[i].first; ++j) refs.push_back(star[j].second);
     const std::int32_t v = star[i].first;
-    if (!std::binary_search(broken.begin(), broken.end(), v)) {
-      out[v] = qualifies(mesh, v, refs.data(), static_cast<int>(refs.size())) ? 1 : 0;
-    }
+    out[v] = qualifies(mesh, v, refs.data(), static_cast<int>(refs.size())) ? 1 : 0;
     i = j;
   }
 }
@@ -130,8 +117,14 @@ void separated_few(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& onl
 std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
                                           const std::vector<std::uint8_t>* only) {
   const auto np = static_cast<std::int64_t>(mesh.points.size());
-  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
   std::vector<std::uint8_t> out(static_cast<std::size_t>(np), 0);
+  // A mesh with an id out of range (validation reads other tools' meshes) gets no certificates:
+  // every pair then takes the exact test. A triangle with a repeated corner needs no such care:
+  // one of its points projects onto the centre or repeats in the ring, and the orientation test
+  // of that triangle fails.
+  for (const Triangle& t : mesh.triangles)
+    for (std::int32_t a : t)
+      if (a < 0 || a >= np) return out;
   if (only) {
     std::int64_t marked = 0;
     for (std::uint8_t m : *only) marked += m;
@@ -140,39 +133,12 @@ std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
       return out;
     }
   }
-  // Stars as a vertex -> triangles table (every triangle with valid, distinct ids).
-  std::vector<std::int64_t> begin(static_cast<std::size_t>(np) + 1, 0);
-  std::vector<std::uint8_t> bad(static_cast<std::size_t>(np), 0);
-  auto valid = [&](const Triangle& t) {
-    for (std::int32_t a : t)
-      if (a < 0 || a >= np) return false;
-    return t[0] != t[1] && t[1] != t[2] && t[0] != t[2];
-  };
-  for (const Triangle& t : mesh.triangles) {
-    if (!valid(t)) {  // a vertex of a broken triangle is not vouched for
-      for (std::int32_t a : t)
-        if (a >= 0 && a < np) bad[a] = 1;
-      continue;
-    }
-    for (std::int32_t a : t)
-      if (!only || (*only)[a]) ++begin[a + 1];
-  }
-  for (std::int64_t v = 0; v < np; ++v) begin[v + 1] += begin[v];
-  std::vector<std::int32_t> refs(static_cast<std::size_t>(begin[np]));
-  {
-    std::vector<std::int64_t> fill(begin.begin(), begin.end() - 1);
-    for (std::int64_t t = 0; t < nt; ++t) {
-      const Triangle& tr = mesh.triangles[t];
-      if (!valid(tr)) continue;
-      for (std::int32_t a : tr)
-        if (!only || (*only)[a]) refs[fill[a]++] = static_cast<std::int32_t>(t);
-    }
-  }
+  const core::Csr stars = core::vertex_triangles(mesh);
   core::parallel_for_chunks(0, np, 1 << 14, threads, [&](std::int64_t v0, std::int64_t v1, std::int64_t) {
     for (std::int64_t v = v0; v < v1; ++v) {
-      if (bad[v] || (only && !(*only)[v])) continue;
-      out[v] = qualifies(mesh, static_cast<std::int32_t>(v), refs.data() + begin[v],
-                         static_cast<int>(begin[v + 1] - begin[v]))
+      if (only && !(*only)[v]) continue;
+      out[v] = qualifies(mesh, static_cast<std::int32_t>(v), stars.ids.data() + stars.offsets[v],
+                         static_cast<int>(stars.offsets[v + 1] - stars.offsets[v]))
                    ? 1
                    : 0;
     }

@@ -19,7 +19,8 @@
 namespace labelmesh::meshing::detail {
 
 // Per point: 1 when its star qualifies (see above), else 0. With `only`, just the points marked
-// there are examined (the rest get 0). threads: 0 = the current arena's.
+// there are examined (the rest get 0). All 0 when a triangle has an id out of range.
+// threads: 0 = the current arena's.
 std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
                                           const std::vector<std::uint8_t>* only = nullptr);
 

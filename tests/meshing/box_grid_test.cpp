@@ -163,6 +163,17 @@ TEST(StarCertificate, VouchesForFansThatProjectOneToOneOnly) {
   three.triangles.push_back({0, 1, 7});
   three.labels.push_back({2, 0});
   EXPECT_EQ(detail::separated_stars(three, 1)[0], 0);
+  // A triangle with a repeated corner in the star: not vouched for.
+  auto repeated = fan(ring_at({0, 60, 120, 180, 240, 300}));
+  repeated.triangles.push_back({0, 0, 3});
+  repeated.labels.push_back({1, 0});
+  EXPECT_EQ(detail::separated_stars(repeated, 1)[0], 0);
+  // An id out of range anywhere: no certificates at all (every pair gets the exact test).
+  auto out_of_range = fan(ring_at({0, 60, 120, 180, 240, 300}));
+  out_of_range.triangles.push_back({1, 2, 99});
+  out_of_range.labels.push_back({1, 0});
+  const auto none = detail::separated_stars(out_of_range, 1);
+  EXPECT_EQ(std::accumulate(none.begin(), none.end(), 0), 0);
   // The closed sphere: every star qualifies.
   const auto sphere = testing::make_sphere({1, 2, 3}, 4.0, 3);
   const auto all = detail::separated_stars(sphere, 2);

@@ -34,6 +34,23 @@ Vec3 cross(const Vec3& a, const Vec3& b) {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Face f of a tet is the one opposite vertex f, in this order (outward for a positive tet).
+constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+// The unit outward normal of face f; `length` gets the cross product's length (twice the area).
+Vec3 unit_face_normal(const Vec3 (&p)[4], int f, double* length = nullptr) {
+  Vec3 n = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
+  const double len = std::sqrt(dot(n, n));
+  if (length) *length = len;
+  for (double& x : n) x /= len;
+  return n;
+}
+
+// The dihedral angle at the edge between faces with unit normals n and m (degrees).
+double dihedral_deg(const Vec3& n, const Vec3& m) {
+  return 180.0 - std::acos(std::clamp(dot(n, m), -1.0, 1.0)) * 180.0 / kPi;
+}
+
 }  // namespace
 
 TetMeasures measure_tets(const TetMesh& mesh) {
@@ -46,45 +63,17 @@ TetMeasures measure_tets(const TetMesh& mesh) {
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     const Tet& tet = mesh.tets[t];
     const Label label = t < mesh.labels.size() ? mesh.labels[t] : 0;
-    const Vec3& p0 = mesh.points[tet[0]];
-    const Vec3 a = sub(mesh.points[tet[1]], p0), b = sub(mesh.points[tet[2]], p0),
-               c = sub(mesh.points[tet[3]], p0);
-    const double det = dot(a, cross(b, c));
-    const double volume = det / 6.0;
+    const TetShape s = tet_shape(mesh.points[tet[0]], mesh.points[tet[1]], mesh.points[tet[2]], mesh.points[tet[3]]);
     ++m.count_per_label[label];
-    m.volume_per_label[label] += volume;
-    if (!(volume > 0)) {
+    m.volume_per_label[label] += s.volume;
+    if (!(s.volume > 0)) {
       ++m.inverted;
       continue;
     }
     any = true;
-    // Outward normals of the faces opposite each vertex (positive orientation assumed).
-    const Vec3 p[4] = {p0, mesh.points[tet[1]], mesh.points[tet[2]], mesh.points[tet[3]]};
-    static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-    Vec3 n[4];
-    for (int f = 0; f < 4; ++f) {
-      n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
-      const double len = std::sqrt(dot(n[f], n[f]));
-      for (double& x : n[f]) x /= len;
-    }
-    for (int f = 0; f < 4; ++f)
-      for (int g = f + 1; g < 4; ++g) {
-        const double cosine = std::clamp(dot(n[f], n[g]), -1.0, 1.0);
-        const double dihedral = 180.0 - std::acos(cosine) * 180.0 / kPi;
-        min_dihedral = std::min(min_dihedral, dihedral);
-        max_dihedral = std::max(max_dihedral, dihedral);
-      }
-    const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
-    const Vec3 bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
-    const Vec3 r{la * bc[0] + lb * ca[0] + lc * ab[0], la * bc[1] + lb * ca[1] + lc * ab[1],
-                 la * bc[2] + lb * ca[2] + lc * ab[2]};
-    const double circumradius = std::sqrt(dot(r, r)) / (2.0 * det);
-    double shortest2 = std::min({la, lb, lc});
-    for (const auto& [i, j] : {std::pair{1, 2}, std::pair{1, 3}, std::pair{2, 3}}) {
-      const Vec3 e = sub(p[i], p[j]);
-      shortest2 = std::min(shortest2, dot(e, e));
-    }
-    max_ratio = std::max(max_ratio, circumradius / std::sqrt(shortest2));
+    min_dihedral = std::min(min_dihedral, s.min_dihedral_deg);
+    max_dihedral = std::max(max_dihedral, s.max_dihedral_deg);
+    max_ratio = std::max(max_ratio, s.radius_edge);
   }
   if (any) {
     m.min_dihedral_deg = min_dihedral;
@@ -125,20 +114,20 @@ TetShape tet_shape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p
     s.radius_edge = s.aspect_ratio = std::numeric_limits<double>::infinity();
     return s;
   }
-  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
   Vec3 n[4];
   double area_sum = 0;
   for (int f = 0; f < 4; ++f) {
-    n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
-    const double len = std::sqrt(dot(n[f], n[f]));
+    double len = 0;
+    n[f] = unit_face_normal(p, f, &len);
     area_sum += 0.5 * len;
-    for (double& x : n[f]) x /= len;
   }
   s.min_dihedral_deg = 180;
   s.max_dihedral_deg = 0;
+  int e = 0;
   for (int f = 0; f < 4; ++f)
     for (int g = f + 1; g < 4; ++g) {
-      const double d = 180.0 - std::acos(std::clamp(dot(n[f], n[g]), -1.0, 1.0)) * 180.0 / kPi;
+      const double d = dihedral_deg(n[f], n[g]);
+      s.dihedral_deg[e++] = d;
       s.min_dihedral_deg = std::min(s.min_dihedral_deg, d);
       s.max_dihedral_deg = std::max(s.max_dihedral_deg, d);
     }
@@ -185,8 +174,6 @@ struct KeyHash {
     return h * 1000003u ^ static_cast<std::uint32_t>(k[2]);
   }
 };
-
-constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 // One chunk's share of the per-label figures and bad tets (merged in chunk order).
 struct Partial {
@@ -283,15 +270,7 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
       lq.min_scaled_jacobian = std::min(lq.min_scaled_jacobian, s.scaled_jacobian);
       // All six dihedral angles into the histogram.
       if (s.volume > 0) {
-        Vec3 n[4];
-        for (int f = 0; f < 4; ++f) {
-          n[f] = cross(sub(p[kFace[f][1]], p[kFace[f][0]]), sub(p[kFace[f][2]], p[kFace[f][0]]));
-          const double len = std::sqrt(dot(n[f], n[f]));
-          for (double& x : n[f]) x /= len;
-        }
-        for (int f = 0; f < 4; ++f)
-          for (int g = f + 1; g < 4; ++g)
-            ++lq.dihedral_histogram[bin_of(q.dihedral_bins_deg, 180.0 - std::acos(std::clamp(dot(n[f], n[g]), -1.0, 1.0)) * 180.0 / kPi)];
+        for (const double d : s.dihedral_deg) ++lq.dihedral_histogram[bin_of(q.dihedral_bins_deg, d)];
       } else {
         lq.dihedral_histogram[0] += 6;
       }
@@ -377,13 +356,7 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
         int f = -1, g = -1;
         for (int i = 0; i < 4; ++i)
           if (on[i]) (f < 0 ? f : g) = i;
-        auto normal = [&](int face) {
-          Vec3 n = cross(sub(p[kFace[face][1]], p[kFace[face][0]]), sub(p[kFace[face][2]], p[kFace[face][0]]));
-          const double len = std::sqrt(dot(n, n));
-          for (double& x : n) x /= len;
-          return n;
-        };
-        const double wedge = 180.0 - std::acos(std::clamp(dot(normal(f), normal(g)), -1.0, 1.0)) * 180.0 / kPi;
+        const double wedge = dihedral_deg(unit_face_normal(p, f), unit_face_normal(p, g));
         // A narrow wedge bounds every tet in it; a wide one only this tet, which an interior point
         // on the wedge would split (the sliver pass tries that, around the tet's inner edges).
         if (wedge < options.min_dihedral_deg)

@@ -2,6 +2,8 @@
 // radius-edge ratio, aspect ratio, scaled Jacobian, inverted tets; the FE quality report.
 #pragma once
 
+#include <array>
+
 #include <cstdint>
 #include <map>
 #include <string>
@@ -35,6 +37,9 @@ TetMeasures measure_tets(const TetMesh& tets);
 struct TetShape {
   double volume = 0;  // mm^3, signed
   double min_dihedral_deg = 0, max_dihedral_deg = 0;
+  // All six, at the edges between faces (f, g) = (0,1) (0,2) (0,3) (1,2) (1,3) (2,3), face f
+  // opposite vertex f; zeros for a tet of non-positive volume.
+  std::array<double, 6> dihedral_deg{};
   double radius_edge = 0, aspect_ratio = 0, scaled_jacobian = 0;
   double min_edge = 0, max_edge = 0;  // mm
 };
