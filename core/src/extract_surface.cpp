@@ -42,41 +42,11 @@
 
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
+#include "face_connectivity.h"
 
 namespace labelmesh::core {
 
 namespace {
-
-// connected8[mask]: the voxels in `mask` (bit = dx + 2 dy + 4 dz of a 2x2x2 block) form one
-// face-connected set.
-struct ConnectivityTable {
-  std::array<bool, 256> connected{};
-  ConnectivityTable() {
-    for (int mask = 1; mask < 256; ++mask) {
-      int first = 0;
-      while (!(mask & (1 << first))) ++first;
-      int reached = 1 << first, frontier = reached;
-      while (frontier) {
-        int next = 0;
-        for (int b = 0; b < 8; ++b) {
-          if (!(frontier & (1 << b))) continue;
-          for (int axis = 0; axis < 3; ++axis) {
-            const int n = b ^ (1 << axis);
-            if ((mask & (1 << n)) && !(reached & (1 << n))) next |= 1 << n;
-          }
-        }
-        reached |= next;
-        frontier = next;
-      }
-      connected[mask] = reached == mask;
-    }
-  }
-};
-
-const ConnectivityTable& connectivity() {
-  static const ConnectivityTable table;
-  return table;
-}
 
 // What one cell layer (slab) k produces on its own: its distinct vertices in order of first use,
 // each as its place in the vertex plane of doubled z = 2k + plane (plane 0, 1 or 2), and its
@@ -267,7 +237,7 @@ class Extractor {
       if (block[b] == 0) has_zero = true;
       int mask = 0;
       for (int c = b; c < 8; ++c) mask |= (block[c] == block[b]) << c;
-      if (!connectivity().connected[mask]) frozen = true;
+      if (!detail::face_connectivity().connected[mask]) frozen = true;
     }
     // A voxel corner on a voxel edge along which regions touch only diagonally is frozen with the
     // edge's mid-point, so the whole contact edge stays put.
