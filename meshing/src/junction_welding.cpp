@@ -1,7 +1,8 @@
 // Welding of coincident junction vertices (see junction_welding.h).
 //
 // 1. Junction vertices (three or more labels in their star) closer than max_distance, not
-//    joined by an edge (close_pairs.h) and sharing two labels make the pairs.
+//    joined by an edge (close_pairs.h) and sharing two labels make the pairs; so do the end
+//    points of edges shorter than collapse_edges_shorter (their triangles vanish in step 3).
 // 2. Pairs are merged transitively into clusters (each welds to one vertex: its lowest id), and
 //    clusters that are mesh neighbours into groups (a whole strip: a patch between two curves
 //    only folds shut when all its rim pairs weld at once).
@@ -48,8 +49,8 @@ int parity(const Triangle& t) {
 
 class Welder {
  public:
-  Welder(SurfaceMesh& mesh, double eps, std::vector<Vec3>* companion)
-      : m_(mesh), eps_(eps), companion_(companion), stars_(mesh) {}
+  Welder(SurfaceMesh& mesh, double eps, double short_edge, std::vector<Vec3>* companion)
+      : m_(mesh), eps_(eps), short_edge_(short_edge), companion_(companion), stars_(mesh) {}
 
   JunctionWeldReport run() {
     find_pairs();
@@ -104,6 +105,22 @@ class Welder {
       junction.push_back(v);
       labels_of[v] = labels;
     }
+    if (short_edge_ > 0) {
+      for (std::size_t t = 0; t < m_.triangles.size(); ++t) {
+        const Triangle& tr = m_.triangles[t];
+        for (int c = 0; c < 3; ++c) {
+          const std::int32_t a = tr[c], b = tr[(c + 1) % 3];
+          const Vec3 &p = m_.points[a], &q = m_.points[b];
+          if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < short_edge_) {
+            pairs_.emplace_back(std::min(a, b), std::max(a, b));
+          }
+        }
+      }
+      std::sort(pairs_.begin(), pairs_.end());
+      pairs_.erase(std::unique(pairs_.begin(), pairs_.end()), pairs_.end());
+      report_.short_edges_found = static_cast<std::int64_t>(pairs_.size());
+    }
+    if (!(eps_ > 0)) return;
     std::vector<Label> common;
     for (const auto& [v, w] : detail::close_vertex_pairs(m_, stars_, eps_, junction)) {
       const auto& lv = labels_of[v];
@@ -136,13 +153,26 @@ class Welder {
     };
     // Replace ids.
     std::vector<std::int32_t> reps;
+    std::int64_t collapsed = 0;
+    collapsed_corners_.clear();
     for (std::int32_t t : affected_) {
       Triangle& tr = m_.triangles[t];
+      bool short_edge = false;  // one of the short edges to collapse: the triangle vanishes
+      for (int c = 0; c < 3 && short_edge_ > 0; ++c) {
+        const Vec3 &p = m_.points[tr[c]], &q = m_.points[tr[(c + 1) % 3]];
+        short_edge = short_edge || std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < short_edge_;
+      }
       for (auto& v : tr) {
         const std::int32_t r = clusters.find(v);
         if (r != v && std::binary_search(members_.begin(), members_.end(), v)) v = r;
       }
-      if (tr[0] == tr[1] || tr[1] == tr[2] || tr[0] == tr[2]) return restore();
+      if (tr[0] == tr[1] || tr[1] == tr[2] || tr[0] == tr[2]) {
+        if (!short_edge) return restore();
+        stars_.alive[t] = 0;
+        ++collapsed;
+        // Its other corner's edges to the welded ends merge: checked below with the rest.
+        collapsed_corners_.insert(collapsed_corners_.end(), tr.begin(), tr.end());
+      }
     }
     for (std::int32_t v : vs) reps.push_back(clusters.find(v));
     std::sort(reps.begin(), reps.end());
@@ -157,6 +187,7 @@ class Welder {
     };
     std::vector<Key> keys;
     for (std::int32_t t : affected_) {
+      if (!stars_.alive[t]) continue;  // collapsed
       auto s = m_.triangles[t];
       std::sort(s.begin(), s.end());
       keys.push_back({s, t});
@@ -165,6 +196,7 @@ class Welder {
       return a.sorted < b.sorted || (a.sorted == b.sorted && a.tri < b.tri);
     });
     std::vector<std::int32_t> touched = reps;
+    touched.insert(touched.end(), collapsed_corners_.begin(), collapsed_corners_.end());
     std::int64_t cancelled = 0;
     for (std::size_t i = 0; i < keys.size();) {
       std::size_t j = i;
@@ -205,6 +237,7 @@ class Welder {
     report_.vertices_welded += static_cast<std::int64_t>(vs.size() - reps.size());
     changed_.insert(changed_.end(), touched.begin(), touched.end());
     report_.triangles_cancelled += cancelled;
+    report_.triangles_collapsed += collapsed;
     return true;
   }
 
@@ -274,12 +307,12 @@ class Welder {
   }
 
   SurfaceMesh& m_;
-  const double eps_;
+  const double eps_, short_edge_;
   std::vector<Vec3>* companion_;
   LiveStars stars_;
   JunctionWeldReport report_;
   std::vector<std::pair<std::int32_t, std::int32_t>> pairs_;
-  std::vector<std::int32_t> star_, affected_, members_, changed_;
+  std::vector<std::int32_t> star_, affected_, members_, changed_, collapsed_corners_;
   std::vector<Triangle> saved_;
   std::vector<std::tuple<std::int32_t, Label, int>> ends_;
 };
@@ -288,8 +321,9 @@ class Welder {
 
 StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const JunctionWeldOptions& options,
                                                   std::vector<Vec3>* companion) {
-  if (!(options.max_distance > 0))
-    return InvalidArgument("weld_junction_curves: max_distance must be > 0");
+  if (!(options.max_distance >= 0) || !(options.collapse_edges_shorter >= 0) ||
+      !(options.max_distance > 0 || options.collapse_edges_shorter > 0))
+    return InvalidArgument("weld_junction_curves: max_distance or collapse_edges_shorter must be > 0, neither negative");
   if (mesh.labels.size() != mesh.triangles.size())
     return InvalidArgument("weld_junction_curves: one label pair per triangle expected");
   if (!mesh.node_classes.empty() && mesh.node_classes.size() != mesh.points.size())
@@ -300,7 +334,7 @@ StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const Junct
   for (const Triangle& t : mesh.triangles)
     for (std::int32_t v : t)
       if (v < 0 || v >= n) return InvalidArgument("weld_junction_curves: a triangle references a missing vertex");
-  Welder welder(mesh, options.max_distance, companion);
+  Welder welder(mesh, options.max_distance, options.collapse_edges_shorter, companion);
   return welder.run();
 }
 

@@ -24,15 +24,34 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
   const detail::LiveStars stars(mesh);
   std::vector<std::int32_t> all(mesh.points.size());
   std::iota(all.begin(), all.end(), 0);
-  const auto pairs = detail::close_vertex_pairs(mesh, stars, options.min_distance, all);
-  report.pairs_found = static_cast<std::int64_t>(pairs.size());
-  if (pairs.empty()) return report;
   const auto dist = [&](std::int32_t a, std::int32_t b) {
     const Vec3 &p = mesh.points[a], &q = mesh.points[b];
     return std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
   };
-  report.closest_before_mm = options.min_distance;
-  for (const auto& [a, b] : pairs) report.closest_before_mm = std::min(report.closest_before_mm, dist(a, b));
+  const auto unconnected = detail::close_vertex_pairs(mesh, stars, options.min_distance, all);
+  report.pairs_found = static_cast<std::int64_t>(unconnected.size());
+  if (!unconnected.empty()) report.closest_before_mm = options.min_distance;
+  for (const auto& [a, b] : unconnected) report.closest_before_mm = std::min(report.closest_before_mm, dist(a, b));
+  // Each pair with the distance it is to reach: the unconnected pairs, then the short edges.
+  std::vector<std::pair<std::pair<std::int32_t, std::int32_t>, double>> pairs;
+  for (const auto& pr : unconnected) pairs.push_back({pr, options.min_distance});
+  if (options.min_edge_length > 0) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> edges;
+    for (const Triangle& t : mesh.triangles)
+      for (int c = 0; c < 3; ++c) {
+        const std::int32_t a = std::min(t[c], t[(c + 1) % 3]), b = std::max(t[c], t[(c + 1) % 3]);
+        if (dist(a, b) < options.min_edge_length) edges.emplace_back(a, b);
+      }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    report.short_edges_found = static_cast<std::int64_t>(edges.size());
+    if (!edges.empty()) report.shortest_edge_before_mm = options.min_edge_length;
+    for (const auto& [a, b] : edges) {
+      report.shortest_edge_before_mm = std::min(report.shortest_edge_before_mm, dist(a, b));
+      pairs.push_back({{a, b}, options.min_edge_length});
+    }
+  }
+  if (pairs.empty()) return report;
 
   const auto frozen = [&](std::int32_t v) {
     return !mesh.node_classes.empty() && mesh.node_classes[v] == NodeClass::kFrozen;
@@ -54,8 +73,9 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
   };
   std::vector<std::pair<std::int32_t, Vec3>> moved;  // vertex, position before
   std::vector<std::uint8_t> was_moved(mesh.points.size(), 0);
-  for (const auto& [a, b] : pairs) {
-    if (dist(a, b) >= options.min_distance) continue;  // an earlier move separated them
+  for (const auto& [pr, target] : pairs) {
+    const auto [a, b] = pr;
+    if (dist(a, b) >= target) continue;  // an earlier move separated them
     const Vec3 pa = mesh.points[a], pb = mesh.points[b];
     const Vec3 ca = frozen(a) ? pa : ring_centre(a), cb = frozen(b) ? pb : ring_centre(b);
     bool done = false;
@@ -64,7 +84,7 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
         mesh.points[a][d] = pa[d] + s * (ca[d] - pa[d]);
         mesh.points[b][d] = pb[d] + s * (cb[d] - pb[d]);
       }
-      if (dist(a, b) >= options.min_distance) {
+      if (dist(a, b) >= target) {
         done = true;
         break;
       }
@@ -128,11 +148,13 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
     }
     moved.swap(kept);
   }
-  for (const auto& [a, b] : pairs) {
-    if (dist(a, b) >= options.min_distance) {
-      ++report.pairs_separated;
-    } else {
-      ++report.pairs_left;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const auto& [pr, target] = pairs[i];
+    const bool apart = dist(pr.first, pr.second) >= target;
+    if (i < unconnected.size()) {
+      ++(apart ? report.pairs_separated : report.pairs_left);
+    } else if (apart) {
+      ++report.short_edges_lengthened;
     }
   }
   return report;

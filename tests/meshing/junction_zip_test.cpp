@@ -105,6 +105,89 @@ TEST(JunctionWelding, LeavesTwoLabelSurfacesAlone) {
   EXPECT_EQ(m.triangles, tris);
 }
 
+// Two voxels side by side (labels 1 and 2), raw surface, with one vertex of their junction curve
+// slid along the curve to within 1e-7 mm of its neighbour there: every triangle stays in its
+// plane, and the edge between the two is the only one that short.
+struct ShortJunctionEdge {
+  SurfaceMesh mesh;
+  std::int32_t moved = -1, fixed = -1;
+};
+ShortJunctionEdge two_voxels_with_a_short_junction_edge() {
+  LabelVolume v;
+  v.dims = {4, 3, 3};
+  v.labels.assign(v.voxel_count(), 0);
+  v.labels[v.index(1, 1, 1)] = 1;
+  v.labels[v.index(2, 1, 1)] = 2;
+  auto raw = core::extract_surface(v);
+  EXPECT_TRUE(raw.ok());
+  ShortJunctionEdge out{*raw};
+  SurfaceMesh& m = out.mesh;
+  // An edge with three triangles (the junction of 1, 2 and the background) from a voxel corner
+  // (all coordinates at half-integers) to an edge mid-point.
+  std::map<std::pair<std::int32_t, std::int32_t>, int> fan;
+  for (const Triangle& t : m.triangles)
+    for (int c = 0; c < 3; ++c) ++fan[{std::min(t[c], t[(c + 1) % 3]), std::max(t[c], t[(c + 1) % 3])}];
+  auto corner = [&](std::int32_t p) {
+    for (double x : m.points[p])
+      if (std::abs(x - std::floor(x) - 0.5) > 1e-12) return false;
+    return true;
+  };
+  for (const auto& [e, n] : fan) {
+    if (n != 3 || corner(e.first) == corner(e.second)) continue;
+    out.fixed = corner(e.first) ? e.first : e.second;
+    out.moved = corner(e.first) ? e.second : e.first;
+    break;
+  }
+  EXPECT_GE(out.moved, 0);
+  const Vec3 c = m.points[out.fixed], p = m.points[out.moved];
+  const double len = std::hypot(p[0] - c[0], p[1] - c[1], p[2] - c[2]);
+  for (int d = 0; d < 3; ++d) m.points[out.moved][d] = c[d] + (p[d] - c[d]) * (1e-7 / len);
+  return out;
+}
+
+double shortest_edge(const SurfaceMesh& m) {
+  double best = 1e300;
+  for (const Triangle& t : m.triangles)
+    for (int c = 0; c < 3; ++c) {
+      const Vec3 &p = m.points[t[c]], &q = m.points[t[(c + 1) % 3]];
+      best = std::min(best, std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
+    }
+  return best;
+}
+
+TEST(JunctionWelding, CollapsesEdgesShorterThanTheBound) {
+  ShortJunctionEdge s = two_voxels_with_a_short_junction_edge();
+  SurfaceMesh& m = s.mesh;
+  ASSERT_TRUE(closed(m));
+  ASSERT_LT(shortest_edge(m), 2e-7);
+  const auto volume = core::enclosed_volume_per_label(m);
+  const std::size_t triangles = m.triangles.size(), points = m.points.size();
+  JunctionWeldOptions o;
+  o.collapse_edges_shorter = 1e-5;
+  auto r = weld_junction_curves(m, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->short_edges_found, 1);
+  EXPECT_EQ(r->vertices_welded, 1);
+  EXPECT_EQ(r->triangles_collapsed, 3);  // the junction edge's fan
+  EXPECT_EQ(m.triangles.size(), triangles - 3);
+  EXPECT_EQ(m.points.size(), points - 1);
+  EXPECT_EQ(m.node_classes.size(), m.points.size());
+  EXPECT_GT(shortest_edge(m), 1e-5);
+  EXPECT_TRUE(closed(m));
+  for (const Triangle& t : m.triangles) EXPECT_TRUE(t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);
+  for (const auto& [l, vol] : core::enclosed_volume_per_label(m)) EXPECT_NEAR(vol, volume.at(l), 1e-6) << l;
+  EXPECT_TRUE(find_self_intersections(m).empty());
+  // Edges at the bound or longer are left; both bounds 0 or one negative is refused.
+  ShortJunctionEdge again = two_voxels_with_a_short_junction_edge();
+  o.collapse_edges_shorter = 1e-8;
+  auto none = weld_junction_curves(again.mesh, o);
+  ASSERT_TRUE(none.ok());
+  EXPECT_EQ(none->short_edges_found, 0);
+  EXPECT_EQ(again.mesh.triangles.size(), triangles);
+  o.collapse_edges_shorter = -1;
+  EXPECT_EQ(weld_junction_curves(again.mesh, o).status().code(), StatusCode::kInvalidArgument);
+}
+
 struct Smoothed {
   SurfaceMesh mesh;
   std::map<Label, double> volume;
@@ -253,6 +336,26 @@ TEST(VertexSeparation, FrozenVerticesStayAndFarPairsAreLeft) {
   EXPECT_EQ(again->pairs_found, 0);
   EXPECT_EQ(m.points, points);
   EXPECT_EQ(separate_close_vertices(m, {0, 1}).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(VertexSeparation, LengthensEdgesShorterThanTheBound) {
+  ShortJunctionEdge s = two_voxels_with_a_short_junction_edge();
+  SurfaceMesh& m = s.mesh;
+  const auto triangles = m.triangles;
+  VertexSeparationOptions o;
+  o.min_distance = 1e-9;  // no unconnected pair that close
+  o.min_edge_length = 1e-3;
+  o.threads = 1;
+  auto r = separate_close_vertices(m, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->pairs_found, 0);
+  EXPECT_EQ(r->short_edges_found, 1);
+  EXPECT_EQ(r->short_edges_lengthened, 1);
+  EXPECT_NEAR(r->shortest_edge_before_mm, 1e-7, 1e-9);
+  EXPECT_GE(shortest_edge(m), 1e-3);
+  EXPECT_EQ(m.triangles, triangles);
+  EXPECT_TRUE(find_self_intersections(m).empty());
+  EXPECT_TRUE(closed(m));
 }
 
 TEST(CapRemoval, KeepsCapsAtLockedVertices) {

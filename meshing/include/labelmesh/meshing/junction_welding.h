@@ -21,8 +21,14 @@ namespace labelmesh::meshing {
 
 struct JunctionWeldOptions {
   // Junction vertices (three or more labels around them) closer than this (mm), not joined by
-  // an edge and sharing two labels or more, are welded. > 0.
+  // an edge and sharing two labels or more, are welded. >= 0.
   double max_distance = 0;
+  // The end points of edges shorter than this (mm) are welded too, whatever their class: an edge
+  // collapse, whose triangles on the edge vanish, under the same checks. The last surface
+  // stages can leave a triangle of 1e-6 mm between three junction vertices at points of the
+  // voxel lattice; TetGen merges such points and refuses the surface. 0 = off; at least one of
+  // the two must be > 0.
+  double collapse_edges_shorter = 0;
 };
 
 struct JunctionWeldReport {
@@ -31,17 +37,19 @@ struct JunctionWeldReport {
   std::int64_t triangles_cancelled = 0;  // coincident, oppositely oriented triangles removed
   std::int64_t groups_welded = 0;      // connected groups of pairs welded
   std::int64_t groups_refused = 0;     // groups left as they were (see below)
+  std::int64_t short_edges_found = 0;  // edges shorter than collapse_edges_shorter
+  std::int64_t triangles_collapsed = 0;  // triangles on collapsed edges, removed
   std::vector<std::int32_t> changed_vertices;  // whose star changed (ids after the welding), ascending
 };
 
 // Welds each connected group of such pairs, or none of it: a group is refused when welding it
-// would give a triangle a repeated vertex, leave two coincident triangles that do not cancel, or
+// would give a triangle a repeated vertex (other than a triangle on a collapsed edge), leave two coincident triangles that do not cancel, or
 // leave some label's boundary unbalanced (an edge whose triangles of that label do not pair up
 // with opposite directions) or with more than two triangles of one label on an edge at a welded
 // vertex. A welded vertex sits at the mean of its group's positions (moving at most
 // max_distance). Vertices no triangle uses any more are removed (node classes follow, and so
 // does `companion` when given: a per-point array such as the raw positions repair goes back to).
-// Errors: kInvalidArgument when max_distance <= 0, or the label pairs, node classes or companion
+// Errors: kInvalidArgument when both distances are 0 or one is negative, or the label pairs, node classes or companion
 // do not match the triangles or points.
 StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const JunctionWeldOptions& options,
                                                   std::vector<Vec3>* companion = nullptr);
