@@ -61,6 +61,29 @@ json node_class_json(const SurfaceMesh& m) {
   return j;
 }
 
+// report.json "contacts": what the contact resolution found and changed (the first
+// kListedChanges changes in full, with their physical positions).
+constexpr std::size_t kListedChanges = 200;
+json contact_resolution_json(const core::ContactResolutionReport& r, const LabelVolume& v, const LabelTable& table) {
+  json per = json::array();
+  for (const auto& [l, n] : r.voxel_change) {
+    per.push_back({{"label", l}, {"name", label_name(table, l)}, {"voxels", n}, {"mm3", n * v.voxel_volume()}});
+  }
+  json listed = json::array();
+  for (std::size_t i = 0; i < r.changes.size() && i < kListedChanges; ++i) {
+    const auto& c = r.changes[i];
+    const Vec3 p = v.index_to_physical(static_cast<double>(c.index[0]), static_cast<double>(c.index[1]),
+                                       static_cast<double>(c.index[2]));
+    listed.push_back({{"voxel", c.index}, {"position_mm", p}, {"from", c.from}, {"to", c.to}});
+  }
+  return {{"contacts_before", r.contacts_before},
+          {"contacts_after", r.contacts_after},
+          {"voxels_changed", r.changes.size()},
+          {"voxel_change_per_label", per},
+          {"changes", listed},
+          {"changes_listed", listed.size()}};
+}
+
 json open_edges_json(const std::map<Label, std::int64_t>& open) {
   std::int64_t total = 0;
   json per = json::object();
@@ -111,6 +134,40 @@ json validation_json(const meshing::ValidationReport& r, const std::string& how)
 // (meshing/junction_welding.h, meshing/cap_removal.h), then re-checks the triangles they touched
 // for intersections with exact predicates and undoes the whole step if it made any. Returns
 // the report.json section.
+// Collapses the edges shorter than `length` (meshing::weld_junction_curves with
+// collapse_edges_shorter), re-checks the triangles around them for crossings, and puts the
+// surface back when there is one. Writes what it did to *out (null when there was no such edge).
+Status collapse_short_edges(SurfaceMesh& surface, double length, int threads, StageRunner& stages, json* out) {
+  std::int64_t found = 0;
+  for (const Triangle& t : surface.triangles)
+    for (int c = 0; c < 3; ++c) {
+      const Vec3 &p = surface.points[t[c]], &q = surface.points[t[(c + 1) % 3]];
+      found += std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < length;
+    }
+  if (found == 0) return Status::Ok();
+  const SurfaceMesh before = surface;
+  meshing::JunctionWeldOptions wo;
+  wo.collapse_edges_shorter = length;
+  auto welded = stages.run("collapse", [&](auto) { return meshing::weld_junction_curves(surface, wo); });
+  if (!welded.ok()) return welded.status();
+  std::vector<std::uint8_t> changed(surface.points.size(), 0);
+  for (auto v : welded->changed_vertices) changed[v] = 1;
+  std::vector<std::int32_t> subset;
+  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+    const Triangle& tr = surface.triangles[t];
+    if (changed[tr[0]] || changed[tr[1]] || changed[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
+  }
+  const bool crossing = !subset.empty() && !meshing::find_self_intersections_among(surface, subset, threads).empty();
+  if (crossing) surface = before;
+  *out = {{"max_length_mm", length},
+          {"edges_found", welded->short_edges_found},
+          {"vertices_welded", crossing ? 0 : welded->vertices_welded},
+          {"triangles_removed", crossing ? 0 : welded->triangles_collapsed + welded->triangles_cancelled},
+          {"groups_refused", welded->groups_refused},
+          {"undone_for_a_crossing", crossing}};
+  return Status::Ok();
+}
+
 StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, bool weld, int threads, StageRunner& stages) {
   const SurfaceMesh before = surface;
   json out = {{"max_distance_mm", distance}};
@@ -249,16 +306,44 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   tetra::TetrahedralizeOptions tetra_options = options.tetra_options;
   tetra_options.threads = options.threads;
 
-  // Voxel counts per label.
+  // Voxel counts per label, of the input as given.
   std::map<Label, std::int64_t> voxels;
   for (Label l : volume.labels) ++voxels[l];
   const double voxel_volume = volume.voxel_volume();
   const double min_spacing = std::min({volume.spacing[0], volume.spacing[1], volume.spacing[2]});
 
+  // 0. Diagonal-only contacts resolved in a copy of the volume, made only when there are any.
+  // Every later stage meshes `labels` (the copy, or the input); the agreement measures the
+  // outputs against the input.
+  LabelVolume resolved;
+  const LabelVolume* labels_ptr = &volume;
+  if (options.resolve_contacts) {
+    json contacts_json;
+    Status cst = stages.run("contacts", [&](auto) -> Status {
+      const std::int64_t found = core::count_contacts(volume, options.threads);
+      core::ContactResolutionReport cr;
+      cr.contacts_before = found;
+      if (found > 0) {
+        resolved = volume;
+        core::ContactResolutionOptions co;
+        co.threads = options.threads;
+        auto r = core::resolve_contacts(resolved, co);
+        if (!r.ok()) return r.status();
+        cr = std::move(r).value();
+        labels_ptr = &resolved;
+      }
+      contacts_json = contact_resolution_json(cr, volume, table);
+      return Status::Ok();
+    });
+    if (!cst.ok()) return fail(cst);
+    report["contacts"] = contacts_json;
+  }
+  const LabelVolume& labels = *labels_ptr;
+
   // 1. Extraction with node classes.
   core::ExtractOptions eo;
   eo.threads = options.threads;
-  auto raw_or = stages.run("extract", [&](auto progress) { return core::extract_surface(volume, eo, progress); });
+  auto raw_or = stages.run("extract", [&](auto progress) { return core::extract_surface(labels, eo, progress); });
   if (!raw_or.ok()) return fail(raw_or.status());
   SurfaceMesh surface = std::move(raw_or).value();
   const auto raw_volume = core::enclosed_volume_per_label(surface);
@@ -275,7 +360,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   core::SmoothOptions so = options.smooth;
   so.threads = options.threads;
   // The feature guard measures in voxels of this volume; vertices stay inside the image.
-  so.set_voxel_frame(volume);
+  so.set_voxel_frame(labels);
   Status st = stages.run("smooth", [&](auto progress) { return core::smooth_surface(surface, so, progress); });
   if (!st.ok()) return fail(st);
   const auto smoothed_volume = core::enclosed_volume_per_label(surface);
@@ -572,12 +657,23 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // was before them (see the fallback below).
   std::map<Label, double> final_volume;
   auto finish_surface = [&]() -> Status {
-    // Vertices smoothing laid on top of each other without an edge between them (TetGen would
-    // merge them and refuse the surface): moved apart, with a local intersection re-check.
+    // Vertices smoothing laid on top of each other without an edge between them, and edges far
+    // too short (TetGen would merge their points and refuse the surface): moved apart, with a
+    // local intersection re-check.
     json gap_json;
     if (smoothed && options.min_vertex_gap_voxels > 0) {
+      // Edges under a tenth of the gap are collapsed first where that keeps every check of the
+      // weld (meshing/junction_welding.h) and makes no crossing; the separation below
+      // lengthens the rest. Still thousands of times TetGen's merge distance (1e-8 of the box),
+      // and far below any edge the simplifier's guards leave on purpose.
+      const double short_edge = options.min_vertex_gap_voxels * min_spacing / 10;
+      json collapse_json;
+      if (Status cst = collapse_short_edges(surface, short_edge, options.threads, stages, &collapse_json); !cst.ok()) {
+        return cst;
+      }
       meshing::VertexSeparationOptions vs;
       vs.min_distance = options.min_vertex_gap_voxels * min_spacing;
+      vs.min_edge_length = short_edge;
       vs.threads = options.threads;
       auto sep = stages.run("separate", [&](auto) { return meshing::separate_close_vertices(surface, vs); });
       if (!sep.ok()) return (sep.status());
@@ -585,7 +681,12 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                   {"pairs_found", sep->pairs_found},
                   {"pairs_separated", sep->pairs_separated},
                   {"pairs_left", sep->pairs_left},
-                  {"closest_before_mm", sep->closest_before_mm}};
+                  {"closest_before_mm", sep->closest_before_mm},
+                  {"min_edge_length_mm", vs.min_edge_length},
+                  {"short_edges_found", sep->short_edges_found},
+                  {"short_edges_lengthened", sep->short_edges_lengthened},
+                  {"shortest_edge_before_mm", sep->shortest_edge_before_mm},
+                  {"short_edge_collapse", collapse_json}};
     }
 
     // Final validation of the surface the tets are built on. Degenerate triangles, wedge order and

@@ -311,6 +311,51 @@ TEST(FeQuality, SimplificationVolumeIsRestoredPerLabel) {
   fs::remove_all(out);
 }
 
+// --resolve-contacts on a real MR segmentation whose regions touch along voxel edges and at
+// corners (158 contacts): the raw surface then has no frozen vertex, report.json lists every
+// change, the labels' tet volumes (numpy, from tets.vtu) are the voxels as changed, and the tets
+// are no worse than without the option (on this file: smallest dihedral 0.27 -> 5.7 degrees).
+TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
+  const fs::path out = temp_dir("contacts");
+  const std::string in = std::string(LABELMESH_TEST_DATA_DIR) + "/totalseg_example_seg_mr.nii.gz";
+  ASSERT_EQ(cli("mesh " + in + " -q --formats vtu -o " + (out / "off").string()).code, 0);
+  const RunResult r = cli("mesh " + in + " -q --formats vtu --resolve-contacts -o " + (out / "on").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json off = read_json(out / "off" / "report.json"), on = read_json(out / "on" / "report.json");
+  EXPECT_FALSE(off.contains("contacts"));
+  EXPECT_GT(off["surface"]["raw"]["node_classes"]["frozen"].get<int>(), 0);
+  EXPECT_EQ(on["surface"]["raw"]["node_classes"]["frozen"].get<int>(), 0);
+  const json& c = on["contacts"];
+  EXPECT_GT(c["contacts_before"].get<int>(), 0);
+  EXPECT_EQ(c["contacts_after"].get<int>(), 0);
+  const auto changed = c["voxels_changed"].get<std::int64_t>();
+  ASSERT_GT(changed, 0);
+  ASSERT_LE(changed, 200);  // all listed
+  EXPECT_EQ(c["changes"].size(), static_cast<std::size_t>(changed));
+  std::map<int, std::int64_t> net;
+  for (const json& ch : c["changes"]) {
+    EXPECT_NE(ch["from"], ch["to"]);
+    --net[ch["from"].get<int>()];
+    ++net[ch["to"].get<int>()];
+  }
+  for (const json& l : c["voxel_change_per_label"]) EXPECT_EQ(net[l["label"].get<int>()], l["voxels"].get<std::int64_t>());
+  // Each label's tets fill its voxels as changed (to the pipeline's volume tolerances).
+  const json ind = dihedrals(out / "on" / "tets.vtu");
+  const json off_ind = dihedrals(out / "off" / "tets.vtu");
+  const json meshio = script("io/check_tets.py", "vtu-meshio " + (out / "on" / "tets.vtu").string());
+  for (const json& l : on["input"]["labels"]) {
+    const int label = l["label"].get<int>();
+    if (label == 0 || l["voxels"].get<std::int64_t>() < 1000) continue;
+    const double voxel_mm3 = l["volume_mm3"].get<double>() / l["voxels"].get<double>();
+    const double expected = (l["voxels"].get<double>() + static_cast<double>(net[label])) * voxel_mm3;
+    const double got = meshio["volume_per_label"][std::to_string(label)].get<double>();
+    EXPECT_NEAR(got, expected, 0.005 * expected) << "label " << label;
+  }
+  EXPECT_GE(ind["min_dihedral_deg"].get<double>(), off_ind["min_dihedral_deg"].get<double>());
+  EXPECT_LE(ind["under_5"].get<int>(), off_ind["under_5"].get<int>());
+  fs::remove_all(out);
+}
+
 // When TetGen fails on the surface the flips and the relaxation made (TetGen 1.5 aborts on some
 // exactly degenerate point sets), the run falls back to the surface from before them; when it
 // fails on that too, the run fails cleanly with exit 5 and report.failed.json.

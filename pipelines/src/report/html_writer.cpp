@@ -642,6 +642,32 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   h += "</tbody></table>\n";
   if (!agreement) notes.push_back("Agreement with the segmentation (Dice, surface distance, components): not computed (no \"agreement\" section in report.json).");
   if (!quality) notes.push_back("FE quality section: not computed (no \"quality\" section in report.json); the angle histograms below are computed from the meshes for this page.");
+  // Regions touching only along a voxel edge or at a corner: resolved (what changed), or frozen.
+  if (const json* contacts = object(rep, "contacts")) {
+    std::string n = "Diagonal-only contacts (--resolve-contacts): " + fmt_int(number(*contacts, "contacts_before").value_or(0)) +
+                    " found, " + fmt_int(number(*contacts, "contacts_after").value_or(0)) + " left, " +
+                    fmt_int(number(*contacts, "voxels_changed").value_or(0)) + " voxels changed";
+    if (const auto it = contacts->find("voxel_change_per_label"); it != contacts->end() && it->is_array() && !it->empty()) {
+      n += " (net per label:";
+      for (const json& l : *it) {
+        if (!l.is_object()) continue;
+        n += " " + std::to_string(l.value("label", 0)) + ": " + (l.value("voxels", 0) > 0 ? "+" : "") +
+             std::to_string(l.value("voxels", 0));
+      }
+      n += ")";
+    }
+    n += "; report.json lists the changes. The agreement figures compare the meshes with the input as given.";
+    notes.push_back(n);
+  } else if (const json* s = object(rep, "surface")) {
+    const json* raw = object(*s, "raw");
+    const json* classes = raw ? object(*raw, "node_classes") : nullptr;
+    const auto frozen = classes ? number(*classes, "frozen") : std::nullopt;
+    if (frozen && *frozen > 0) {
+      notes.push_back(fmt_int(*frozen) + " frozen surface vertices: regions there touch only along a voxel edge or at a corner, "
+                      "which pinches them to 0-degree wedges that fill with slivers. --resolve-contacts changes single voxels "
+                      "to remove such contacts (and lists them).");
+    }
+  }
   for (const std::string& n : notes) h += "<div class=\"note\">" + html_escape(n) + "</div>\n";
 
   // Per-label table.

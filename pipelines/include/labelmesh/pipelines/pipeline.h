@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "labelmesh/core/contact_resolution.h"
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/core/status.h"
@@ -20,6 +21,11 @@ namespace labelmesh::pipelines {
 
 struct PipelineOptions {
   int threads = 0;                   // worker threads for every stage; 0 = all cores
+  // Before extraction, change single voxels where regions touch only along a voxel edge or at a
+  // corner (core::resolve_contacts): the paper keeps such contacts frozen, and each is a
+  // 0-degree wedge that fills with slivers. The changed voxels are listed in report.json
+  // "contacts"; the agreement section still measures against the input as given.
+  bool resolve_contacts = false;
   core::SmoothOptions smooth;        // constrained Taubin by default
   // After smoothing, where four labels meet along a line, smoothing lays two junction curves onto
   // each other: weld their coincident vertices (meshing::weld_junction_curves), then remove caps
