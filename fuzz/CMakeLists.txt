@@ -26,3 +26,8 @@ labelmesh_fuzzer(config ".toml" LABELMESH_FUZZ_CONFIG)
 target_sources(fuzz_config PRIVATE ${PROJECT_SOURCE_DIR}/pipelines/src/config.cpp)
 target_compile_definitions(fuzz_config PRIVATE LABELMESH_PRESET_DIR="${PROJECT_SOURCE_DIR}/pipelines/presets")
 target_link_libraries(fuzz_config PRIVATE nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
+
+# Contact resolution and extraction on small volumes made from the bytes (core only).
+add_executable(fuzz_contacts fuzz_contacts.cpp)
+target_link_libraries(fuzz_contacts PRIVATE labelmesh_core)
+target_link_options(fuzz_contacts PRIVATE -fsanitize=fuzzer)

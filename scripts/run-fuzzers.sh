@@ -11,13 +11,13 @@
 #   LABELMESH_FUZZ_RUNS     inputs per harness (default 20000, about 5-15 s each here)
 #   LABELMESH_FUZZ_SEED     libFuzzer's -seed (default 1)
 #   LABELMESH_FUZZ_SECONDS  time cap per harness (default 60)
-#   LABELMESH_FUZZERS       harness names to run (default: all six)
+#   LABELMESH_FUZZERS       harness names to run (default: all seven)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${LABELMESH_FUZZ_SECONDS:-60}"
 runs="${LABELMESH_FUZZ_RUNS:-20000}"
 seed="${LABELMESH_FUZZ_SEED:-1}"
-fuzzers=(${LABELMESH_FUZZERS:-nifti nrrd seg_nrrd metaimage label_table config})
+fuzzers=(${LABELMESH_FUZZERS:-nifti nrrd seg_nrrd metaimage label_table config contacts})
 start=$(date +%s)
 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" \
