@@ -425,8 +425,13 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // 4. Simplification (to a sizing, when one is given: long edges split first).
   meshing::EdgeSizing sizing = options.sizing;
   std::map<Label, double> thickness;
+  // The smoothed surface, kept until the final surface is measured against it (Hausdorff),
+  // when a later pass moves the surface.
+  std::optional<SurfaceMesh> smoothed_surface_copy;
+  if (options.simplify || options.patch_flips || options.patch_relaxation || options.open_wedge_deg > 0) {
+    smoothed_surface_copy = surface;
+  }
   if (options.simplify) {
-    const SurfaceMesh before = surface;
     json split_json;
     if (options.sizing.enabled()) {
       // Thin labels get a finer size (cap_by_thickness), measured on the smoothed surface.
@@ -455,7 +460,6 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     });
     if (!simplified.ok()) return fail(simplified.status());
     const auto after_volume = core::enclosed_volume_per_label(surface);
-    const auto h = stages.run("hausdorff", [&](auto) { return meshing::hausdorff_distance(before, surface); });
     json change = json::array();
     double worst = 0;
     for (const auto& [l, v] : repaired_volume) {
@@ -472,10 +476,6 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"collapses", simplified->collapses},
         {"max_error_mm", so_simplify.max_error},
         {"min_angle_deg", simplified->min_angle_deg_after},
-        {"hausdorff_mm", h.symmetric},
-        {"hausdorff_voxels", h.symmetric / min_spacing},
-        {"hausdorff_smoothed_to_simplified_mm", h.a_to_b},
-        {"hausdorff_simplified_to_smoothed_mm", h.b_to_a},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};
     if (options.sizing.enabled()) {
@@ -707,8 +707,25 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     report["surface"]["validation"] = validation;
     final_volume = core::enclosed_volume_per_label(surface);
     const auto final_open = core::open_edges_per_label(surface);
+    // How far the surface the tets are built on lies from the smoothed one, after every pass
+    // that moved it (simplification, flips, relaxation, wedge opening, volume restore, vertex
+    // separation).
+    json hausdorff_json;
+    if (smoothed_surface_copy) {
+      const auto h = stages.run("hausdorff", [&](auto) {
+        meshing::HausdorffOptions ho;
+        ho.threads = options.threads;
+        return meshing::hausdorff_distance(*smoothed_surface_copy, surface, ho);
+      });
+      hausdorff_json = {{"mm", h.symmetric},
+                        {"voxels", h.symmetric / min_spacing},
+                        {"smoothed_to_final_mm", h.a_to_b},
+                        {"final_to_smoothed_mm", h.b_to_a},
+                        {"sampling", "vertices, triangle centroids and edge mid-points of both surfaces, each to the nearest point of the other"}};
+    }
     {
       json& s = report["surface"];
+      if (!hausdorff_json.is_null()) s["hausdorff_to_smoothed"] = hausdorff_json;
       s["vertices"] = surface.points.size();
       s["triangles"] = surface.triangles.size();
       s["node_classes"] = node_class_json(surface);
@@ -775,6 +792,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     return Status::Ok();
   };
   if (Status st = finish_surface(); !st.ok()) return fail(st);
+  if (!options.tets) smoothed_surface_copy.reset();
 
   PipelineResult result;
   // 5. Tetrahedralisation.
@@ -803,6 +821,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       });
     }
     if (!tets.ok()) return fail(tets.status());
+    smoothed_surface_copy.reset();  // no fallback surface to measure any more
     result.tets = std::move(tets).value();
     json slivers = json::object();
     if (options.sliver_pass && options.tetra_options.preserve_surface) {

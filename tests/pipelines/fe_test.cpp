@@ -356,6 +356,35 @@ TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
   fs::remove_all(out);
 }
 
+// report.json surface.hausdorff_to_smoothed measures the surface the tets are built on (after
+// simplification, flips, relaxation, wedge opening, volume restore and vertex separation)
+// against the smoothed one: issue 9's bound of half a voxel holds on the demo at 48^3 (0.37;
+// at 32^3, 6.25 mm voxels, the simplification alone takes it to 0.70); without simplification
+// the patch passes alone still move it (less), and with every pass off there is nothing to
+// measure. report.html grades it.
+TEST(FeQuality, FinalSurfaceIsMeasuredAgainstTheSmoothedOne) {
+  const fs::path out = temp_dir("hausdorff");
+  ASSERT_EQ(cli("demo --size 48 -q --no-tets -o " + (out / "all").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 48 -q --no-tets --no-simplify -o " + (out / "nosimp").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 48 -q --no-tets --no-simplify --no-flip-edges --no-relax-vertices --open-wedges-deg 0 -o " +
+                (out / "none").string()).code, 0);
+  const json all = read_json(out / "all" / "report.json"), nosimp = read_json(out / "nosimp" / "report.json"),
+             none = read_json(out / "none" / "report.json");
+  const json& h = all["surface"]["hausdorff_to_smoothed"];
+  EXPECT_GT(h["voxels"].get<double>(), 0);
+  EXPECT_LT(h["voxels"].get<double>(), 0.5);
+  EXPECT_NEAR(h["mm"].get<double>(), std::max(h["smoothed_to_final_mm"].get<double>(), h["final_to_smoothed_mm"].get<double>()), 1e-12);
+  const json& hn = nosimp["surface"]["hausdorff_to_smoothed"];
+  EXPECT_GT(hn["voxels"].get<double>(), 0);
+  EXPECT_LT(hn["voxels"].get<double>(), h["voxels"].get<double>());
+  EXPECT_FALSE(none["surface"].contains("hausdorff_to_smoothed"));
+  EXPECT_FALSE(all["simplification"].contains("hausdorff_mm"));  // moved: it measured the surface before the passes
+  std::ifstream html(out / "all" / "report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("Distance to the smoothed surface (Hausdorff)"), std::string::npos);
+  fs::remove_all(out);
+}
+
 // When TetGen fails on the surface the flips and the relaxation made (TetGen 1.5 aborts on some
 // exactly degenerate point sets), the run falls back to the surface from before them; when it
 // fails on that too, the run fails cleanly with exit 5 and report.failed.json.

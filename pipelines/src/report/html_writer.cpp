@@ -597,6 +597,19 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
     }
     checks.push_back(c);
   }
+  if (const json* s = object(rep, "surface")) {
+    if (const json* h = object(*s, "hausdorff_to_smoothed")) {
+      Check c{"Distance to the smoothed surface (Hausdorff)"};
+      c.threshold = "pass &#8804; " + fmt(th.smoothed_distance_voxels_pass) + " voxel, warn &#8804; " +
+                    fmt(th.smoothed_distance_voxels_warn) + " voxel";
+      if (const auto vox = number(*h, "voxels")) {
+        c.verdict = grade_low(*vox, th.smoothed_distance_voxels_pass, th.smoothed_distance_voxels_warn);
+        c.value = fmt(*vox, "%.2f") + " vox (" + fmt(number(*h, "mm").value_or(0), "%.3g") + " mm)";
+        c.source = "report.json surface.hausdorff_to_smoothed (the surface the tets are built on)";
+      }
+      checks.push_back(c);
+    }
+  }
   std::stable_sort(checks.begin(), checks.end(),
                    [](const Check& a, const Check& b) { return static_cast<int>(a.verdict) < static_cast<int>(b.verdict); });
   Verdict overall = Verdict::kNone;
@@ -663,9 +676,9 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
     const json* classes = raw ? object(*raw, "node_classes") : nullptr;
     const auto frozen = classes ? number(*classes, "frozen") : std::nullopt;
     if (frozen && *frozen > 0) {
-      notes.push_back(fmt_int(*frozen) + " frozen surface vertices: regions there touch only along a voxel edge or at a corner, "
-                      "which pinches them to 0-degree wedges that fill with slivers. --resolve-contacts changes single voxels "
-                      "to remove such contacts (and lists them).");
+      notes.push_back(fmt_int(*frozen) + " frozen surface vertices, where regions touch only along a voxel edge or at a corner: "
+                      "such a contact pinches a region to a 0-degree wedge. --resolve-contacts changes single voxels to remove "
+                      "them (report.json lists the changes); on noisy segmentations that removes most of the worst tets.");
     }
   }
   for (const std::string& n : notes) h += "<div class=\"note\">" + html_escape(n) + "</div>\n";

@@ -30,6 +30,10 @@ struct ReportThresholds {
   double min_dihedral_warn_deg = 1.0;
   double min_triangle_angle_pass_deg = 5.0;  // smallest surface triangle angle >= 5 deg passes,
   double min_triangle_angle_warn_deg = 1.0;  // >= 1 deg warns
+  // Hausdorff distance of the final surface to the smoothed one (report.json
+  // surface.hausdorff_to_smoothed): <= 0.5 voxel passes, <= 1 voxel warns.
+  double smoothed_distance_voxels_pass = 0.5;
+  double smoothed_distance_voxels_warn = 1.0;
   // Closed surface, no self-intersection and every input label present must hold exactly
   // (otherwise fail); a lost connected component warns.
 };
