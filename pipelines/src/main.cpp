@@ -130,7 +130,7 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
                 "After simplification, move each vertex inside an interface patch toward its neighbours' centre along the surface where that rounds its triangles (junction curves kept) (default: on)")
       ->capture_default_str();
   app->add_flag("--relax-curves,!--no-relax-curves", o.relax_curves,
-                "The relaxation also slides vertices inside junction curves along them where that rounds their triangles (default: off; TetGen aborted on one real input with it)")
+                "The relaxation also slides vertices inside junction curves along them where that rounds their triangles (default: off; it helps on some inputs and not on others, README \"Defaults\")")
       ->capture_default_str();
   app->add_option("--open-wedges-deg", o.open_wedge_deg,
                   "After the relaxation, open wedges of a region narrower than this (degrees) where patches meet, by turning the patch vertices beside them: every tet in a wedge has a dihedral angle no larger; 0 = off")

@@ -45,9 +45,10 @@ struct PipelineOptions {
   // tangent plane, projected back onto the surface (meshing::relax_patch_vertices).
   bool patch_relaxation = true;
   // The relaxation also slides the vertices inside junction curves along them
-  // (meshing::PatchRelaxOptions::relax_curves). Off by default: on cgal_liver it takes tets under
-  // 10 degrees from 100 to 74, but TetGen 1.5 then aborts on one part of itk_KmeansT1PrelimSeg
-  // (addsteiner4recoversegment), and on the surface from before the flips too.
+  // (meshing::PatchRelaxOptions::relax_curves). Off by default: it halves the demo's tets under
+  // 10 degrees and takes cgal_liver's from 76 to 57, but adds some on itk_KmeansT1PrelimSeg and
+  // the TotalSegmentator maps (README, "Defaults"). TetGen 1.5 used to abort with it on one part
+  // of Kmeans (addsteiner4recoversegment); since the short-edge collapse before TetGen it does not.
   bool relax_curves = false;
   // Then open the material wedges narrower than this (degrees) at junction curves and creases
   // by turning the patch vertices next to them about the edge (meshing::open_narrow_wedges),
