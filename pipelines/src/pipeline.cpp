@@ -130,10 +130,6 @@ json validation_json(const meshing::ValidationReport& r, const std::string& how)
               {"wedge_violations", r.wedge_violations.size()}};
 }
 
-// Welds coincident junction vertices (when `weld`) and zips caps into their opposite edges
-// (meshing/junction_welding.h, meshing/cap_removal.h), then re-checks the triangles they touched
-// for intersections with exact predicates and undoes the whole step if it made any. Returns
-// the report.json section.
 // Collapses the edges shorter than `length` (meshing::weld_junction_curves with
 // collapse_edges_shorter), re-checks the triangles around them for crossings, and puts the
 // surface back when there is one. Writes what it did to *out (null when there was no such edge).
@@ -168,6 +164,10 @@ Status collapse_short_edges(SurfaceMesh& surface, double length, int threads, St
   return Status::Ok();
 }
 
+// Welds coincident junction vertices (when `weld`) and zips caps into their opposite edges
+// (meshing/junction_welding.h, meshing/cap_removal.h), then re-checks the triangles they touched
+// for intersections with exact predicates and undoes the whole step if it made any. Returns
+// the report.json section.
 StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, bool weld, int threads, StageRunner& stages) {
   const SurfaceMesh before = surface;
   json out = {{"max_distance_mm", distance}};
