@@ -241,7 +241,7 @@ StatusOr<ContactResolutionReport> resolve_contacts(LabelVolume& volume, const Co
     if (!c.is_contact(corner, static_cast<int>(key % 4))) continue;  // resolved by an earlier change
     std::array<std::int64_t, 3> vox[8];
     const int n = c.voxels(key, vox);
-    // Best change: (contacts delta, faces delta, balance, voxel index, label), lexicographically
+    // Best change: (contacts delta, balance, faces delta, voxel index, label), lexicographically
     // smallest. balance is how much further the two labels' net voxel changes move from zero.
     struct Best {
       int delta = 0, faces = 0;

@@ -9,12 +9,14 @@
 // (itk_KmeansT1PrelimSeg: 254 of 324 remaining wedges under 5 degrees end at a frozen point).
 //
 // resolve_contacts changes single voxels until no contact is left, or none can be removed by one
-// voxel without making as many elsewhere. Each step takes the still-present contact first in scan
-// order and tries every voxel of it, changed to each label among its six face neighbours; it
-// applies the change that removes the most contacts around that voxel, then the one that adds
-// the fewest voxel faces between different labels (the smoothest), then the lowest voxel index and
-// label. Only changes that strictly lower the number of contacts are applied, so it ends, and no
-// label loses its last voxel. The result does not depend on the thread count.
+// voxel without making as many elsewhere. It visits the contacts in scan order, then those its
+// changes made; for each one still present it tries every voxel of it, changed to each label
+// among its six face neighbours, and applies the change that removes the most contacts around
+// that voxel, then the one that keeps the labels' net voxel changes nearest zero (so label
+// volumes hold: one contact bridged, the next cut), then the one that adds the fewest voxel
+// faces between different labels (the smoothest), then the lowest voxel index and label. Only
+// changes that strictly lower the number of contacts are applied, so it ends, and no label loses
+// its last voxel. The result does not depend on the thread count.
 #pragma once
 
 #include <array>
