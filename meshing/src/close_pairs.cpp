@@ -55,4 +55,17 @@ std::vector<std::pair<std::int32_t, std::int32_t>> close_vertex_pairs(
   return pairs;
 }
 
+std::vector<std::pair<std::int32_t, std::int32_t>> short_edges(const SurfaceMesh& mesh, double length) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
+  for (const Triangle& t : mesh.triangles)
+    for (int c = 0; c < 3; ++c) {
+      const std::int32_t a = t[c], b = t[(c + 1) % 3];
+      const Vec3 &p = mesh.points[a], &q = mesh.points[b];
+      if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < length) edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  return edges;
+}
+
 }  // namespace labelmesh::meshing::detail

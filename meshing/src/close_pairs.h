@@ -1,5 +1,6 @@
 // Internal to meshing: pairs of surface vertices closer than a distance and joined by no edge,
-// found in a hash grid of that cell size. Shared by junction welding and vertex separation.
+// found in a hash grid of that cell size; and the edges shorter than a length. Shared by junction
+// welding (and its short-edge collapse) and vertex separation.
 #pragma once
 
 #include <cstdint>
@@ -17,5 +18,8 @@ namespace labelmesh::meshing::detail {
 std::vector<std::pair<std::int32_t, std::int32_t>> close_vertex_pairs(
     const SurfaceMesh& mesh, const LiveStars& stars, double distance,
     const std::vector<std::int32_t>& candidates);
+
+// The edges (a < b) of `mesh`'s triangles shorter than `length`, each once, ascending.
+std::vector<std::pair<std::int32_t, std::int32_t>> short_edges(const SurfaceMesh& mesh, double length);
 
 }  // namespace labelmesh::meshing::detail

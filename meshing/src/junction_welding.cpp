@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "close_pairs.h"
+#include "labelmesh/meshing/validate.h"
 #include "live_stars.h"
 
 namespace labelmesh::meshing {
@@ -106,18 +107,7 @@ class Welder {
       labels_of[v] = labels;
     }
     if (short_edge_ > 0) {
-      for (std::size_t t = 0; t < m_.triangles.size(); ++t) {
-        const Triangle& tr = m_.triangles[t];
-        for (int c = 0; c < 3; ++c) {
-          const std::int32_t a = tr[c], b = tr[(c + 1) % 3];
-          const Vec3 &p = m_.points[a], &q = m_.points[b];
-          if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < short_edge_) {
-            pairs_.emplace_back(std::min(a, b), std::max(a, b));
-          }
-        }
-      }
-      std::sort(pairs_.begin(), pairs_.end());
-      pairs_.erase(std::unique(pairs_.begin(), pairs_.end()), pairs_.end());
+      pairs_ = detail::short_edges(m_, short_edge_);
       report_.short_edges_found = static_cast<std::int64_t>(pairs_.size());
     }
     if (!(eps_ > 0)) return;
@@ -318,6 +308,34 @@ class Welder {
 };
 
 }  // namespace
+
+StatusOr<ShortEdgeCollapseReport> collapse_short_edges(SurfaceMesh& mesh, double max_length, int threads) {
+  if (!(max_length > 0)) return InvalidArgument("collapse_short_edges: max_length must be > 0");
+  ShortEdgeCollapseReport report;
+  if (detail::short_edges(mesh, max_length).empty()) return report;  // no copy of the surface needed
+  const SurfaceMesh before = mesh;
+  JunctionWeldOptions o;
+  o.collapse_edges_shorter = max_length;
+  auto welded = weld_junction_curves(mesh, o);
+  if (!welded.ok()) return welded.status();
+  report.edges_found = welded->short_edges_found;
+  report.groups_refused = welded->groups_refused;
+  std::vector<std::uint8_t> changed(mesh.points.size(), 0);
+  for (std::int32_t v : welded->changed_vertices) changed[v] = 1;
+  std::vector<std::int32_t> subset;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Triangle& tr = mesh.triangles[t];
+    if (changed[tr[0]] || changed[tr[1]] || changed[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
+  }
+  if (!subset.empty() && !find_self_intersections_among(mesh, subset, threads).empty()) {
+    mesh = before;
+    report.undone_for_a_crossing = true;
+    return report;
+  }
+  report.vertices_welded = welded->vertices_welded;
+  report.triangles_removed = welded->triangles_collapsed + welded->triangles_cancelled;
+  return report;
+}
 
 StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const JunctionWeldOptions& options,
                                                   std::vector<Vec3>* companion) {

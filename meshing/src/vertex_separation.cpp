@@ -36,14 +36,7 @@ StatusOr<VertexSeparationReport> separate_close_vertices(SurfaceMesh& mesh,
   std::vector<std::pair<std::pair<std::int32_t, std::int32_t>, double>> pairs;
   for (const auto& pr : unconnected) pairs.push_back({pr, options.min_distance});
   if (options.min_edge_length > 0) {
-    std::vector<std::pair<std::int32_t, std::int32_t>> edges;
-    for (const Triangle& t : mesh.triangles)
-      for (int c = 0; c < 3; ++c) {
-        const std::int32_t a = std::min(t[c], t[(c + 1) % 3]), b = std::max(t[c], t[(c + 1) % 3]);
-        if (dist(a, b) < options.min_edge_length) edges.emplace_back(a, b);
-      }
-    std::sort(edges.begin(), edges.end());
-    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    const auto edges = detail::short_edges(mesh, options.min_edge_length);
     report.short_edges_found = static_cast<std::int64_t>(edges.size());
     if (!edges.empty()) report.shortest_edge_before_mm = options.min_edge_length;
     for (const auto& [a, b] : edges) {

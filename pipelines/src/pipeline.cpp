@@ -130,40 +130,6 @@ json validation_json(const meshing::ValidationReport& r, const std::string& how)
               {"wedge_violations", r.wedge_violations.size()}};
 }
 
-// Collapses the edges shorter than `length` (meshing::weld_junction_curves with
-// collapse_edges_shorter), re-checks the triangles around them for crossings, and puts the
-// surface back when there is one. Writes what it did to *out (null when there was no such edge).
-Status collapse_short_edges(SurfaceMesh& surface, double length, int threads, StageRunner& stages, json* out) {
-  std::int64_t found = 0;
-  for (const Triangle& t : surface.triangles)
-    for (int c = 0; c < 3; ++c) {
-      const Vec3 &p = surface.points[t[c]], &q = surface.points[t[(c + 1) % 3]];
-      found += std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < length;
-    }
-  if (found == 0) return Status::Ok();
-  const SurfaceMesh before = surface;
-  meshing::JunctionWeldOptions wo;
-  wo.collapse_edges_shorter = length;
-  auto welded = stages.run("collapse", [&](auto) { return meshing::weld_junction_curves(surface, wo); });
-  if (!welded.ok()) return welded.status();
-  std::vector<std::uint8_t> changed(surface.points.size(), 0);
-  for (auto v : welded->changed_vertices) changed[v] = 1;
-  std::vector<std::int32_t> subset;
-  for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
-    const Triangle& tr = surface.triangles[t];
-    if (changed[tr[0]] || changed[tr[1]] || changed[tr[2]]) subset.push_back(static_cast<std::int32_t>(t));
-  }
-  const bool crossing = !subset.empty() && !meshing::find_self_intersections_among(surface, subset, threads).empty();
-  if (crossing) surface = before;
-  *out = {{"max_length_mm", length},
-          {"edges_found", welded->short_edges_found},
-          {"vertices_welded", crossing ? 0 : welded->vertices_welded},
-          {"triangles_removed", crossing ? 0 : welded->triangles_collapsed + welded->triangles_cancelled},
-          {"groups_refused", welded->groups_refused},
-          {"undone_for_a_crossing", crossing}};
-  return Status::Ok();
-}
-
 // Welds coincident junction vertices (when `weld`) and zips caps into their opposite edges
 // (meshing/junction_welding.h, meshing/cap_removal.h), then re-checks the triangles they touched
 // for intersections with exact predicates and undoes the whole step if it made any. Returns
@@ -667,9 +633,16 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       // lengthens the rest. Still thousands of times TetGen's merge distance (1e-8 of the box),
       // and far below any edge the simplifier's guards leave on purpose.
       const double short_edge = options.min_vertex_gap_voxels * min_spacing / 10;
+      auto collapsed = stages.run("collapse", [&](auto) { return meshing::collapse_short_edges(surface, short_edge, options.threads); });
+      if (!collapsed.ok()) return collapsed.status();
       json collapse_json;
-      if (Status cst = collapse_short_edges(surface, short_edge, options.threads, stages, &collapse_json); !cst.ok()) {
-        return cst;
+      if (collapsed->edges_found > 0) {
+        collapse_json = {{"max_length_mm", short_edge},
+                         {"edges_found", collapsed->edges_found},
+                         {"vertices_welded", collapsed->vertices_welded},
+                         {"triangles_removed", collapsed->triangles_removed},
+                         {"groups_refused", collapsed->groups_refused},
+                         {"undone_for_a_crossing", collapsed->undone_for_a_crossing}};
       }
       meshing::VertexSeparationOptions vs;
       vs.min_distance = options.min_vertex_gap_voxels * min_spacing;

@@ -188,6 +188,28 @@ TEST(JunctionWelding, CollapsesEdgesShorterThanTheBound) {
   EXPECT_EQ(weld_junction_curves(again.mesh, o).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(JunctionWelding, CollapseShortEdgesIsOneTransaction) {
+  ShortJunctionEdge s = two_voxels_with_a_short_junction_edge();
+  const std::size_t triangles = s.mesh.triangles.size();
+  auto r = collapse_short_edges(s.mesh, 1e-5, 1);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->edges_found, 1);
+  EXPECT_EQ(r->vertices_welded, 1);
+  EXPECT_EQ(r->triangles_removed, 3);
+  EXPECT_FALSE(r->undone_for_a_crossing);
+  EXPECT_EQ(s.mesh.triangles.size(), triangles - 3);
+  EXPECT_GT(shortest_edge(s.mesh), 1e-5);
+  EXPECT_TRUE(closed(s.mesh));
+  // Nothing that short left: nothing to do, the surface untouched.
+  const SurfaceMesh after = s.mesh;
+  auto again = collapse_short_edges(s.mesh, 1e-5, 1);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->edges_found, 0);
+  EXPECT_EQ(s.mesh.triangles, after.triangles);
+  EXPECT_EQ(s.mesh.points, after.points);
+  EXPECT_EQ(collapse_short_edges(s.mesh, 0, 1).status().code(), StatusCode::kInvalidArgument);
+}
+
 struct Smoothed {
   SurfaceMesh mesh;
   std::map<Label, double> volume;

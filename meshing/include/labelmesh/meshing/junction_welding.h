@@ -54,4 +54,18 @@ struct JunctionWeldReport {
 StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const JunctionWeldOptions& options,
                                                   std::vector<Vec3>* companion = nullptr);
 
+struct ShortEdgeCollapseReport {
+  std::int64_t edges_found = 0;        // edges shorter than max_length
+  std::int64_t vertices_welded = 0;    // 0 when undone
+  std::int64_t triangles_removed = 0;  // collapsed and cancelled; 0 when undone
+  std::int64_t groups_refused = 0;     // left as they were by the weld's checks
+  bool undone_for_a_crossing = false;  // the collapse made a crossing: the surface is as before
+};
+
+// Collapses the edges shorter than max_length (mm, > 0) with weld_junction_curves'
+// collapse_edges_shorter, re-checks the triangles around the welded vertices for crossings with
+// exact predicates (find_self_intersections_among, `threads` threads) and puts the whole surface
+// back when there is one. The surface is copied only when there is such an edge.
+StatusOr<ShortEdgeCollapseReport> collapse_short_edges(SurfaceMesh& mesh, double max_length, int threads = 0);
+
 }  // namespace labelmesh::meshing
