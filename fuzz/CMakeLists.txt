@@ -30,4 +30,5 @@ target_link_libraries(fuzz_config PRIVATE nlohmann_json::nlohmann_json PkgConfig
 # Contact resolution and extraction on small volumes made from the bytes (core only).
 add_executable(fuzz_contacts fuzz_contacts.cpp)
 target_link_libraries(fuzz_contacts PRIVATE labelmesh_core)
+target_include_directories(fuzz_contacts PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # contact_replay.h
 target_link_options(fuzz_contacts PRIVATE -fsanitize=fuzzer)

@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <cstdlib>
 #include <map>
+#include <string>
 
 #include "labelmesh/core/contact_resolution.h"
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
+#include "contact_replay.h"
 
 using namespace labelmesh;
 
@@ -28,21 +30,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       r->contacts_after > r->contacts_before) {
     std::abort();
   }
-  LabelVolume replay = input;
-  for (const auto& c : r->changes) {
-    const auto [i, j, k] = c.index;
-    if (replay.at(i, j, k) != c.from || c.from == c.to) std::abort();
-    bool neighbour = false;
-    for (int a = 0; a < 3; ++a)
-      for (int s = -1; s <= 1; s += 2) {
-        std::int64_t q[3] = {i, j, k};
-        q[a] += s;
-        neighbour = neighbour || replay.at(q[0], q[1], q[2]) == c.to;
-      }
-    if (!neighbour) std::abort();
-    replay.labels[replay.index(i, j, k)] = c.to;
+  std::string bad_change;
+  if (testing::replay_contact_changes(input, r->changes, &bad_change).labels != v.labels || !bad_change.empty()) {
+    std::abort();
   }
-  if (replay.labels != v.labels) std::abort();
   std::map<Label, std::int64_t> before, after;
   for (Label l : input.labels) ++before[l];
   for (Label l : v.labels) ++after[l];

@@ -215,7 +215,7 @@ class Contacts {
 }  // namespace
 
 std::int64_t count_contacts(const LabelVolume& volume, int threads) {
-  if (volume.labels.size() != volume.voxel_count()) return 0;
+  if (volume.labels.size() != volume.voxel_count()) return -1;
   const Contacts c(volume);
   return static_cast<std::int64_t>(c.scan(threads).size());
 }

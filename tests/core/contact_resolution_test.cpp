@@ -9,6 +9,7 @@
 
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
+#include "contact_replay.h"
 #include "synthetic_volumes.h"
 
 namespace labelmesh {
@@ -129,20 +130,9 @@ TEST(ContactResolution, RandomNoiseIsMostlyResolvedAndReportedExactly) {
     for (const auto& [l, n] : before) EXPECT_GT(after[l], 0) << "label " << l << " vanished";
     // Each change is to a label the voxel's face neighbours had when it was made: replaying the
     // changes in order on the input checks it.
-    LabelVolume replay = input;
-    for (const auto& ch : r.changes) {
-      const auto [i, j, k] = ch.index;
-      ASSERT_EQ(replay.at(i, j, k), ch.from);
-      bool neighbour = false;
-      for (int a = 0; a < 3; ++a)
-        for (int s = -1; s <= 1; s += 2) {
-          std::int64_t q[3] = {i, j, k};
-          q[a] += s;
-          neighbour = neighbour || replay.at(q[0], q[1], q[2]) == ch.to;
-        }
-      EXPECT_TRUE(neighbour);
-      replay.labels[replay.index(i, j, k)] = ch.to;
-    }
+    std::string bad_change;
+    const LabelVolume replay = testing::replay_contact_changes(input, r.changes, &bad_change);
+    EXPECT_EQ(bad_change, "");
     EXPECT_EQ(replay.labels, v.labels);
     if (r.contacts_after == 0) EXPECT_EQ(frozen_vertices(v), 0);
     expect_closed_and_exact(v);
@@ -188,6 +178,7 @@ TEST(ContactResolution, CheckerboardAndLimits) {
   LabelVolume bad = testing::checkerboard(4);
   bad.labels.pop_back();
   EXPECT_FALSE(resolve_contacts(bad).ok());
+  EXPECT_EQ(count_contacts(bad), -1);
   o.max_changes = -1;
   EXPECT_FALSE(resolve_contacts(limited, o).ok());
 }

@@ -53,7 +53,8 @@ struct ContactResolutionReport {
 };
 
 // Counts the contacts of `volume` (the image is padded with background, as in extraction; squares
-// and blocks reaching outside the image cannot be contacts).
+// and blocks reaching outside the image cannot be contacts). -1 when the labels size does not
+// match dims.
 std::int64_t count_contacts(const LabelVolume& volume, int threads = 0);
 
 // Changes voxels of `volume` in place as described above. Errors: a labels size that does not
