@@ -1,19 +1,22 @@
 // Approximate two-sided Hausdorff distance between triangle surfaces. Each direction samples the
-// source surface (vertices, and optionally triangle centroids and edge mid-points) and measures
-// the distance of every sample to the target surface: closest point on a triangle (Ericson,
+// source surface (vertices, and optionally triangle centroids and edge mid-points) and takes the
+// largest distance of a sample to the target surface: closest point on a triangle (Ericson,
 // "Real-Time Collision Detection", 5.1.5, in doubles) over the triangles found through a uniform
-// grid of the target (each triangle listed in every cell its box overlaps). A query visits its
-// own cell first and then only cells, and triangles, whose boxes are nearer than the best
-// distance so far; the start bound comes from the previous sample (its distance plus the step
-// between the two samples bounds the distance of this one), which keeps the search to a few
-// cells because consecutive samples are neighbours on the surface. Without a bound (the first
-// sample of a chunk) the search grows ring by ring until no unvisited cell can be nearer.
-// Degenerate target triangles (exactly collinear corners) are left out.
-// Since only the maximum is wanted, a sample is measured only when its bound (from the last
-// measured sample: its distance plus the step to it) exceeds the largest distance found so far;
-// skipped samples cannot raise the maximum, so it is exactly the one over all samples.
-// Samples are processed in fixed chunks (core::parallel_for_chunks); chunks do not depend on the
-// thread count and the result is a maximum, so it is the same for any number of threads.
+// grid of the target (each triangle listed in every cell its box overlaps). Degenerate target
+// triangles (exactly collinear corners) are left out.
+//
+// Only the maximum is wanted, so almost no sample is measured. A sample is skipped when an upper
+// bound on its distance is no more than the largest distance found so far (the cut, seeded from
+// a spread of samples): the previous sample's bound plus the step to it; its distance to a target
+// triangle that recently gave a bound; any target triangle within the cut (a grid search that
+// stops at the first). Since the distance to one target triangle is convex, a source triangle
+// whose three corners are within the cut of one recent target triangle is within it everywhere,
+// and none of its samples is looked at. Skipped samples cannot raise the maximum, so the result
+// is exactly the maximum over all samples. On a 2 M-triangle surface against its 10%
+// simplification, 19 of about 10 M samples are measured (the rest cost a bound or two).
+//
+// Work is done in fixed chunks (core::parallel_for_chunks); the result is a maximum of exact
+// per-sample distances, so it is the same for any number of threads.
 #include "labelmesh/meshing/distance.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -38,7 +41,8 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 
-constexpr std::int64_t kChunk = 4096;  // samples per chunk
+constexpr std::int64_t kChunk = 4096;        // vertices per chunk (a quarter as many triangles)
+constexpr std::int64_t kSeedSamples = 1024;  // samples of the first estimate
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -54,39 +58,60 @@ using simplify_detail::tri_box;
 // 2 M-triangle surface).
 class DistanceGrid {
  public:
-  // False when `to` has no non-degenerate triangle.
-  bool build(const SurfaceMesh& to) {
+  // False when `to` has no non-degenerate triangle. Built in parallel on `threads`; the grid is
+  // the same for any thread count.
+  bool build(const SurfaceMesh& to, int threads) {
     to_ = &to;
     tris_.clear();
-    tris_.reserve(to.triangles.size());
+    // Pass 1, per chunk of triangles: the non-degenerate ones, their bounding box and edge sum,
+    // combined in chunk order.
+    constexpr std::int64_t kBuildChunk = 1 << 16;
+    const auto nt = static_cast<std::int64_t>(to.triangles.size());
+    const std::int64_t build_chunks = (nt + kBuildChunk - 1) / kBuildChunk;
+    struct Part {
+      std::vector<std::int32_t> tris;
+      Vec3 lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
+      double edge_sum = 0;
+    };
+    std::vector<Part> parts(static_cast<std::size_t>(build_chunks));
+    core::parallel_for_chunks(0, nt, kBuildChunk, threads, [&](std::int64_t t0, std::int64_t t1, std::int64_t ci) {
+      Part& part = parts[static_cast<std::size_t>(ci)];
+      for (std::int64_t t = t0; t < t1; ++t) {
+        const auto& tri = to.triangles[static_cast<std::size_t>(t)];
+        const Vec3 &a = to.points[tri[0]], &b = to.points[tri[1]], &c = to.points[tri[2]];
+        const Vec3 u = sub(b, a), v = sub(c, a);
+        const Vec3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        // Far from collinear in doubles (the cross product's relative round-off is ~1e-15), or
+        // not collinear by the exact predicate.
+        const double uu = dot(u, u), vv = dot(v, v);
+        if (!(dot(n, n) > 1e-20 * uu * vv) &&
+            CGAL::collinear(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
+                            K::Point_3(c[0], c[1], c[2]))) {
+          continue;
+        }
+        const Box box = tri_box(a, b, c);
+        for (int i = 0; i < 3; ++i) {
+          part.lo[i] = std::min(part.lo[i], box.lo[i]);
+          part.hi[i] = std::max(part.hi[i], box.hi[i]);
+        }
+        part.edge_sum += std::sqrt(uu);
+        part.tris.push_back(static_cast<std::int32_t>(t));
+      }
+    });
     double edge_sum = 0;
-    Vec3 hi{0, 0, 0};
-    bool first = true;
-    for (std::size_t t = 0; t < to.triangles.size(); ++t) {
-      const auto& tri = to.triangles[t];
-      const Vec3 &a = to.points[tri[0]], &b = to.points[tri[1]], &c = to.points[tri[2]];
-      const Vec3 u = sub(b, a), v = sub(c, a);
-      const Vec3 n{u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-      // Far from collinear in doubles (the cross product's relative round-off is ~1e-15), or
-      // not collinear by the exact predicate.
-      const double uu = dot(u, u), vv = dot(v, v);
-      if (!(dot(n, n) > 1e-20 * uu * vv) &&
-          CGAL::collinear(K::Point_3(a[0], a[1], a[2]), K::Point_3(b[0], b[1], b[2]),
-                          K::Point_3(c[0], c[1], c[2]))) {
-        continue;
-      }
-      const Box box = tri_box(a, b, c);
-      if (first) {
-        lo_ = box.lo;
-        hi = box.hi;
-        first = false;
-      }
+    Vec3 hi{-kInf, -kInf, -kInf};
+    lo_ = {kInf, kInf, kInf};
+    std::size_t kept = 0;
+    for (const Part& part : parts) kept += part.tris.size();
+    tris_.reserve(kept);
+    for (Part& part : parts) {
       for (int i = 0; i < 3; ++i) {
-        lo_[i] = std::min(lo_[i], box.lo[i]);
-        hi[i] = std::max(hi[i], box.hi[i]);
+        lo_[i] = std::min(lo_[i], part.lo[i]);
+        hi[i] = std::max(hi[i], part.hi[i]);
       }
-      edge_sum += std::sqrt(uu);
-      tris_.push_back(static_cast<std::int32_t>(t));
+      edge_sum += part.edge_sum;
+      tris_.insert(tris_.end(), part.tris.begin(), part.tris.end());
+      std::vector<std::int32_t>().swap(part.tris);
     }
     if (tris_.empty()) return false;
     // Cells about 1.5 mean edges, but at most about 4 cells per triangle.
@@ -121,21 +146,111 @@ class DistanceGrid {
         for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
           for (std::int64_t x = c0[0]; x <= c1[0]; ++x) f((z * dims_[1] + y) * dims_[0] + x);
     };
-    for (const std::int32_t t : tris_) for_cells(t, [&](std::int64_t c) { ++begin_[c + 1]; });
-    for (std::int64_t c = 0; c < cells; ++c) begin_[c + 1] += begin_[c];
-    refs_.resize(static_cast<std::size_t>(begin_[cells]));
-    std::vector<std::int64_t> fill(begin_.begin(), begin_.end() - 1);
-    for (std::size_t k = 0; k < tris_.size(); ++k) {
-      for_cells(tris_[k], [&](std::int64_t c) { refs_[fill[c]++] = static_cast<std::int32_t>(k); });
+    // Counts (atomic: triangles of different chunks share cells), exclusive prefix sums, a fill
+    // that advances each cell's start to its end, and a shift back, so no second offsets array
+    // (the offsets are the grid's largest fresh allocation). The fill's order within a cell
+    // depends on the threads' timing; sorting each cell's list makes the grid deterministic.
+    const auto nk = static_cast<std::int64_t>(tris_.size());
+    core::parallel_for_chunks(0, nk, kBuildChunk, threads, [&](std::int64_t k0, std::int64_t k1, std::int64_t) {
+      for (std::int64_t k = k0; k < k1; ++k) {
+        for_cells(tris_[static_cast<std::size_t>(k)], [&](std::int64_t c) {
+          std::atomic_ref<std::int64_t>(begin_[static_cast<std::size_t>(c)]).fetch_add(1, std::memory_order_relaxed);
+        });
+      }
+    });
+    std::int64_t sum = 0;
+    for (std::int64_t c = 0; c < cells; ++c) {
+      const std::int64_t n_c = begin_[c];
+      begin_[c] = sum;
+      sum += n_c;
     }
+    refs_.resize(static_cast<std::size_t>(sum));
+    core::parallel_for_chunks(0, nk, kBuildChunk, threads, [&](std::int64_t k0, std::int64_t k1, std::int64_t) {
+      for (std::int64_t k = k0; k < k1; ++k) {
+        for_cells(tris_[static_cast<std::size_t>(k)], [&](std::int64_t c) {
+          const std::int64_t at =
+              std::atomic_ref<std::int64_t>(begin_[static_cast<std::size_t>(c)]).fetch_add(1, std::memory_order_relaxed);
+          refs_[static_cast<std::size_t>(at)] = static_cast<std::int32_t>(k);
+        });
+      }
+    });
+    std::copy_backward(begin_.begin(), begin_.end() - 1, begin_.end());
+    begin_[0] = 0;
+    core::parallel_for_chunks(0, cells, kBuildChunk, threads, [&](std::int64_t c0, std::int64_t c1, std::int64_t) {
+      for (std::int64_t c = c0; c < c1; ++c) {
+        if (begin_[c + 1] - begin_[c] > 1) std::sort(refs_.begin() + begin_[c], refs_.begin() + begin_[c + 1]);
+      }
+    });
     return true;
   }
   std::size_t triangles() const { return tris_.size(); }
 
+  // Squared distance from p to grid triangle k (an index into the grid's triangles).
+  double squared_distance_to(std::int32_t k, const Vec3& p) const {
+    const auto& tri = to_->triangles[tris_[k]];
+    return detail::squared_distance_to_triangle(p, to_->points[tri[0]], to_->points[tri[1]], to_->points[tri[2]]);
+  }
+
+  // Whether some triangle lies within sqrt(cut2) of p (a decision, cheaper than the nearest
+  // distance: it stops at the first such triangle, found in p's own cell first). *hit gets that
+  // triangle. False also when the cells to search would be more than 125: the caller then
+  // measures the distance, so the answer is only ever a true "within".
+  bool any_within(const Vec3& p, double cut2, std::int32_t* hit, double* hit_d2) const {
+    if (!(cut2 > 0)) return false;
+    const double r = std::sqrt(cut2);
+    std::int64_t pc[3], c0[3], c1[3], box_cells = 1;
+    for (int i = 0; i < 3; ++i) {
+      pc[i] = cell(p[i], i);
+      c0[i] = cell(p[i] - r, i);
+      c1[i] = cell(p[i] + r, i);
+      box_cells *= c1[i] - c0[i] + 1;
+    }
+    if (box_cells > 125) return false;
+    auto search_cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+      double d2 = 0;
+      const std::int64_t c3[3] = {x, y, z};
+      for (int i = 0; i < 3; ++i) {
+        const double clo = lo_[i] + h_ * static_cast<double>(c3[i]);
+        const double chi = clo + h_;
+        const double d = p[i] < clo ? clo - p[i] : (p[i] > chi ? p[i] - chi : 0.0);
+        d2 += d * d;
+      }
+      if (d2 > cut2) return false;
+      const std::int64_t c = (z * dims_[1] + y) * dims_[0] + x;
+      for (std::int64_t k = begin_[c]; k < begin_[c + 1]; ++k) {
+        const std::int32_t t = refs_[k];
+        const auto& tri = to_->triangles[tris_[t]];
+        const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
+        const Box b = tri_box(ta, tb, tc);
+        double b2 = 0;
+        for (int i = 0; i < 3; ++i) {
+          const double d = p[i] < b.lo[i] ? b.lo[i] - p[i] : (p[i] > b.hi[i] ? p[i] - b.hi[i] : 0.0);
+          b2 += d * d;
+        }
+        if (b2 > cut2) continue;
+        const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
+        if (d2t <= cut2) {
+          *hit = t;
+          *hit_d2 = d2t;
+          return true;
+        }
+      }
+      return false;
+    };
+    if (search_cell(pc[0], pc[1], pc[2])) return true;
+    for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
+      for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
+        for (std::int64_t x = c0[0]; x <= c1[0]; ++x) {
+          if ((x != pc[0] || y != pc[1] || z != pc[2]) && search_cell(x, y, z)) return true;
+        }
+    return false;
+  }
+
   // Squared distance from p to the surface, given an upper bound `bound2` on it (kInf if none).
-  // stamp/seen: per-caller scratch marking visited triangles.
+  // *nearest gets the grid triangle at that distance, or stays as it is when none is nearer
+  // than the bound. stamp/seen: per-caller scratch marking visited triangles.
   double squared_distance(const Vec3& p, double bound2, std::vector<std::uint32_t>& seen,
-                          std::uint32_t& stamp) const {
+                          std::uint32_t& stamp, std::int32_t* nearest) const {
     if (++stamp == 0) {
       std::fill(seen.begin(), seen.end(), 0);
       stamp = 1;
@@ -170,7 +285,11 @@ class DistanceGrid {
           b2 += d * d;
         }
         if (b2 >= best) continue;
-        best = std::min(best, detail::squared_distance_to_triangle(p, ta, tb, tc));
+        const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
+        if (d2t < best) {
+          best = d2t;
+          *nearest = t;
+        }
       }
     };
     visit_cell(pc[0], pc[1], pc[2]);
@@ -240,12 +359,30 @@ class DistanceGrid {
   std::vector<std::int32_t> refs_;
 };
 
+// Recently useful target triangles (nearest or within the cut), most recent first.
+class Recent {
+ public:
+  void note(std::int32_t t) {
+    if (t < 0 || t == ids_[0]) return;
+    ids_[1] = ids_[0];
+    ids_[0] = t;
+  }
+  const std::int32_t* begin() const { return ids_; }
+  const std::int32_t* end() const { return ids_ + (ids_[1] >= 0 ? 2 : ids_[0] >= 0 ? 1 : 0); }
+
+ private:
+  std::int32_t ids_[2] = {-1, -1};
+};
+
 double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options) {
   DistanceGrid grid;
-  if (!grid.build(to)) return from.triangles.empty() ? 0.0 : kInf;
-  // Only points used by triangles are samples of the surface.
+  if (!grid.build(to, options.threads)) return from.triangles.empty() ? 0.0 : kInf;
+  if (from.triangles.empty()) return 0.0;
+  // Work items: triangles with sample_triangles (each stands for its corners, centroid and edge
+  // mid-points), else the points the triangles use (only those are samples of the surface).
+  const bool by_triangle = options.sample_triangles;
   std::vector<std::int32_t> used_points;
-  {
+  if (!by_triangle) {
     std::vector<char> used(from.points.size(), 0);
     for (const auto& t : from.triangles) {
       for (int c = 0; c < 3; ++c) used[t[c]] = 1;
@@ -254,100 +391,129 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
       if (used[v]) used_points.push_back(static_cast<std::int32_t>(v));
     }
   }
-  const auto nv = static_cast<std::int64_t>(used_points.size());
-  const std::int64_t per_tri = options.sample_triangles ? 4 : 0;
-  // An edge's mid-point is sampled once, from the lowest-numbered triangle on the edge (bit e of
-  // owns[t]: edge (t[e], t[e+1]) is t's to sample): the same points, a third fewer queries.
-  std::vector<std::uint8_t> owns;
-  if (options.sample_triangles) {
-    const core::Csr stars = core::vertex_triangles(from);
-    owns.assign(from.triangles.size(), 0);
-    core::parallel_for_chunks(0, static_cast<std::int64_t>(from.triangles.size()), 1 << 14, options.threads,
-                              [&](std::int64_t t0, std::int64_t t1, std::int64_t) {
-                                for (std::int64_t t = t0; t < t1; ++t) {
-                                  const auto& tri = from.triangles[t];
-                                  for (int e = 0; e < 3; ++e) {
-                                    const std::int32_t p = tri[e], q = tri[(e + 1) % 3];
-                                    bool first = true;
-                                    for (std::int64_t k = stars.offsets[p]; k < stars.offsets[p + 1] && first; ++k) {
-                                      const std::int32_t u = stars.ids[k];
-                                      if (u >= t) break;  // rows are ascending
-                                      const auto& o = from.triangles[u];
-                                      first = !(o[0] == q || o[1] == q || o[2] == q);
-                                    }
-                                    if (first) owns[t] |= static_cast<std::uint8_t>(1u << e);
-                                  }
-                                }
-                              });
-  }
-  const std::int64_t total = nv + per_tri * static_cast<std::int64_t>(from.triangles.size());
-  if (total == 0) return 0.0;
-  // Sample i: a used vertex, then per triangle its centroid and three edge mid-points.
-  auto sample = [&](std::int64_t i) -> Vec3 {
-    if (i < nv) return from.points[used_points[i]];
-    const std::int64_t j = i - nv;
-    const auto& t = from.triangles[j / 4];
-    const Vec3& a = from.points[t[0]];
-    const Vec3& b = from.points[t[1]];
-    const Vec3& c = from.points[t[2]];
-    const int s = static_cast<int>(j % 4);
-    if (s == 0) return {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
-    const Vec3& p = from.points[t[s - 1]];
-    const Vec3& q = from.points[t[s % 3]];
-    return {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2};
-  };
-  const std::int64_t chunks = (total + kChunk - 1) / kChunk;
-  std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
-  std::atomic<double> shared_worst{0.0};  // squared; only ever a distance some sample has
-  // Visited-triangle marks, one array per worker thread, reused by all its chunks (one array per
-  // chunk was a fresh allocation of the target's size per 4096 samples: on a 13.7 M-triangle
-  // atlas surface that zero-filled ~160 GB and took 159 s of page faults).
-  struct Scratch {
+  const auto items = static_cast<std::int64_t>(by_triangle ? from.triangles.size() : used_points.size());
+  const std::int64_t chunk = by_triangle ? kChunk / 4 : kChunk;
+  const std::int64_t chunks = (items + chunk - 1) / chunk;
+
+  struct Scratch {  // per worker thread, reused by all its chunks
     std::vector<std::uint32_t> seen;
     std::uint32_t stamp = 0;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
-  core::parallel_for_chunks(
-      0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
-        Scratch& local = scratch.local();
-        if (local.seen.size() != grid.triangles()) local.seen.assign(grid.triangles(), 0);
-        std::vector<std::uint32_t>& seen = local.seen;
-        std::uint32_t& stamp = local.stamp;
-        for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
-          const std::int64_t end = std::min(total, (ch + 1) * kChunk);
-          Vec3 prev{0, 0, 0};
-          double prev_d = kInf, w = 0;
-          for (std::int64_t i = ch * kChunk; i < end; ++i) {
-            if (i >= nv) {  // an edge mid-point another triangle samples
-              const std::int64_t j = i - nv, s = j % 4;
-              if (s != 0 && !(owns[j / 4] >> (s - 1) & 1)) continue;
-            }
-            const Vec3 q = sample(i);
-            double bound2 = kInf;
-            if (std::isfinite(prev_d)) {
-              // Slightly enlarged so round-off cannot make the bound too small.
-              const double b = (prev_d + std::sqrt(dot(sub(q, prev), sub(q, prev)))) * (1 + 1e-9);
-              bound2 = b * b;
-              // Only the maximum matters: a sample whose upper bound is no more than the largest
-              // distance found so far (here or in another chunk) cannot raise it, so it is not
-              // measured; the bound stays anchored at the last measured sample. The result is
-              // the same.
-              if (bound2 <= std::max(w, shared_worst.load(std::memory_order_relaxed))) continue;
-            }
-            const double d2 = grid.squared_distance(q, bound2, seen, stamp);
-            if (d2 > w) {
-              w = d2;
-              double seen_worst = shared_worst.load(std::memory_order_relaxed);
-              while (w > seen_worst && !shared_worst.compare_exchange_weak(seen_worst, w, std::memory_order_relaxed)) {
-              }
-            }
+  auto local_scratch = [&]() -> Scratch& {
+    Scratch& local = scratch.local();
+    if (local.seen.size() != grid.triangles()) local.seen.assign(grid.triangles(), 0);
+    return local;
+  };
+  auto corner = [&](std::int64_t item, int c) -> const Vec3& {
+    return from.points[from.triangles[static_cast<std::size_t>(item)][c]];
+  };
+  auto centroid = [&](std::int64_t item) -> Vec3 {
+    const Vec3 &a = corner(item, 0), &b = corner(item, 1), &c = corner(item, 2);
+    return {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+  };
+
+  // A first estimate, measured at a spread of samples, so that the culling below has a good cut
+  // from the start instead of each chunk raising its own from zero. Real samples' distances, so
+  // it cannot exceed the result.
+  double seed = 0;
+  {
+    Scratch& local = local_scratch();
+    const std::int64_t step = std::max<std::int64_t>(1, items / kSeedSamples);
+    for (std::int64_t i = step / 2; i < items; i += step) {
+      const Vec3 q = by_triangle ? centroid(i) : from.points[used_points[static_cast<std::size_t>(i)]];
+      std::int32_t nearest = -1;
+      seed = std::max(seed, grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest));
+    }
+  }
+  std::atomic<double> shared_worst{seed};  // squared; only ever a distance some sample has
+
+  std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
+  core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
+    Scratch& local = local_scratch();
+    for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
+      double w = 0;  // the largest squared distance measured in this chunk
+      auto cut = [&] { return std::max(w, shared_worst.load(std::memory_order_relaxed)); };
+      // The last sample and an upper bound on its distance, and the target triangles that gave
+      // recent bounds.
+      Vec3 prev{0, 0, 0};
+      double prev_d = kInf;
+      Recent recent;
+      // Only the maximum matters: a sample whose distance is known to be at most the largest
+      // found so far (here or in another chunk) cannot raise it and is not measured. Its upper
+      // bounds, cheapest first: the last sample's bound plus the step to it (enlarged so that
+      // round-off cannot make it too small); its distance to a recent target triangle; any
+      // target triangle within the cut (a search that stops at the first). Only a sample
+      // farther than the cut from every target triangle is measured.
+      auto visit = [&](const Vec3& q) {
+        const double c2 = cut();
+        if (std::isfinite(prev_d)) {
+          const double b = (prev_d + std::sqrt(dot(sub(q, prev), sub(q, prev)))) * (1 + 1e-9);
+          if (b * b <= c2) return;
+        }
+        double bound2 = kInf;
+        for (const std::int32_t t : recent) {
+          const double d2 = grid.squared_distance_to(t, q);
+          if (d2 <= c2) {
             prev = q;
             prev_d = std::sqrt(d2);
+            return;
           }
-          worst[static_cast<std::size_t>(ch)] = w;
+          bound2 = std::min(bound2, d2);
         }
-      });
-  return std::sqrt(*std::max_element(worst.begin(), worst.end()));
+        std::int32_t hit = -1;
+        double hit_d2 = kInf;
+        if (grid.any_within(q, c2, &hit, &hit_d2)) {
+          recent.note(hit);
+          prev = q;
+          prev_d = std::sqrt(hit_d2);
+          return;
+        }
+        std::int32_t nearest = -1;
+        const double d2 = grid.squared_distance(q, bound2, local.seen, local.stamp, &nearest);
+        recent.note(nearest);
+        if (d2 > w) {
+          w = d2;
+          double seen_worst = shared_worst.load(std::memory_order_relaxed);
+          while (w > seen_worst && !shared_worst.compare_exchange_weak(seen_worst, w, std::memory_order_relaxed)) {
+          }
+        }
+        prev = q;
+        prev_d = std::sqrt(d2);
+      };
+      const std::int64_t i_end = std::min(items, (ch + 1) * chunk);
+      for (std::int64_t i = ch * chunk; i < i_end; ++i) {
+        if (!by_triangle) {
+          visit(from.points[used_points[static_cast<std::size_t>(i)]]);
+          continue;
+        }
+        // The distance to one target triangle is convex over the source triangle, so it is
+        // largest at a corner: if a recent target triangle is within the cut of all three
+        // corners, it is within the cut of every point of the source triangle, and none of its
+        // samples can raise the maximum.
+        const Vec3 &a = corner(i, 0), &b = corner(i, 1), &c = corner(i, 2);
+        const double c2 = cut();
+        bool covered = false;
+        for (const std::int32_t t : recent) {
+          if (grid.squared_distance_to(t, a) <= c2 && grid.squared_distance_to(t, b) <= c2 &&
+              grid.squared_distance_to(t, c) <= c2) {
+            covered = true;
+            break;
+          }
+        }
+        if (covered) continue;
+        visit(a);
+        visit(b);
+        visit(c);
+        visit(centroid(i));
+        visit({(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2});
+        visit({(b[0] + c[0]) / 2, (b[1] + c[1]) / 2, (b[2] + c[2]) / 2});
+        visit({(c[0] + a[0]) / 2, (c[1] + a[1]) / 2, (c[2] + a[2]) / 2});
+      }
+      worst[static_cast<std::size_t>(ch)] = w;
+    }
+  });
+  return std::sqrt(std::max(seed, *std::max_element(worst.begin(), worst.end())));
 }
 
 }  // namespace

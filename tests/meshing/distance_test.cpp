@@ -94,32 +94,96 @@ double brute_distance(const Vec3& p, const SurfaceMesh& m) {
   return best;
 }
 
+// The largest brute-force distance from the samples of `from` (vertices, and with triangles
+// their centroids and edge mid-points) to `to`.
+double brute_one_sided(const SurfaceMesh& from, const SurfaceMesh& to, bool triangles) {
+  double worst = 0;
+  for (const auto& t : from.triangles) {
+    const Vec3 &p = from.points[t[0]], &q = from.points[t[1]], &r = from.points[t[2]];
+    const Vec3 samples[7] = {p, q, r, {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
+                             {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
+                             {(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
+                             {(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
+    for (int k = 0; k < (triangles ? 7 : 3); ++k) worst = std::max(worst, brute_distance(samples[k], to));
+  }
+  return worst;
+}
+
 TEST(Hausdorff, MatchesBruteForceAndIgnoresThreadCount) {
   // Two spheres of different resolution and radius, one shifted: large enough for several
   // chunks of samples (so threads and query hints are exercised).
   const SurfaceMesh a = testing::make_sphere({0, 0, 0}, 10, 4);
   const SurfaceMesh b = testing::make_sphere({0.3, -0.2, 0.1}, 9.5, 2);
-  ASSERT_GT(a.points.size() + 4 * a.triangles.size(), 3u * 4096);
-  double a_to_b = 0;  // vertices, centroids and edge mid-points of a
-  for (const auto& t : a.triangles) {
-    const Vec3 &p = a.points[t[0]], &q = a.points[t[1]], &r = a.points[t[2]];
-    const Vec3 samples[7] = {p, q, r, {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
-                             {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
-                             {(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
-                             {(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
-    for (const Vec3& s : samples) a_to_b = std::max(a_to_b, brute_distance(s, b));
-  }
+  ASSERT_GT(a.triangles.size(), 3u * 1024);
+  const double a_to_b = brute_one_sided(a, b, true);
   HausdorffOptions one;
   one.threads = 1;
   const auto h1 = hausdorff_distance(a, b, one);
   EXPECT_NEAR(h1.a_to_b, a_to_b, 1e-9);
   EXPECT_GT(h1.a_to_b, 0.4);
+  EXPECT_NEAR(h1.b_to_a, brute_one_sided(b, a, true), 1e-9);
   for (int threads : {2, 3, 0}) {
     HausdorffOptions o;
     o.threads = threads;
     const auto h = hausdorff_distance(a, b, o);
     EXPECT_EQ(h.a_to_b, h1.a_to_b) << threads;
     EXPECT_EQ(h.b_to_a, h1.b_to_a) << threads;
+  }
+}
+
+TEST(Hausdorff, FindsOneOutlierAmongCoveredTriangles) {
+  // A fine sphere against a coarser one; one vertex of the fine sphere pushed out by 1.5 (and,
+  // separately, one pushed in). Nearly every triangle is covered by a single nearby target
+  // triangle, so the maximum comes from the few samples near the outlier: it must be found
+  // exactly, in both sampling modes, and the outlier must dominate.
+  const SurfaceMesh b = testing::make_sphere({0, 0, 0}, 10, 2);
+  for (const double push : {1.5, -1.2}) {
+    SurfaceMesh a = testing::make_sphere({0, 0, 0}, 10, 4);
+    Vec3& v = a.points[a.points.size() / 3];
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int i = 0; i < 3; ++i) v[i] *= (len + push) / len;
+    for (const bool triangles : {true, false}) {
+      HausdorffOptions o;
+      o.sample_triangles = triangles;
+      const auto h = hausdorff_distance(a, b, o);
+      EXPECT_NEAR(h.a_to_b, brute_one_sided(a, b, triangles), 1e-9) << push << triangles;
+      EXPECT_GT(h.a_to_b, std::abs(push) * 0.8) << push << triangles;
+      EXPECT_NEAR(h.b_to_a, brute_one_sided(b, a, triangles), 1e-9) << push << triangles;
+    }
+  }
+}
+
+TEST(Hausdorff, SmoothBumpMaximumIsExact) {
+  // A finely tessellated smooth bump over the plane z = 0 (two triangles): the distance of a
+  // sample is its height, so neighbouring samples differ little and the first estimate comes
+  // close to the maximum. Any bound that skipped a sample it should not (a bound a little too
+  // small, a cut a little too large) would return less than the exact maximum over the samples.
+  constexpr int n = 121;
+  SurfaceMesh bump;
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i < n; ++i) {
+      const double x = 10.0 * i / (n - 1), y = 10.0 * j / (n - 1);
+      bump.points.push_back({x, y, 1 + 0.5 * std::exp(-((x - 5.3) * (x - 5.3) + (y - 4.7) * (y - 4.7)) / 4)});
+    }
+  }
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::int32_t v = j * n + i;
+      bump.triangles.push_back({v, v + 1, v + n + 1});
+      bump.triangles.push_back({v, v + n + 1, v + n});
+      bump.labels.push_back({1, 0});
+      bump.labels.push_back({1, 0});
+    }
+  }
+  const SurfaceMesh plane =
+      testing::make_mesh({{-1, -1, 0}, {11, -1, 0}, {11, 11, 0}, {-1, 11, 0}}, {{0, 1, 2}, {0, 2, 3}});
+  for (const bool triangles : {true, false}) {
+    HausdorffOptions o;
+    o.sample_triangles = triangles;
+    o.threads = 2;
+    const auto h = hausdorff_distance(bump, plane, o);
+    EXPECT_DOUBLE_EQ(h.a_to_b, brute_one_sided(bump, plane, triangles)) << triangles;
+    EXPECT_GT(h.a_to_b, 1.49) << triangles;
   }
 }
 
