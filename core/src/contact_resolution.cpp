@@ -261,6 +261,9 @@ StatusOr<ContactResolutionReport> resolve_contacts(LabelVolume& volume, const Co
       c.neighbour_labels(p, nb);
       int faces_from = 0;
       for (Label l : nb) faces_from += l != from;
+      // A voxel with no face neighbour of its own label is a whole face-connected component:
+      // changing it would delete that structure (the agreement would count it lost).
+      if (options.keep_lone_voxels && faces_from == 6) continue;
       const int before = c.contacts_around(p);
       for (int s = 0; s < 6; ++s) {
         const Label to = nb[s];

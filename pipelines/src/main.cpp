@@ -117,6 +117,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_flag("--resolve-contacts,!--no-resolve-contacts", o.resolve_contacts,
                 "Before extraction, change single voxels where regions touch only along a voxel edge or at a corner (each such contact is a 0-degree wedge that fills with slivers); report.json lists the changes")
       ->capture_default_str();
+  app->add_flag("--contacts-keep-lone-voxels,!--contacts-remove-lone-voxels", o.contacts_keep_lone_voxels,
+                "With --resolve-contacts: never change a voxel that has no face neighbour of its own label (a one-voxel structure); with --contacts-remove-lone-voxels more contacts go, but such specks may vanish")
+      ->capture_default_str();
   app->add_option("--zip-voxels", o.zip_voxels,
                   "After smoothing, where four labels meet along a line: weld junction vertices closer than this many voxels and zip triangles whose apex lies that close to the opposite edge; 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);

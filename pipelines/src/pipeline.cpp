@@ -293,12 +293,14 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         resolved = volume;
         core::ContactResolutionOptions co;
         co.threads = options.threads;
+        co.keep_lone_voxels = options.contacts_keep_lone_voxels;
         auto r = core::resolve_contacts(resolved, co);
         if (!r.ok()) return r.status();
         cr = std::move(r).value();
         labels_ptr = &resolved;
       }
       contacts_json = contact_resolution_json(cr, volume, table);
+      contacts_json["keep_lone_voxels"] = options.contacts_keep_lone_voxels;
       return Status::Ok();
     });
     if (!cst.ok()) return fail(cst);

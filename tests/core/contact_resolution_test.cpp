@@ -24,9 +24,10 @@ std::int64_t frozen_vertices(const LabelVolume& v) {
   return std::count(m->node_classes.begin(), m->node_classes.end(), NodeClass::kFrozen);
 }
 
-core::ContactResolutionReport resolve(LabelVolume& v, int threads = 0) {
+core::ContactResolutionReport resolve(LabelVolume& v, int threads = 0, bool keep_lone_voxels = true) {
   core::ContactResolutionOptions o;
   o.threads = threads;
+  o.keep_lone_voxels = keep_lone_voxels;
   auto r = resolve_contacts(v, o);
   EXPECT_TRUE(r.ok()) << r.status().message();
   return std::move(r).value();
@@ -139,11 +140,9 @@ TEST(ContactResolution, RandomNoiseIsMostlyResolvedAndReportedExactly) {
   }
 }
 
-// Eight lone diagonal pairs of label 1 voxels inside label 2: cutting a pair (one voxel 1 -> 2)
-// is always the smoother fix, bridging it (2 -> 1) the other; the labels' volumes decide between
-// them before smoothness, so label 1 ends within a voxel of its volume instead of 8 short.
-TEST(ContactResolution, KeepsLabelVolumesWhereChangesCompete) {
-  LabelVolume v = testing::make_volume(18, 18, 5, [](auto i, auto j, auto k) -> Label {
+// Eight lone diagonal pairs of label 1 voxels inside label 2.
+LabelVolume diagonal_pairs() {
+  return testing::make_volume(18, 18, 5, [](auto i, auto j, auto k) -> Label {
     if (i == 0 || j == 0 || k == 0 || i == 17 || j == 17 || k == 4) return 0;
     for (int p = 0; p < 8; ++p) {
       const std::int64_t x = 2 + 4 * (p % 4), y = 2 + 8 * (p / 4), z = 2;
@@ -151,7 +150,14 @@ TEST(ContactResolution, KeepsLabelVolumesWhereChangesCompete) {
     }
     return 2;
   });
-  const auto r = resolve(v);
+}
+
+// Without the lone-voxel guard, cutting a pair (one voxel 1 -> 2) is always the smoother fix,
+// bridging it (2 -> 1) the other; the labels' volumes decide between them before smoothness, so
+// label 1 ends within a voxel of its volume instead of 8 short.
+TEST(ContactResolution, KeepsLabelVolumesWhereChangesCompete) {
+  LabelVolume v = diagonal_pairs();
+  const auto r = resolve(v, 0, /*keep_lone_voxels=*/false);
   EXPECT_EQ(r.contacts_after, 0);
   EXPECT_EQ(frozen_vertices(v), 0);
   EXPECT_GE(r.changes.size(), 8u);
@@ -160,15 +166,41 @@ TEST(ContactResolution, KeepsLabelVolumesWhereChangesCompete) {
   expect_closed_and_exact(v);
 }
 
-TEST(ContactResolution, CheckerboardAndLimits) {
+// With the guard (the default), each voxel of a pair is a face-connected component of its own,
+// so none may go: every pair is bridged (2 -> 1), every input voxel of label 1 keeps it, and no
+// contact is left.
+TEST(ContactResolution, LoneVoxelsAreKeptAndTheirContactsBridged) {
+  const LabelVolume input = diagonal_pairs();
+  LabelVolume v = input;
+  const auto r = resolve(v);
+  EXPECT_EQ(r.contacts_after, 0);
+  EXPECT_EQ(count_contacts(v), 0);
+  EXPECT_EQ(frozen_vertices(v), 0);
+  for (const auto& change : r.changes) EXPECT_NE(change.from, 1) << "a lone voxel changed";
+  for (std::size_t i = 0; i < v.labels.size(); ++i) {
+    if (input.labels[i] == 1) EXPECT_EQ(v.labels[i], 1) << "voxel " << i;
+  }
+  EXPECT_EQ(r.voxel_change.at(1), 8);  // one bridge per pair
+  expect_closed_and_exact(v);
+  // A checkerboard is all lone voxels: nothing may change.
   LabelVolume board = testing::checkerboard(6);
-  const auto r = resolve(board);
+  const auto rb = resolve(board);
+  EXPECT_GT(rb.contacts_before, 0);
+  EXPECT_TRUE(rb.changes.empty());
+  EXPECT_EQ(rb.contacts_after, rb.contacts_before);
+}
+
+TEST(ContactResolution, CheckerboardAndLimits) {
+  // Without the lone-voxel guard (every voxel of a checkerboard is lone).
+  LabelVolume board = testing::checkerboard(6);
+  const auto r = resolve(board, 0, false);
   EXPECT_GT(r.contacts_before, 0);
   EXPECT_EQ(r.contacts_after, count_contacts(board));
   EXPECT_LT(r.contacts_after, r.contacts_before);
   // max_changes bounds the edit.
   LabelVolume limited = testing::checkerboard(6);
   core::ContactResolutionOptions o;
+  o.keep_lone_voxels = false;
   o.max_changes = 3;
   auto lr = resolve_contacts(limited, o);
   ASSERT_TRUE(lr.ok());

@@ -328,6 +328,9 @@ TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
   const json& c = on["contacts"];
   EXPECT_GT(c["contacts_before"].get<int>(), 0);
   EXPECT_EQ(c["contacts_after"].get<int>(), 0);
+  // By default no one-voxel structure is changed, and the agreement finds every input component.
+  EXPECT_TRUE(c["keep_lone_voxels"].get<bool>());
+  EXPECT_EQ(on["agreement"]["summary"]["lost_components"].get<int>(), 0);
   const auto changed = c["voxels_changed"].get<std::int64_t>();
   ASSERT_GT(changed, 0);
   ASSERT_LE(changed, 200);  // all listed
@@ -353,6 +356,22 @@ TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
   }
   EXPECT_GE(ind["min_dihedral_deg"].get<double>(), off_ind["min_dihedral_deg"].get<double>());
   EXPECT_LE(ind["under_5"].get<int>(), off_ind["under_5"].get<int>());
+  fs::remove_all(out);
+}
+
+// The lone-voxel rule is plumbing here (its effect is tested in ContactResolution.*, and the
+// demo's 61 contacts involve no lone voxel): report.json and report.html say which rule held.
+TEST(FeQuality, LoneVoxelRuleIsAnOptionAndReported) {
+  const fs::path out = temp_dir("lone");
+  ASSERT_EQ(cli("demo --size 40 -q --no-tets --resolve-contacts -o " + (out / "keep").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --no-tets --resolve-contacts --contacts-remove-lone-voxels -o " + (out / "remove").string()).code, 0);
+  const json keep = read_json(out / "keep" / "report.json"), remove = read_json(out / "remove" / "report.json");
+  EXPECT_TRUE(keep["contacts"]["keep_lone_voxels"].get<bool>());
+  EXPECT_FALSE(remove["contacts"]["keep_lone_voxels"].get<bool>());
+  EXPECT_GT(keep["contacts"]["contacts_before"].get<int>(), 0);
+  std::ifstream html(out / "remove" / "report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("one-voxel structures could be removed"), std::string::npos);
   fs::remove_all(out);
 }
 

@@ -669,6 +669,10 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
       }
       n += ")";
     }
+    if (const auto kl = contacts->find("keep_lone_voxels"); kl != contacts->end() && kl->is_boolean()) {
+      n += kl->get<bool>() ? "; voxels that are structures of their own were kept"
+                           : "; one-voxel structures could be removed (--contacts-remove-lone-voxels)";
+    }
     n += "; report.json lists the changes. The agreement figures compare the meshes with the input as given.";
     notes.push_back(n);
   } else if (const json* s = object(rep, "surface")) {

@@ -16,7 +16,8 @@
 // volumes hold: one contact bridged, the next cut), then the one that adds the fewest voxel
 // faces between different labels (the smoothest), then the lowest voxel index and label. Only
 // changes that strictly lower the number of contacts are applied, so it ends, and no label loses
-// its last voxel. The result does not depend on the thread count.
+// its last voxel; by default no voxel that is a face-connected component of its own changes
+// either. The result does not depend on the thread count.
 #pragma once
 
 #include <array>
@@ -34,6 +35,10 @@ struct ContactResolutionOptions {
   int threads = 0;
   // At most this many voxels are changed (0 = no limit); contacts beyond it are left frozen.
   std::int64_t max_changes = 0;
+  // Never change a voxel none of whose six face neighbours has its label: it is a component of
+  // its own, and changing it deletes it. Its contacts are resolved through its neighbours, or
+  // left frozen.
+  bool keep_lone_voxels = true;
 };
 
 struct VoxelChange {

@@ -26,6 +26,10 @@ struct PipelineOptions {
   // 0-degree wedge that fills with slivers. The changed voxels are listed in report.json
   // "contacts"; the agreement section still measures against the input as given.
   bool resolve_contacts = false;
+  // With resolve_contacts: never change a voxel that is a face-connected component of its own
+  // (core::ContactResolutionOptions::keep_lone_voxels), so no structure is deleted. Off, more
+  // contacts go, but one-voxel specks may vanish.
+  bool contacts_keep_lone_voxels = true;
   core::SmoothOptions smooth;        // constrained Taubin by default
   // After smoothing, where four labels meet along a line, smoothing lays two junction curves onto
   // each other: weld their coincident vertices (meshing::weld_junction_curves), then remove caps
