@@ -120,6 +120,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_flag("--contacts-keep-lone-voxels,!--contacts-remove-lone-voxels", o.contacts_keep_lone_voxels,
                 "With --resolve-contacts: never change a voxel that has no face neighbour of its own label (a one-voxel structure); with --contacts-remove-lone-voxels more contacts go, but such specks may vanish")
       ->capture_default_str();
+  app->add_option("--split-encroached-rounds", o.split_encroached_rounds,
+                  "After the sliver pass: rounds of splitting, at their mid-points, the surface edges that a bad tet's vertex sees at over 90 degrees, then TetGen and the sliver pass again; a round is kept only when it improves the tets (0 = off)")
+      ->capture_default_str()->check(CLI::Range(0, 10));
   app->add_option("--zip-voxels", o.zip_voxels,
                   "After smoothing, where four labels meet along a line: weld junction vertices closer than this many voxels and zip triangles whose apex lies that close to the opposite edge; 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);

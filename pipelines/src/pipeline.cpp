@@ -34,6 +34,7 @@
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 #include "labelmesh/meshing/wedge_order.h"
+#include "labelmesh/tetra/encroached_edges.h"
 #include "labelmesh/tetra/tet_quality.h"
 
 namespace labelmesh::pipelines {
@@ -244,6 +245,104 @@ json sizing_json(const meshing::EdgeSizing& asked, const meshing::EdgeSizing& s,
 }  // namespace
 
 namespace {
+
+// The tets' quality as the encroached-edge rounds compare it: the number of tets outside the
+// report's bounds, and the worst angle (the smaller of the minimum and 180 - the maximum).
+struct TetScore {
+  std::int64_t bad = 0;
+  double worst = 0, min_deg = 0, max_deg = 0;
+};
+TetScore score_tets(const TetMesh& tets, double min_deg, double max_deg) {
+  TetScore s;
+  s.min_deg = 180;
+  for (const Tet& v : tets.tets) {
+    const tetra::TetShape t = tetra::tet_shape(tets.points[v[0]], tets.points[v[1]], tets.points[v[2]], tets.points[v[3]]);
+    s.bad += t.min_dihedral_deg < min_deg || t.max_dihedral_deg > max_deg;
+    s.min_deg = std::min(s.min_deg, t.min_dihedral_deg);
+    s.max_deg = std::max(s.max_deg, t.max_dihedral_deg);
+  }
+  s.worst = std::min(s.min_deg, 180 - s.max_deg);
+  return s;
+}
+
+// PipelineOptions::split_encroached_rounds: rounds of mid-point splits of the surface edges that
+// bad tets' vertices encroach on, each followed by TetGen and the sliver pass on the split
+// surface. Each round starts from the previous one; the best result over the rounds (the worst
+// angle first, FE users judge a mesh by its worst element, then the number of bad tets) replaces
+// surface and tets when it beats the input on both. Returns what each round did.
+json split_encroached_edges(SurfaceMesh& surface, TetMesh& tets, const PipelineOptions& options,
+                            const tetra::TetrahedralizeOptions& tetra_options) {
+  const double lo = options.quality_options.min_dihedral_deg, hi = options.quality_options.max_dihedral_deg;
+  const TetScore input = score_tets(tets, lo, hi);
+  TetScore best = input, current = input;
+  int best_round = 0;
+  std::optional<SurfaceMesh> best_surface;
+  std::optional<TetMesh> best_tets;
+  SurfaceMesh work = surface;
+  const TetMesh* work_tets = &tets;
+  TetMesh last;
+  json rounds = json::array();
+  auto beats = [](const TetScore& a, const TetScore& b) {
+    return a.worst > b.worst + 1e-9 || (a.worst > b.worst - 1e-9 && a.bad < b.bad);
+  };
+  for (int round = 1; round <= options.split_encroached_rounds; ++round) {
+    const auto edges = tetra::encroached_edges_of_bad_tets(work, *work_tets, lo, hi);
+    json r = {{"round", round}, {"encroached_edges", edges.size()}, {"bad_tets_before", current.bad}};
+    if (edges.empty()) {
+      r["note"] = "no bad tet has an encroached surface edge";
+      rounds.push_back(r);
+      break;
+    }
+    auto split = meshing::split_edges(work, edges);
+    if (!split.ok()) {
+      r["note"] = split.status().message();
+      rounds.push_back(r);
+      break;
+    }
+    tetra::TetrahedralizeReport tr;
+    auto t2 = tetra::tetrahedralize(work, tetra_options, &tr);
+    if (!t2.ok()) {
+      r["note"] = "TetGen failed on the split surface: " + t2.status().message();
+      rounds.push_back(r);
+      break;
+    }
+    tetra::SliverPassReport sr;
+    auto t3 = options.sliver_pass ? tetra::remove_slivers(work, *t2, options.sliver_options, &sr) : std::move(t2);
+    if (!t3.ok()) {
+      r["note"] = "sliver pass failed on the split surface: " + t3.status().message();
+      rounds.push_back(r);
+      break;
+    }
+    last = std::move(t3).value();
+    work_tets = &last;
+    current = score_tets(last, lo, hi);
+    r["edges_split"] = *split;
+    r["surface_triangles"] = work.triangles.size();
+    r["tets"] = last.tets.size();
+    r["bad_tets_after"] = current.bad;
+    r["min_dihedral_deg"] = current.min_deg;
+    r["max_dihedral_deg"] = current.max_deg;
+    rounds.push_back(r);
+    if (beats(current, best)) {
+      best = current;
+      best_round = round;
+      best_surface = work;
+      best_tets = last;
+    }
+  }
+  // Kept only when no worse than the input in either respect.
+  const bool keep = best_round > 0 && best.worst >= input.worst - 1e-9 && best.bad <= input.bad;
+  if (keep) {
+    surface = std::move(*best_surface);
+    tets = std::move(*best_tets);
+  }
+  return {{"rounds", rounds},
+          {"kept_round", keep ? best_round : 0},
+          {"bad_tets_before", input.bad},
+          {"bad_tets_after", keep ? best.bad : input.bad},
+          {"note", keep ? "the tets and surface.vtp are those of the kept round (the splits add points, the surface's shape is unchanged)"
+                        : "no round beat the tets without splits in both the worst angle and the number of bad tets; they are kept"}};
+}
 
 StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable& table,
                                     const PipelineOptions& options, const StageCallbacks& callbacks,
@@ -799,6 +898,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     smoothed_surface_copy.reset();  // no fallback surface to measure any more
     result.tets = std::move(tets).value();
     json slivers = json::object();
+    json refine_json;
     if (options.sliver_pass && options.tetra_options.preserve_surface) {
       tetra::SliverPassReport sr;
       auto improved = stages.run("slivers", [&](auto) {
@@ -806,6 +906,12 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       });
       if (!improved.ok()) return fail(improved.status());
       result.tets = std::move(improved).value();
+      if (options.split_encroached_rounds > 0) {
+        stages.run("split_encroached", [&](auto) {
+          refine_json = split_encroached_edges(surface, result.tets, options, tetra_options);
+          return Status::Ok();
+        });
+      }
       slivers = {{"tets_before", sr.tets_before},
                  {"tets_after", sr.tets_after},
                  {"bad_tets_before", sr.bad_before},
@@ -844,6 +950,12 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"relabelled_tets", tr.relabelled_tets},
                       {"tetgen_parts", tr.parts}};
     if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
+    if (!refine_json.is_null()) {
+      report["tets"]["split_encroached"] = refine_json;
+      // The splits add points and triangles but do not move the surface: its counts follow.
+      report["surface"]["vertices"] = surface.points.size();
+      report["surface"]["triangles"] = surface.triangles.size();
+    }
 
     // A hard bound above the report's target widens the list of bad tets to every tet under the
     // bound, so that report.failed.json lists what the user asked about.

@@ -5,7 +5,8 @@ Usage: check_tets.py <kind> <path> (dihedral: [LO_DEG HI_DEG], the "outside" cou
 kinds: vtu (vtkXMLUnstructuredGridReader), vtu-meshio, dihedral (meshio + numpy: dihedral angles),
 edges (meshio + numpy: edge lengths per label), msh (meshio), gmsh (the gmsh binary:
 -check, then re-save with -0 and read that with meshio), medit (meshio), inp (meshio), feb
-(xml.etree), tetgen (meshio for .node/.ele, a plain parse of .face; path = base name).
+(xml.etree), tetgen (meshio for .node/.ele, a plain parse of .face; path = base name),
+conform <tets.vtu> <surface.vtp> (meshio + VTK: tet faces between labels against the surface).
 Common output: points, tets, volume_per_label {label: volume}, min_tet_volume (signed, > 0 for
 positive tets), tets_per_label, tri_groups {tag or name: {count, signed_volume}} where
 signed_volume is the sum over the group's triangles of det(a, b, c) / 6.
@@ -281,13 +282,58 @@ def check_edges(path):
     return {"tets": int(len(t)), "per_label": per}
 
 
+def check_conform(path, surface_path):
+    """The tets conform to the surface: every tet face between two labels, or of one label with
+    no tet beyond it, is a triangle of surface_path (a .vtp, read with VTK), and every surface
+    triangle is such a face; matched by corner coordinates."""
+    import meshio
+    import vtk
+    from vtk.util.numpy_support import vtk_to_numpy
+    m = meshio.read(path)
+    p = np.asarray(m.points, dtype=np.float64)
+    tets = np.concatenate([c.data for c in m.cells if c.type == "tetra"])
+    labels = np.concatenate([np.asarray(m.cell_data["material"][i]).ravel()
+                             for i, c in enumerate(m.cells) if c.type == "tetra"])
+    faces = np.concatenate([tets[:, [1, 2, 3]], tets[:, [0, 2, 3]], tets[:, [0, 1, 3]], tets[:, [0, 1, 2]]])
+    owner = np.tile(labels, 4)
+    faces.sort(axis=1)
+    order = np.lexsort(faces.T[::-1])
+    faces, owner = faces[order], owner[order]
+    same = np.all(faces[1:] == faces[:-1], axis=1)
+    keep = np.ones(len(faces), bool)
+    # a face shared by two tets of one label is interior; shared by two labels: one interface face
+    inner = same & (owner[1:] == owner[:-1])
+    keep[1:][inner] = False
+    keep[:-1][inner] = False
+    keep[1:][same & (owner[1:] != owner[:-1])] = False  # count the interface face once
+    iface = faces[keep]
+    rd = vtk.vtkXMLPolyDataReader()
+    rd.SetFileName(surface_path)
+    rd.Update()
+    pd = rd.GetOutput()
+    sp = vtk_to_numpy(pd.GetPoints().GetData()).astype(np.float64)
+    st = vtk_to_numpy(pd.GetPolys().GetConnectivityArray()).reshape(-1, 3)
+    def keys(points, tris):
+        c = np.round(points[tris], 6)  # (n, 3, 3)
+        return {tuple(sorted(map(tuple, t))) for t in c}
+    a, b = keys(p, iface), keys(sp, st)
+    return {"interface_faces": len(iface), "surface_triangles": int(len(st)),
+            "faces_not_on_surface": len(a - b), "surface_triangles_not_faces": len(b - a)}
+
+
 def main():
     kind, path = sys.argv[1], sys.argv[2]
     fn = {"vtu": check_vtu, "vtu-meshio": check_vtu_meshio, "msh": check_msh,
           "gmsh": check_gmsh, "medit": check_medit, "inp": check_inp, "feb": check_feb,
-          "tetgen": check_tetgen, "dihedral": check_dihedral, "edges": check_edges}[kind]
+          "tetgen": check_tetgen, "dihedral": check_dihedral, "edges": check_edges,
+          "conform": check_conform}[kind]
     try:
-        out = fn(path, *[float(x) for x in sys.argv[3:5]]) if kind == "dihedral" else fn(path)
+        if kind == "dihedral":
+            out = fn(path, *[float(x) for x in sys.argv[3:5]])
+        elif kind == "conform":
+            out = fn(path, sys.argv[3])
+        else:
+            out = fn(path)
         out["ok"] = True
     except BaseException as e:  # meshio may sys.exit; report, the test fails on ok == false
         out = {"ok": False, "error": "%s: %s" % (type(e).__name__, e)}

@@ -769,6 +769,46 @@ TEST(SplitLongEdges, RawAndSmoothedSurfacesKeepTheirShapeVolumesAndClasses) {
   EXPECT_LE(median_edge(after, [](const LabelPair& p) { return p[0] == 3 || p[1] == 3; }), 0.25 * 4.0 / 3.0);
 }
 
+// meshing::split_edges: listed edges, some sharing triangles, some on junction curves, are all
+// split, pairs that are not edges are ignored, and the surface keeps its shape, volumes, patches
+// and classes.
+TEST(SplitEdges, SplitsEveryListedEdgeAndNothingElse) {
+  for (const SurfaceMesh& before : {extract(eight_octants(10), true), extract(nested_balls(14), true)}) {
+    std::vector<std::array<std::int32_t, 2>> list;
+    std::set<std::pair<std::int32_t, std::int32_t>> listed;
+    std::size_t k = 0;
+    for (const auto& [e, tris] : edge_triangles(before)) {
+      if (k++ % 5 != 0 && tris.size() < 3) continue;  // every fifth edge and every junction edge
+      list.push_back({e.second, e.first});            // either order
+      listed.insert(e);
+    }
+    list.push_back({0, static_cast<std::int32_t>(before.points.size() - 1)});  // not an edge (almost surely)
+    const bool not_edge = !edge_triangles(before).count({0, static_cast<std::int32_t>(before.points.size() - 1)});
+    SurfaceMesh after = before;
+    auto r = meshing::split_edges(after, list);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_EQ(static_cast<std::size_t>(*r), listed.size() + (not_edge ? 0 : 1));
+    EXPECT_EQ(after.points.size(), before.points.size() + static_cast<std::size_t>(*r));
+    const auto edges_after = edge_triangles(after);
+    for (const auto& e : listed) EXPECT_FALSE(edges_after.count(e)) << e.first << "-" << e.second << " still an edge";
+    for (const auto& [label, open] : core::open_edges_per_label(after)) EXPECT_EQ(open, 0) << "label " << label;
+    EXPECT_EQ(patches(before), patches(after));
+    const auto vb = core::enclosed_volume_per_label(before), va = core::enclosed_volume_per_label(after);
+    for (const auto& [label, vol] : vb) EXPECT_NEAR(va.at(label), vol, 1e-9 * std::abs(vol)) << "label " << label;
+    const auto ab = area_per_pair(before), aa = area_per_pair(after);
+    for (const auto& [pair, area] : ab) EXPECT_NEAR(aa.at(pair), area, 1e-9 * area);
+    EXPECT_TRUE(meshing::find_self_intersections(after, 1).empty());
+    const auto derived = derived_classes(after);
+    std::int64_t wrong = 0;
+    for (std::size_t v = 0; v < after.points.size(); ++v) wrong += derived[v] != after.node_classes[v];
+    EXPECT_EQ(wrong, 0);
+  }
+  SurfaceMesh m = extract(eight_octants(8), false);
+  EXPECT_FALSE(meshing::split_edges(m, {{3, 3}}).ok());
+  m.labels.pop_back();
+  EXPECT_FALSE(meshing::split_edges(m, {{0, 1}}).ok());
+}
+
 TEST(SplitLongEdges, RejectsBadOptions) {
   SurfaceMesh m = extract(eight_octants(8), false);
   meshing::EdgeSplitOptions o;

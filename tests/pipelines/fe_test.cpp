@@ -359,6 +359,37 @@ TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
   fs::remove_all(out);
 }
 
+// --split-encroached-rounds on the demo (96): the kept round leaves fewer tets outside 10-165
+// degrees and no worse a worst angle (computed from tets.vtu with numpy), the tets still conform
+// to surface.vtp face for face, and each label's tet volume is what it was without the splits
+// (they do not move the surface).
+TEST(FeQuality, SplittingEncroachedEdgesImprovesTheDemosWorstTets) {
+  const fs::path out = temp_dir("encroached");
+  ASSERT_EQ(cli("demo -q --formats vtu -o " + (out / "off").string()).code, 0);
+  const RunResult r = cli("demo -q --formats vtp,vtu --split-encroached-rounds 3 -o " + (out / "on").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json on = read_json(out / "on" / "report.json");
+  const json& se = on["tets"]["split_encroached"];
+  ASSERT_GT(se["kept_round"].get<int>(), 0) << se.dump();
+  EXPECT_LT(se["bad_tets_after"].get<int>(), se["bad_tets_before"].get<int>());
+  const json a = dihedrals(out / "off" / "tets.vtu"), b = dihedrals(out / "on" / "tets.vtu");
+  EXPECT_LT(b["outside_10_165"].get<int>(), a["outside_10_165"].get<int>());
+  EXPECT_EQ(b["outside_10_165"].get<int>(), se["bad_tets_after"].get<int>());
+  const double worst_a = std::min(a["min_dihedral_deg"].get<double>(), 180 - a["max_dihedral_deg"].get<double>());
+  const double worst_b = std::min(b["min_dihedral_deg"].get<double>(), 180 - b["max_dihedral_deg"].get<double>());
+  EXPECT_GE(worst_b, worst_a - 1e-9);
+  const json c = script("io/check_tets.py", "conform " + (out / "on" / "tets.vtu").string() + " " + (out / "on" / "surface.vtp").string());
+  ASSERT_TRUE(c["ok"].get<bool>()) << c.dump();
+  EXPECT_EQ(c["faces_not_on_surface"].get<int>(), 0);
+  EXPECT_EQ(c["surface_triangles_not_faces"].get<int>(), 0);
+  EXPECT_EQ(c["surface_triangles"].get<std::int64_t>(), on["surface"]["triangles"].get<std::int64_t>());
+  const json va = script("io/check_tets.py", "vtu-meshio " + (out / "off" / "tets.vtu").string());
+  const json vb = script("io/check_tets.py", "vtu-meshio " + (out / "on" / "tets.vtu").string());
+  for (const auto& [label, v] : va["volume_per_label"].items())
+    EXPECT_NEAR(vb["volume_per_label"][label].get<double>(), v.get<double>(), 1e-6 * v.get<double>()) << "label " << label;
+  fs::remove_all(out);
+}
+
 // The lone-voxel rule is plumbing here (its effect is tested in ContactResolution.*, and the
 // demo's 61 contacts involve no lone voxel): report.json and report.html say which rule held.
 TEST(FeQuality, LoneVoxelRuleIsAnOptionAndReported) {

@@ -5,7 +5,9 @@
 // not change at all (each new triangle lies in an old one).
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <vector>
 
 #include "labelmesh/core/status.h"
 #include "labelmesh/core/types.h"
@@ -36,5 +38,10 @@ struct EdgeSplitReport {
 // of the wrong size, a long_factor
 // <= 1 or a sizing whose lengths are not positive; kInvalidInput past 2^31 - 1 points or triangles.
 StatusOr<EdgeSplitReport> split_long_edges(SurfaceMesh& mesh, const EdgeSplitOptions& options);
+
+// Splits each listed edge (pairs of vertex ids, in either order; duplicates and pairs that are
+// not edges are ignored) at its mid-point in every triangle around it, with the node classes as
+// above. The shape does not change. Returns the number of edges split. Errors as above.
+StatusOr<std::int64_t> split_edges(SurfaceMesh& mesh, const std::vector<std::array<std::int32_t, 2>>& edges);
 
 }  // namespace labelmesh::meshing

@@ -112,6 +112,11 @@ struct PipelineOptions {
   // tetra_options.preserve_surface.
   bool sliver_pass = true;
   tetra::SliverPassOptions sliver_options;
+  // After the sliver pass, up to this many rounds of: split at their mid-points the surface
+  // edges that a bad tet's vertex sees at more than 90 degrees (tetra::encroached_edges_of_bad_tets,
+  // meshing::split_edges; the surface keeps its shape), then TetGen and the sliver pass again.
+  // A round is kept only when it leaves fewer bad tets and no worse an angle. 0 = off.
+  int split_encroached_rounds = 0;
   // Quality targets for the report's "quality" section (bad_tets lists what misses them).
   tetra::QualityOptions quality_options;
   // Hard bound: when > 0 and the smallest dihedral angle of the final tets is below it, the run
