@@ -6,22 +6,12 @@
 #include <unordered_set>
 
 #include "labelmesh/tetra/tet_quality.h"
+#include "point_hash.h"
 
 namespace labelmesh::tetra {
 namespace {
 
-struct PointHash {
-  std::size_t operator()(const Vec3& p) const {
-    std::uint64_t h = 0x9E3779B97F4A7C15ull;
-    for (double x : p) {
-      std::uint64_t u;
-      std::memcpy(&u, &x, sizeof u);
-      h = (h ^ u) * 0xBF58476D1CE4E5B9ull;
-      h ^= h >> 31;
-    }
-    return static_cast<std::size_t>(h);
-  }
-};
+using detail::PointHash;
 
 std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
   if (a > b) std::swap(a, b);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "labelmesh/core/parallel.h"
+#include "point_hash.h"
 
 namespace labelmesh::tetra {
 
@@ -153,19 +154,7 @@ std::size_t bin_of(const std::vector<double>& edges, double v) {
   return std::min(i, edges.size() - 2);  // 180 goes to the last bin
 }
 
-// Bit pattern hash of a point (points are matched exactly).
-struct PointHash {
-  std::size_t operator()(const Vec3& p) const {
-    std::uint64_t h = 0x9E3779B97F4A7C15ull;
-    for (double x : p) {
-      std::uint64_t u;
-      std::memcpy(&u, &x, sizeof u);
-      h = (h ^ u) * 0xBF58476D1CE4E5B9ull;
-      h ^= h >> 31;
-    }
-    return static_cast<std::size_t>(h);
-  }
-};
+using detail::PointHash;
 
 struct KeyHash {
   std::size_t operator()(const std::array<std::int32_t, 3>& k) const {
