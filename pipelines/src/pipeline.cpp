@@ -267,9 +267,10 @@ TetScore score_tets(const TetMesh& tets, double min_deg, double max_deg) {
 
 // PipelineOptions::split_encroached_rounds: rounds of mid-point splits of the surface edges that
 // bad tets' vertices encroach on, each followed by TetGen and the sliver pass on the split
-// surface. Each round starts from the previous one; the best result over the rounds (the worst
-// angle first, FE users judge a mesh by its worst element, then the number of bad tets) replaces
-// surface and tets when it beats the input on both. Returns what each round did.
+// surface. Each round starts from the previous one. Among the rounds no worse than the input in
+// either the worst angle or the number of bad tets, the best (the worst angle first: FE users
+// judge a mesh by its worst element) replaces surface and tets. The rounds stop early once one
+// has more than twice the input's bad tets. Returns what each round did.
 json split_encroached_edges(SurfaceMesh& surface, TetMesh& tets, const PipelineOptions& options,
                             const tetra::TetrahedralizeOptions& tetra_options) {
   const double lo = options.quality_options.min_dihedral_deg, hi = options.quality_options.max_dihedral_deg;
@@ -282,7 +283,10 @@ json split_encroached_edges(SurfaceMesh& surface, TetMesh& tets, const PipelineO
   const TetMesh* work_tets = &tets;
   TetMesh last;
   json rounds = json::array();
-  auto beats = [](const TetScore& a, const TetScore& b) {
+  // Only a round no worse than the input in either respect can be kept; among those the worst
+  // angle decides, then the number of bad tets.
+  auto beats = [&](const TetScore& a, const TetScore& b) {
+    if (a.bad > input.bad || a.worst < input.worst - 1e-9) return false;
     return a.worst > b.worst + 1e-9 || (a.worst > b.worst - 1e-9 && a.bad < b.bad);
   };
   for (int round = 1; round <= options.split_encroached_rounds; ++round) {
@@ -328,10 +332,14 @@ json split_encroached_edges(SurfaceMesh& surface, TetMesh& tets, const PipelineO
       best_round = round;
       best_surface = work;
       best_tets = last;
+    } else if (current.bad > 2 * input.bad) {
+      // Diverging (seen on real segmentations, where every round doubled the bad tets): further
+      // rounds would only cost TetGen runs.
+      rounds.back()["note"] = "more than twice the bad tets of the input: no further round";
+      break;
     }
   }
-  // Kept only when no worse than the input in either respect.
-  const bool keep = best_round > 0 && best.worst >= input.worst - 1e-9 && best.bad <= input.bad;
+  const bool keep = best_round > 0;
   if (keep) {
     surface = std::move(*best_surface);
     tets = std::move(*best_tets);
