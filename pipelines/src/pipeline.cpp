@@ -990,6 +990,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                      {"min_dihedral_deg", b.min_dihedral_deg},
                      {"max_dihedral_deg", b.max_dihedral_deg},
                      {"surface_vertices", b.surface_vertices},
+                     {"frozen_vertices", b.frozen_vertices},
                      {"reason", b.reason}});
     // Narrow wedges of the surface: where a region is thinner than an angle around an edge, every
     // tet of that region on the edge is at most that angle; listed so that a user sees where the

@@ -53,5 +53,30 @@ TEST(TetQuality, EmptyMesh) {
   EXPECT_EQ(q.max_radius_edge, 0);
 }
 
+// A bad tet's reason names its frozen vertices (contacts the paper freezes) and the option that
+// removes them; without node classes, or with none frozen, it does not.
+TEST(TetQuality, BadTetReasonNamesFrozenVertices) {
+  SurfaceMesh s;
+  s.points = {{0, 0, 0}, {2, 0, 0}, {1, 2, 0}};
+  s.triangles = {{0, 1, 2}};
+  s.labels = {{1, 0}};
+  TetMesh t;
+  t.points = {s.points[0], s.points[1], s.points[2], {1, 0.6, -0.05}};
+  t.tets = {{0, 2, 1, 3}};
+  t.labels = {1};
+  ASSERT_GT(tet_shape(t.points[0], t.points[2], t.points[1], t.points[3]).volume, 0);
+  const auto plain = measure_quality(s, t, QualityOptions{});
+  ASSERT_EQ(plain.bad_tets.size(), 1u);
+  EXPECT_EQ(plain.bad_tets[0].frozen_vertices, 0);
+  EXPECT_EQ(plain.bad_tets[0].reason.find("frozen"), std::string::npos);
+  s.node_classes = {NodeClass::kDomain, NodeClass::kFrozen, NodeClass::kDomain};
+  const auto marked = measure_quality(s, t, QualityOptions{});
+  ASSERT_EQ(marked.bad_tets.size(), 1u);
+  EXPECT_EQ(marked.bad_tets[0].frozen_vertices, 1);
+  EXPECT_EQ(marked.bad_tets[0].surface_vertices, 3);
+  EXPECT_NE(marked.bad_tets[0].reason.find("1 vertex is frozen"), std::string::npos) << marked.bad_tets[0].reason;
+  EXPECT_NE(marked.bad_tets[0].reason.find("--resolve-contacts"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace labelmesh::tetra

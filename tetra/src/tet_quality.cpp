@@ -299,11 +299,13 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
     for (const auto& t : surface.triangles)
       for (std::int32_t v : t) surface_point.emplace(surface.points[v], v);
     std::vector<std::int32_t> tet_id_of(surface.points.size(), -1);
-    std::vector<char> on_surface(mesh.points.size(), 0);
+    std::vector<char> on_surface(mesh.points.size(), 0), frozen(mesh.points.size(), 0);
+    const bool classes = surface.node_classes.size() == surface.points.size();
     for (std::size_t i = 0; i < mesh.points.size(); ++i) {
       auto it = surface_point.find(mesh.points[i]);
       if (it != surface_point.end()) {
         on_surface[i] = 1;
+        frozen[i] = classes && surface.node_classes[it->second] == NodeClass::kFrozen;
         tet_id_of[it->second] = static_cast<std::int32_t>(i);
       }
     }
@@ -332,7 +334,10 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
     for (BadTet& b : bad) {
       const Tet& v = mesh.tets[b.tet];
       const Vec3 p[4] = {mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]};
-      for (int k = 0; k < 4; ++k) b.surface_vertices += on_surface[v[k]];
+      for (int k = 0; k < 4; ++k) {
+        b.surface_vertices += on_surface[v[k]];
+        b.frozen_vertices += frozen[v[k]];
+      }
       int on[4] = {};
       for (int f = 0; f < 4; ++f) {
         on[f] = faces.at(face_key(v, f));
@@ -363,6 +368,12 @@ QualityReport measure_quality(const SurfaceMesh& surface, const TetMesh& mesh, c
                    " faces on it); " + none;
       } else {
         b.reason = "interior tet; " + none;
+      }
+      if (b.frozen_vertices > 0) {
+        b.reason = std::to_string(b.frozen_vertices) +
+                   (b.frozen_vertices == 1 ? " vertex is" : " vertices are") +
+                   " frozen, where regions touch only along a voxel edge or at a corner: a pinch that no tet "
+                   "there can open (--resolve-contacts removes such contacts); " + b.reason;
       }
     }
   }

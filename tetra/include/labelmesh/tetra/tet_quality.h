@@ -69,6 +69,9 @@ struct BadTet {
   double min_dihedral_deg = 0, max_dihedral_deg = 0;
   int surface_vertices = 0;  // vertices of the tet that are surface points (0..4)
   int surface_faces = 0;     // faces of the tet that are surface triangles (0..4)
+  // Vertices of the tet that are frozen surface points (NodeClass::kFrozen: where regions touch
+  // only along a voxel edge or at a corner); 0 when the surface has no node classes.
+  int frozen_vertices = 0;
   std::string reason;
 };
 
