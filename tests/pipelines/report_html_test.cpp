@@ -262,6 +262,16 @@ TEST(ReportHtml, GradesAgainstThresholdsAndPutsTheWorstFirst) {
   EXPECT_EQ(count(render(rep, o), "<img src=\"data:image/png;base64,"), 3 + 3 * 3 + 4);
 }
 
+// Large counts in notes keep their thin-space thousands separator as a character: notes are
+// escaped as text, and an HTML entity there showed literally ("2&#8201;328 frozen ...").
+TEST(ReportHtml, ThousandsInNotesReadAsNumbers) {
+  json rep = base_report(meshed());
+  rep["surface"]["raw"]["node_classes"] = {{"frozen", 2328}};
+  const std::string html = render(rep);
+  EXPECT_NE(html.find("2\u2009328 frozen surface vertices"), std::string::npos);
+  EXPECT_EQ(html.find("&amp;#8201;"), std::string::npos);
+}
+
 TEST(ReportHtml, ShowsTheSizingReachedAndWarnsFarFromTheTarget) {
   // Tet edges have a median of 1.0 mm on every label (add_sections); a sizing of 1.1 mm holds for
   // labels 1 and 3, label 2 asked for 2 mm: only label 2 gets the warning.

@@ -37,13 +37,14 @@ std::string fmt_int(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.0f", v);
   std::string s = buf, out;
-  // Thin-space thousands separators for readability.
+  // Thin-space thousands separators for readability, as the UTF-8 character rather than an HTML
+  // entity: notes are escaped as text, which showed the entity literally ("2&#8201;328").
   int lead = static_cast<int>(s.size()) - (s[0] == '-' ? 1 : 0);
   for (std::size_t i = 0; i < s.size(); ++i) {
     out += s[i];
     if (s[i] == '-') continue;
     --lead;
-    if (lead > 0 && lead % 3 == 0) out += "&#8201;";
+    if (lead > 0 && lead % 3 == 0) out += "\xE2\x80\x89";  // U+2009 THIN SPACE: plain text, safe to escape
   }
   return out;
 }
