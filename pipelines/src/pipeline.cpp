@@ -349,7 +349,7 @@ json split_encroached_edges(SurfaceMesh& surface, TetMesh& tets, const PipelineO
           {"bad_tets_before", input.bad},
           {"bad_tets_after", keep ? best.bad : input.bad},
           {"note", keep ? "the tets and surface.vtp are those of the kept round (the splits add points, the surface's shape is unchanged)"
-                        : "no round beat the tets without splits in both the worst angle and the number of bad tets; they are kept"}};
+                        : "no round improved the tets without making the worst angle or the number of bad tets worse; the tets without splits are kept"}};
 }
 
 StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable& table,
