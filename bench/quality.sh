@@ -3,11 +3,13 @@
 # in a folder (default: tests/data), then prints per input the tet count, min/max dihedral angle
 # and the counts of tets under 5 / 10 degrees and over 165 / 170 degrees, computed independently
 # from tets.vtu (meshio + numpy: tests/io/check_tets.py dihedral, not report.json), the worst
-# per-label tet volume against the voxel volume (labels of >= 1000 voxels, from the report), and
-# the time per stage (report.json timing_seconds).
+# per-label tet volume against the voxel volume (labels of >= 1000 voxels, from the report), the
+# input components the mesh lost (report.json agreement), the contacts found and left with
+# --resolve-contacts, and the time per stage (report.json timing_seconds).
 #   bench/quality.sh [DATA_DIR] [OUT_DIR] [extra labelmesh options...]
 #   DEMO_SIZE=96 (default) sets the phantom size; SKIP_DEMO=1 skips it.
 set -uo pipefail
+shopt -s nullglob  # an empty folder: no rows, not a row for "*.nii.gz"
 here=$(cd "$(dirname "$0")/.." && pwd)
 data=${1:-$here/tests/data}
 out=${2:-$here/out/quality}
@@ -26,13 +28,16 @@ big = {l["label"] for l in r["input"]["labels"] if l["label"] != 0 and l["voxels
 vox = {l["label"]: l["volume_mm3"] for l in r["input"]["labels"]}
 worst = max([abs(l["volume_mm3"] / vox[l["label"]] - 1) * 100 for l in r["tets"]["per_label"] if l["label"] in big] or [0])
 ts = r["timing_seconds"]
-stages = " ".join(f"{k}={ts[k]:.2f}" for k in ("simplify", "tets", "slivers", "quality", "total") if k in ts)
+stages = " ".join(f"{k}={ts[k]:.2f}" for k in ("simplify", "tets", "slivers", "split_encroached", "quality", "total") if k in ts)
+lost = r.get("agreement", {}).get("summary", {}).get("lost_components", "-")
+c = r.get("contacts")
+contacts = f'{c["contacts_before"]} -> {c["contacts_after"]} ({c["voxels_changed"]} voxels)' if c else "-"
 print(f'| {name} | {q["tets"]} | {q["min_dihedral_deg"]:.2f} | {q["max_dihedral_deg"]:.2f} | {q["under_5"]} | '
-      f'{q["under_10"]} | {q["over_165"]} | {q["over_170"]} | {worst:.3f}% | {stages} |')
+      f'{q["under_10"]} | {q["over_165"]} | {q["over_170"]} | {worst:.3f}% | {lost} | {contacts} | {stages} |')
 PY
 }
-echo "| input | tets | min dihedral | max dihedral | under 5 | under 10 | over 165 | over 170 | worst tet vol vs voxel | seconds |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| input | tets | min dihedral | max dihedral | under 5 | under 10 | over 165 | over 170 | worst tet vol vs voxel | lost components | contacts (--resolve-contacts) | seconds |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 if [ "${SKIP_DEMO:-0}" != 1 ]; then
   size=${DEMO_SIZE:-96}
   if "$bin" demo --size "$size" -o "$out/demo$size" -q "$@" 2>"$out/demo$size.err"; then
