@@ -48,8 +48,19 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
+// Squared distance from p to the nearest point of the axis-aligned box [lo, hi] (0 inside).
+inline double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double d = p[i] < lo[i] ? lo[i] - p[i] : (p[i] > hi[i] ? p[i] - hi[i] : 0.0);
+    d2 += d * d;
+  }
+  return d2;
+}
+
 using simplify_detail::Box;
 using simplify_detail::tri_box;
+inline double box_distance2(const Vec3& p, const Box& b) { return box_distance2(p, b.lo, b.hi); }
 
 
 // Uniform grid over the target's triangles, cells in one CSR array. The grid keeps only the ids
@@ -207,27 +218,14 @@ class DistanceGrid {
     }
     if (box_cells > 125) return false;
     auto search_cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      double d2 = 0;
-      const std::int64_t c3[3] = {x, y, z};
-      for (int i = 0; i < 3; ++i) {
-        const double clo = lo_[i] + h_ * static_cast<double>(c3[i]);
-        const double chi = clo + h_;
-        const double d = p[i] < clo ? clo - p[i] : (p[i] > chi ? p[i] - chi : 0.0);
-        d2 += d * d;
-      }
+      const double d2 = cell_distance2(p, x, y, z);
       if (d2 > cut2) return false;
       const std::int64_t c = (z * dims_[1] + y) * dims_[0] + x;
       for (std::int64_t k = begin_[c]; k < begin_[c + 1]; ++k) {
         const std::int32_t t = refs_[k];
         const auto& tri = to_->triangles[tris_[t]];
         const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
-        const Box b = tri_box(ta, tb, tc);
-        double b2 = 0;
-        for (int i = 0; i < 3; ++i) {
-          const double d = p[i] < b.lo[i] ? b.lo[i] - p[i] : (p[i] > b.hi[i] ? p[i] - b.hi[i] : 0.0);
-          b2 += d * d;
-        }
-        if (b2 > cut2) continue;
+        if (box_distance2(p, tri_box(ta, tb, tc)) > cut2) continue;
         const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
         if (d2t <= cut2) {
           *hit = t;
@@ -259,15 +257,7 @@ class DistanceGrid {
     std::int64_t pc[3];
     for (int i = 0; i < 3; ++i) pc[i] = cell(p[i], i);
     auto visit_cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      // Nearest point of the cell's box.
-      double d2 = 0;
-      const std::int64_t c3[3] = {x, y, z};
-      for (int i = 0; i < 3; ++i) {
-        const double clo = lo_[i] + h_ * static_cast<double>(c3[i]);
-        const double chi = clo + h_;
-        const double d = p[i] < clo ? clo - p[i] : (p[i] > chi ? p[i] - chi : 0.0);
-        d2 += d * d;
-      }
+      const double d2 = cell_distance2(p, x, y, z);
       // A triangle nearer than best has its nearest point in a cell nearer than best (the
       // grid covers every triangle), where it is listed: farther cells can be skipped.
       if (d2 >= best) return;
@@ -278,13 +268,7 @@ class DistanceGrid {
         seen[t] = stamp;
         const auto& tri = to_->triangles[tris_[t]];
         const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
-        const Box r = tri_box(ta, tb, tc);
-        double b2 = 0;
-        for (int i = 0; i < 3; ++i) {
-          const double d = p[i] < r.lo[i] ? r.lo[i] - p[i] : (p[i] > r.hi[i] ? p[i] - r.hi[i] : 0.0);
-          b2 += d * d;
-        }
-        if (b2 >= best) continue;
+        if (box_distance2(p, tri_box(ta, tb, tc)) >= best) continue;
         const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
         if (d2t < best) {
           best = d2t;
@@ -341,6 +325,16 @@ class DistanceGrid {
   }
 
  private:
+  // Squared distance from p to cell (x, y, z) of the grid.
+  double cell_distance2(const Vec3& p, std::int64_t x, std::int64_t y, std::int64_t z) const {
+    const std::int64_t c3[3] = {x, y, z};
+    Vec3 clo, chi;
+    for (int i = 0; i < 3; ++i) {
+      clo[i] = lo_[i] + h_ * static_cast<double>(c3[i]);
+      chi[i] = clo[i] + h_;
+    }
+    return box_distance2(p, clo, chi);
+  }
   Box box(std::int32_t t) const {
     const auto& tri = to_->triangles[t];
     return tri_box(to_->points[tri[0]], to_->points[tri[1]], to_->points[tri[2]]);
