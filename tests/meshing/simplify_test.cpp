@@ -694,6 +694,26 @@ std::map<LabelPair, double> area_per_pair(const SurfaceMesh& m) {
   return out;
 }
 
+// `after` is `before` only sampled more finely (edge splits): closed regions, the same patches,
+// volumes and areas per label pair, no intersection or degenerate triangle, every fixed point
+// kept, and node classes that fit their triangles.
+void expect_same_surface_sampled_finer(const SurfaceMesh& before, const SurfaceMesh& after) {
+  for (const auto& [label, open] : core::open_edges_per_label(after)) EXPECT_EQ(open, 0) << "label " << label;
+  EXPECT_EQ(patches(before), patches(after));
+  const auto vb = core::enclosed_volume_per_label(before), va = core::enclosed_volume_per_label(after);
+  for (const auto& [label, vol] : vb) EXPECT_NEAR(va.at(label), vol, 1e-9 * std::abs(vol)) << "label " << label;
+  const auto ab = area_per_pair(before), aa = area_per_pair(after);
+  for (const auto& [pair, area] : ab) EXPECT_NEAR(aa.at(pair), area, 1e-9 * area);
+  EXPECT_TRUE(meshing::find_self_intersections(after, 1).empty());
+  EXPECT_TRUE(meshing::find_degenerate_triangles(after).empty());
+  std::set<Vec3> positions(after.points.begin(), after.points.end());
+  for (const auto& p : fixed_positions(before)) EXPECT_TRUE(positions.count(p));
+  const auto derived = derived_classes(after);
+  std::int64_t wrong = 0;
+  for (std::size_t v = 0; v < after.points.size(); ++v) wrong += derived[v] != after.node_classes[v];
+  EXPECT_EQ(wrong, 0) << "new points whose node class does not fit their triangles";
+}
+
 // Splits a copy of `before` to `sizing` and checks that nothing but the sampling changed.
 SurfaceMesh split_and_check(const SurfaceMesh& before, const meshing::EdgeSizing& sizing) {
   SurfaceMesh after = before;
@@ -721,21 +741,7 @@ SurfaceMesh split_and_check(const SurfaceMesh& before, const meshing::EdgeSizing
     const double t = a > 0 && b > 0 ? std::min(a, b) : std::max(a, b);
     if (t > 0) EXPECT_LE(edge_length(after, e.first, e.second), 4.0 / 3.0 * t + 1e-9);
   }
-  // The same surface, only sampled more finely.
-  for (const auto& [label, open] : core::open_edges_per_label(after)) EXPECT_EQ(open, 0) << "label " << label;
-  EXPECT_EQ(patches(before), patches(after));
-  const auto vb = core::enclosed_volume_per_label(before), va = core::enclosed_volume_per_label(after);
-  for (const auto& [label, vol] : vb) EXPECT_NEAR(va.at(label), vol, 1e-9 * std::abs(vol)) << "label " << label;
-  const auto ab = area_per_pair(before), aa = area_per_pair(after);
-  for (const auto& [pair, area] : ab) EXPECT_NEAR(aa.at(pair), area, 1e-9 * area);
-  EXPECT_TRUE(meshing::find_self_intersections(after, 1).empty());
-  EXPECT_TRUE(meshing::find_degenerate_triangles(after).empty());
-  std::set<Vec3> positions(after.points.begin(), after.points.end());
-  for (const auto& p : fixed_positions(before)) EXPECT_TRUE(positions.count(p));
-  const auto derived = derived_classes(after);
-  std::int64_t wrong = 0;
-  for (std::size_t v = 0; v < after.points.size(); ++v) wrong += derived[v] != after.node_classes[v];
-  EXPECT_EQ(wrong, 0) << "new points whose node class does not fit their triangles";
+  expect_same_surface_sampled_finer(before, after);
   return after;
 }
 
@@ -791,17 +797,7 @@ TEST(SplitEdges, SplitsEveryListedEdgeAndNothingElse) {
     EXPECT_EQ(after.points.size(), before.points.size() + static_cast<std::size_t>(*r));
     const auto edges_after = edge_triangles(after);
     for (const auto& e : listed) EXPECT_FALSE(edges_after.count(e)) << e.first << "-" << e.second << " still an edge";
-    for (const auto& [label, open] : core::open_edges_per_label(after)) EXPECT_EQ(open, 0) << "label " << label;
-    EXPECT_EQ(patches(before), patches(after));
-    const auto vb = core::enclosed_volume_per_label(before), va = core::enclosed_volume_per_label(after);
-    for (const auto& [label, vol] : vb) EXPECT_NEAR(va.at(label), vol, 1e-9 * std::abs(vol)) << "label " << label;
-    const auto ab = area_per_pair(before), aa = area_per_pair(after);
-    for (const auto& [pair, area] : ab) EXPECT_NEAR(aa.at(pair), area, 1e-9 * area);
-    EXPECT_TRUE(meshing::find_self_intersections(after, 1).empty());
-    const auto derived = derived_classes(after);
-    std::int64_t wrong = 0;
-    for (std::size_t v = 0; v < after.points.size(); ++v) wrong += derived[v] != after.node_classes[v];
-    EXPECT_EQ(wrong, 0);
+    expect_same_surface_sampled_finer(before, after);
   }
   SurfaceMesh m = extract(eight_octants(8), false);
   EXPECT_FALSE(meshing::split_edges(m, {{3, 3}}).ok());
