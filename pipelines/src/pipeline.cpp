@@ -956,7 +956,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"regions", tr.regions},
                       {"holes", tr.holes},
                       {"relabelled_tets", tr.relabelled_tets},
-                      {"tetgen_parts", tr.parts}};
+                      {"tetgen_parts", tr.parts},
+                      {"tetgen_steiner_rule_retries", tr.steiner_rule_retries}};
     if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
     if (!refine_json.is_null()) {
       report["tets"]["split_encroached"] = refine_json;

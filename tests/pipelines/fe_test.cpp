@@ -436,11 +436,12 @@ TEST(FeQuality, FinalSurfaceIsMeasuredAgainstTheSmoothedOne) {
 }
 
 // When TetGen fails on the surface the flips and the relaxation made (TetGen 1.5 aborts on some
-// exactly degenerate point sets), the run falls back to the surface from before them; when it
-// fails on that too, the run fails cleanly with exit 5 and report.failed.json.
+// exactly degenerate point sets), and fails again with -Y/2, the run falls back to the surface
+// from before them; when it fails on that too, the run fails cleanly with exit 5 and
+// report.failed.json.
 TEST(FeQuality, TetgenFailureAfterRemeshingFallsBackToTheSurfaceBefore) {
   const fs::path out = temp_dir("fallback");
-  const RunResult once = run_command("LABELMESH_TEST_TETGEN_ABORTS=once " + std::string(LABELMESH_CLI) +
+  const RunResult once = run_command("LABELMESH_TEST_TETGEN_ABORTS=twice " + std::string(LABELMESH_CLI) +
                                      " demo --size 24 -q -o " + (out / "once").string());
   ASSERT_EQ(once.code, 0) << once.output;
   const json rep = read_json(out / "once" / "report.json");
@@ -453,6 +454,14 @@ TEST(FeQuality, TetgenFailureAfterRemeshingFallsBackToTheSurfaceBefore) {
   // The fallback surface is the one written and the one the tets fill.
   for (const json& l : rep["tets"]["per_label"])
     EXPECT_NEAR(l["volume_mm3"].get<double>(), l["surface_volume_mm3"].get<double>(), 1e-9 * l["surface_volume_mm3"].get<double>());
+  // One abort only: the retry with -Y/2 meshes the remeshed surface, no fallback.
+  const RunResult retried = run_command("LABELMESH_TEST_TETGEN_ABORTS=once " + std::string(LABELMESH_CLI) +
+                                        " demo --size 24 -q -o " + (out / "retried").string());
+  ASSERT_EQ(retried.code, 0) << retried.output;
+  const json rr = read_json(out / "retried" / "report.json");
+  EXPECT_FALSE(rr["surface"].contains("remesh_fallback"));
+  EXPECT_EQ(rr["tets"]["tetgen_steiner_rule_retries"].get<int>(), 1);
+  EXPECT_EQ(rep["tets"]["tetgen_steiner_rule_retries"].get<int>(), 0);  // the fallback's own run went through
   const RunResult always = run_command("LABELMESH_TEST_TETGEN_ABORTS=1 " + std::string(LABELMESH_CLI) +
                                        " demo --size 24 -q -o " + (out / "always").string());
   EXPECT_EQ(always.code, 5) << always.output;

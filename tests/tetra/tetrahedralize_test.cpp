@@ -133,6 +133,44 @@ TEST(Tetrahedralize, TetgenAbortingIsAnErrorNotACrash) {
   EXPECT_GT(again->tets.size(), 0u);
 }
 
+// With the surface kept (-Y), a TetGen abort is retried once with -Y/2 (the other rule for
+// placing the Steiner points that recover segments); without -Y there is nothing to change.
+TEST(Tetrahedralize, AbortWithTheSurfaceKeptIsRetriedWithTheSecondSteinerRule) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0);
+  TetrahedralizeOptions options;
+  options.preserve_surface = true;
+  TetrahedralizeReport report;
+  ::setenv("LABELMESH_TEST_TETGEN_ABORTS", "once", 1);
+  auto retried = tetrahedralize(s.mesh(), options, &report);
+  ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+  ASSERT_TRUE(retried.ok()) << retried.status().message();
+  const TetMeasures m = measure_tets(*retried);
+  EXPECT_EQ(m.inverted, 0);
+  ASSERT_EQ(m.volume_per_label.count(1), 1u);
+  EXPECT_NEAR(m.volume_per_label.at(1), 1.0, 1e-12);
+  EXPECT_NE(report.switches.find("Y/2"), std::string::npos) << report.switches;
+  EXPECT_EQ(report.steiner_rule_retries, 1);
+  // Twice in a row: the retry fails too, and so does the call.
+  ::setenv("LABELMESH_TEST_TETGEN_ABORTS", "twice", 1);
+  auto failed = tetrahedralize(s.mesh(), options);
+  ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.status().message().find("aborted"), std::string::npos) << failed.status().message();
+  // Without -Y: no retry.
+  options.preserve_surface = false;
+  ::setenv("LABELMESH_TEST_TETGEN_ABORTS", "once", 1);
+  auto plain = tetrahedralize(s.mesh(), options);
+  ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+  EXPECT_FALSE(plain.ok());
+  // A run that needs no retry says so in its switches.
+  options.preserve_surface = true;
+  TetrahedralizeReport clean;
+  ASSERT_TRUE(tetrahedralize(s.mesh(), options, &clean).ok());
+  EXPECT_EQ(clean.switches.find("Y/2"), std::string::npos) << clean.switches;
+  EXPECT_EQ(clean.steiner_rule_retries, 0);
+}
+
 TEST(Tetrahedralize, CavityIsNotMeshed) {
   QuadSurface s;
   s.add_box({0, 0, 0}, {3, 3, 3}, 1, 0);

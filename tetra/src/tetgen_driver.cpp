@@ -86,7 +86,8 @@ bool write_all(int fd, const void* data, std::size_t bytes) {
 // kTetgenAborted, which the callers report as a failed tetrahedralisation (exit 5).
 void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
   // Test hook (tests/tetra/tetrahedralize_test.cpp, tests/pipelines/fe_test.cpp): "1" makes
-  // every child die as TetGen's failed asserts make it die, "once" only the next one.
+  // every child die as TetGen's failed asserts make it die, "once" only the next one, "twice"
+  // the next two (a run and its retry with -Y/2, see tetrahedralize.cpp).
   bool test_abort = false;
   {
     // Parts of one surface call this from several threads; the environment is not thread-safe.
@@ -94,8 +95,9 @@ void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
     static std::mutex env_mutex;
     std::lock_guard<std::mutex> lock(env_mutex);
     if (const char* e = std::getenv("LABELMESH_TEST_TETGEN_ABORTS")) {
-      test_abort = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0;
+      test_abort = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0 || std::strcmp(e, "twice") == 0;
       if (std::strcmp(e, "once") == 0) ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
+      if (std::strcmp(e, "twice") == 0) ::setenv("LABELMESH_TEST_TETGEN_ABORTS", "once", 1);
     }
   }
   int fds[2];

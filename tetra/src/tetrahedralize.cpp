@@ -64,6 +64,16 @@ std::string explain_tetgen_code(int code) {
   }
 }
 
+// The switches with -Y's Steiner-point rule for segment recovery set to 2 ("Y" becomes
+// "Y/2"); empty when there is no bare -Y to change.
+std::string with_second_steiner_rule(const std::string& switches) {
+  const auto y = switches.find('Y');
+  if (y == std::string::npos || (y + 1 < switches.size() && (switches[y + 1] == '/' || switches[y + 1] == ',' ||
+                                                             (switches[y + 1] >= '0' && switches[y + 1] <= '9'))))
+    return {};
+  return switches.substr(0, y + 1) + "/2" + switches.substr(y + 1);
+}
+
 // A positive number as text TetGen's switch parser reads (digits and '.', no exponent).
 std::string number(double v) {
   int digits = 8;
@@ -229,7 +239,26 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
     tetgenbehavior behavior;
     if (!behavior.parse_commandline(buffer.data()))
       return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");
-    internal::run_tetgen(behavior, in, out);
+    try {
+      internal::run_tetgen(behavior, in, out);
+    } catch (int code) {
+      // With the surface kept (-Y), TetGen recovers a missing segment by adding a Steiner point
+      // inside; its first rule for placing it (-Y/1, the default) can find no place on some
+      // nearly degenerate point sets and TetGen 1.5 then aborts (addsteiner4recoversegment:
+      // "Assertion `0' failed"). Its second rule (-Y/2) places the point differently: try once
+      // more with it. On itk_KmeansT1PrelimSeg one of five parts needed it.
+      const std::string retry = with_second_steiner_rule(switches);
+      if ((code != internal::kTetgenAborted && code != 2) || retry.empty()) throw;
+      std::vector<char> second(retry.begin(), retry.end());
+      second.push_back('\0');
+      tetgenbehavior again;
+      if (!again.parse_commandline(second.data())) throw;
+      internal::run_tetgen(again, in, out);
+      if (report) {
+        report->switches = retry;
+        report->steiner_rule_retries = 1;
+      }
+    }
     if (progress) progress(0.9);
 
     if (out.numberoftetrahedra <= 0 || out.tetrahedronlist == nullptr)
@@ -560,11 +589,12 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
     for (std::int32_t g : global) used += g >= 0 ? 1 : 0;
     report->input_points = used;  // the surface's, each once (a shared interface is in two parts)
     report->input_triangles = static_cast<std::int64_t>(surface.triangles.size());
-    report->regions = report->holes = report->relabelled_tets = 0;
+    report->regions = report->holes = report->relabelled_tets = report->steiner_rule_retries = 0;
     for (const auto& r : reports) {
       report->regions += r.regions;
       report->holes += r.holes;
       report->relabelled_tets += r.relabelled_tets;
+      report->steiner_rule_retries += r.steiner_rule_retries;
     }
     report->parts = n;
   }

@@ -61,6 +61,9 @@ struct TetrahedralizeReport {
   // disagreed (a seed that landed in a neighbouring piece) are counted here.
   std::int64_t relabelled_tets = 0;
   std::int64_t parts = 1;              // TetGen runs (see TetrahedralizeOptions::part_triangles)
+  // TetGen runs that aborted with -Y and were run again with -Y/2 (its second rule for placing
+  // the Steiner points that recover segments), over all parts; switches shows the first part's.
+  std::int64_t steiner_rule_retries = 0;
 };
 
 // Tetrahedralizes the regions bounded by `surface` (closed per label; regions may touch along
