@@ -78,6 +78,8 @@ class Relaxer {
 
  private:
   static constexpr double kConsider = 45.0 * kPi / 180;  // stars with a smaller angle
+  // Star triangles with a smaller angle are left out of the fold test.
+  static constexpr double kFoldShape = 20.0 * kPi / 180;
 
   double surface_min_angle_deg() const {
     double best = kPi;
@@ -180,7 +182,14 @@ class Relaxer {
     return {a[0] + s * d[0], a[1] + s * d[1], a[2] + s * d[2]};
   }
 
-  // Moves v if that improves its star; true when moved.
+  // Moves v if that improves its star; true when moved. Candidates, each at a full, a half and
+  // a quarter step within the tangent plane and then projected back onto the surface as it was:
+  // - the area-weighted centroid of the star (Laplacian relaxation);
+  // - the mean of the apexes that would make each star triangle equilateral over its far edge
+  //   (angle-based smoothing, after Zhou and Shimada 2000): it pushes a vertex that sits too close
+  //   to a far edge (a cap on a junction curve) away from it, where the centroid may not.
+  // The candidate kept is the one with the largest smallest angle of the star that passes every
+  // guard; it must beat the angle before by min_gain_deg.
   bool try_move(std::int32_t v) {
     if (curve_[v][0] >= 0) return try_move_curve(v, curve_[v]);
     stars_.gather(m_.triangles, v, star_);
@@ -205,13 +214,56 @@ class Relaxer {
       centroid[d] /= area;
       normal[d] /= nl;
     }
-    for (const Vec3& nt : old_normals_)
-      if (dot(nt, normal) < cos_fold_) return false;  // a corner or crease: keep it
-    Vec3 step = sub(centroid, p);
-    const double along = dot(step, normal);
-    for (int d = 0; d < 3; ++d) step[d] = o_.step * (step[d] - along * normal[d]);
-    Vec3 target{p[0] + step[0], p[1] + step[1], p[2] + step[2]};
-    // Back onto the surface as it was: the closest point of v's star at the reference positions.
+    // A corner or crease: keep it. A thin triangle's normal says little about the surface (a cap
+    // on a junction curve tilts with its apex), so only the star's well-shaped triangles count.
+    for (std::size_t i = 0; i < star.size(); ++i)
+      if (dot(old_normals_[i], normal) < cos_fold_ && detail::min_angle(m_, m_.triangles[star[i]]) >= kFoldShape)
+        return false;
+    // Junction edges whose fans the move turns: the far edges of the star, oriented so that v
+    // lies to their left (seen along the normal).
+    sides_.clear();
+    for (std::int32_t t : star) {
+      const Triangle& tr = m_.triangles[t];
+      for (int c = 0; c < 3; ++c)
+        if (tr[c] == v) sides_.push_back({tr[(c + 1) % 3], tr[(c + 2) % 3]});
+    }
+    Vec3 apex{0, 0, 0};
+    for (const auto& [a, b] : sides_) {
+      const Vec3 &pa = m_.points[a], &pb = m_.points[b];
+      const Vec3 e = sub(pb, pa);
+      const Vec3 left{normal[1] * e[2] - normal[2] * e[1], normal[2] * e[0] - normal[0] * e[2],
+                      normal[0] * e[1] - normal[1] * e[0]};  // |left| = |e| in the tangent plane
+      const double h = std::sqrt(3.0) / 2 * std::sqrt(dot(e, e)) / std::max(std::sqrt(dot(left, left)), 1e-300);
+      for (int d = 0; d < 3; ++d) apex[d] += (pa[d] + pb[d]) / 2 + h * left[d];
+    }
+    for (int d = 0; d < 3; ++d) apex[d] /= static_cast<double>(sides_.size());
+    states_.clear();
+    for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
+    const double before = star_min_angle(star);
+    double best_angle = before + gain_;
+    Vec3 best_point = p;
+    for (int g = 0; g < (o_.angle_based ? 2 : 1); ++g) {
+      const Vec3& goal = g == 0 ? centroid : apex;
+      Vec3 step = sub(goal, p);
+      const double along = dot(step, normal);
+      for (int d = 0; d < 3; ++d) step[d] -= along * normal[d];
+      for (const double fraction : {o_.step * 2, o_.step, o_.step / 2}) {
+        if (fraction > 1) continue;
+        const Vec3 target{p[0] + fraction * step[0], p[1] + fraction * step[1], p[2] + fraction * step[2]};
+        m_.points[v] = project_onto_reference(target, star);
+        const double angle = star_min_angle(star);
+        if (angle > best_angle && star_passes_guards(star)) {
+          best_angle = angle;
+          best_point = m_.points[v];
+        }
+      }
+    }
+    m_.points[v] = best_point;
+    return best_point != p;
+  }
+
+  // Back onto the surface as it was: the closest point of the star at the reference positions.
+  Vec3 project_onto_reference(const Vec3& target, const std::vector<std::int32_t>& star) const {
     double best = -1;
     Vec3 projected = target;
     for (std::int32_t t : star) {
@@ -224,27 +276,21 @@ class Relaxer {
         projected = q;
       }
     }
-    const double before = star_min_angle(star);
-    // Junction edges whose fans the move turns: the far edges of the star.
-    sides_.clear();
-    for (std::int32_t t : star) {
-      const Triangle& tr = m_.triangles[t];
-      for (int c = 0; c < 3; ++c)
-        if (tr[c] == v) sides_.push_back({tr[(c + 1) % 3], tr[(c + 2) % 3]});
-    }
-    states_.clear();
-    for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
-    m_.points[v] = projected;
-    bool ok = star_min_angle(star) > before + gain_;
-    for (std::size_t i = 0; ok && i < star.size(); ++i) {
+    return projected;
+  }
+
+  // With v at its trial position: no star triangle degenerate or turned by more than
+  // max_normal_turn_deg (against old_normals_), and every junction fan on the star's far edges
+  // (sides_, states_) still in label order.
+  bool star_passes_guards(const std::vector<std::int32_t>& star) {
+    for (std::size_t i = 0; i < star.size(); ++i) {
       const Triangle& tr = m_.triangles[star[i]];
       const auto [nt, at] = detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]);
-      ok = at > 0 && dot(nt, old_normals_[i]) >= cos_turn_;
+      if (!(at > 0) || dot(nt, old_normals_[i]) < cos_turn_) return false;
     }
-    for (std::size_t i = 0; ok && i < sides_.size(); ++i)
-      ok = detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]));
-    if (!ok) m_.points[v] = p;
-    return ok;
+    for (std::size_t i = 0; i < sides_.size(); ++i)
+      if (!detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]))) return false;
+    return true;
   }
 
   SurfaceMesh& m_;

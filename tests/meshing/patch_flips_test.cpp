@@ -338,5 +338,33 @@ TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
   EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
 }
 
+// The angle-based target beside the centroid: on the same phantom it leaves fewer thin
+// triangles than the centroid alone, with the same guarantees (checked above with the defaults,
+// which use it).
+TEST(PatchRelaxation, AngleBasedTargetLeavesFewerThinTrianglesThanTheCentroidAlone) {
+  SurfaceMesh start = simplified_cut_ball();
+  PatchFlipOptions fo;
+  fo.max_deviation = 0.1;
+  ASSERT_TRUE(flip_patch_edges(start, fo).ok());
+  const auto small = [](const SurfaceMesh& s, double deg) {
+    int n = 0;
+    for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
+    return n;
+  };
+  SurfaceMesh centroid = start, both = start;
+  PatchRelaxOptions o;
+  o.angle_based = false;
+  ASSERT_TRUE(relax_patch_vertices(centroid, o).ok());
+  o.angle_based = true;
+  auto r = relax_patch_vertices(both, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  for (const double deg : {20.0, 30.0})
+    EXPECT_LT(small(both, deg), small(centroid, deg)) << deg << " degrees: " << small(both, deg) << " vs "
+                                                    << small(centroid, deg) << " (before " << small(start, deg) << ")";
+  EXPECT_TRUE(find_self_intersections(both).empty());
+  EXPECT_TRUE(find_wedge_violations(both).empty());
+  EXPECT_LT(hausdorff_distance(start, both).symmetric, 0.25);
+}
+
 }  // namespace
 }  // namespace labelmesh::meshing

@@ -2,7 +2,8 @@
 // surface, after the edge flips (patch_flips.h).
 //
 // A vertex inside a patch (all its triangles between the same two labels, its star a closed
-// fan) moves toward the area-weighted centroid of its star within the tangent plane and is then
+// fan) moves toward the area-weighted centroid of its star, or toward the point that would make
+// its star's triangles equilateral (angle-based smoothing), within the tangent plane and is then
 // projected back onto the surface as it was when the pass began, so that the surface's shape
 // stays and its triangles become rounder. A vertex inside a junction curve (relax_curves) moves
 // along the curve toward the mid-point of its two curve neighbours, back onto the curve as it
@@ -18,7 +19,15 @@
 namespace labelmesh::meshing {
 
 struct PatchRelaxOptions {
-  double step = 0.5;          // fraction of the way to the tangential target, (0, 1]
+  // Fraction of the way to the tangential target, (0, 1]; twice (up to 1), once and half this
+  // are tried.
+  double step = 0.5;
+  // Also try the angle-based target (the mean of the apexes that would make each star triangle
+  // equilateral over its far edge, after Zhou and Shimada 2000) beside the star's area-weighted
+  // centroid; the best of the moves is kept. With the three step sizes, on the demo (96) this
+  // took the triangles whose smallest angle is under 25 degrees from 712 to 496 and the tets
+  // under 10 degrees from 24 to 9 (README, "Relaxation targets").
+  bool angle_based = true;
   double min_gain_deg = 0.1;  // a move must raise its star's smallest angle by this
   // Each star triangle's normal may turn by at most this (degrees).
   double max_normal_turn_deg = 30;
