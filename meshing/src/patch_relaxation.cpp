@@ -87,10 +87,14 @@ class Relaxer {
     return m_.triangles.empty() ? 0 : best * 180 / kPi;
   }
 
+  // One acos per star: the smallest angle has the largest cosine.
   double star_min_angle(const std::vector<std::int32_t>& star) const {
-    double best = kPi;
-    for (std::int32_t t : star) best = std::min(best, detail::min_angle(m_, m_.triangles[t]));
-    return best;
+    double largest_cos = -1;
+    for (std::int32_t t : star) {
+      const Triangle& tr = m_.triangles[t];
+      largest_cos = std::max(largest_cos, simplify_detail::min_angle_cos(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]));
+    }
+    return star.empty() ? kPi : std::acos(largest_cos);
   }
 
   // The label pairs of the triangles on edge a-b, sorted, into out; false for a patch-interior
@@ -237,11 +241,10 @@ class Relaxer {
       for (int d = 0; d < 3; ++d) apex[d] += (pa[d] + pb[d]) / 2 + h * left[d];
     }
     for (int d = 0; d < 3; ++d) apex[d] /= static_cast<double>(sides_.size());
-    states_.clear();
-    for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
     const double before = star_min_angle(star);
-    double best_angle = before + gain_;
-    Vec3 best_point = p;
+    // The candidates that beat the angle before, best first (ties in the order tried); the
+    // guards, which cost more than the angles, run until one passes.
+    candidates_.clear();
     for (int g = 0; g < (o_.angle_based ? 2 : 1); ++g) {
       const Vec3& goal = g == 0 ? centroid : apex;
       Vec3 step = sub(goal, p);
@@ -252,14 +255,22 @@ class Relaxer {
         const Vec3 target{p[0] + fraction * step[0], p[1] + fraction * step[1], p[2] + fraction * step[2]};
         m_.points[v] = project_onto_reference(target, star);
         const double angle = star_min_angle(star);
-        if (angle > best_angle && star_passes_guards(star)) {
-          best_angle = angle;
-          best_point = m_.points[v];
-        }
+        if (angle > before + gain_) candidates_.push_back({angle, m_.points[v]});
       }
     }
-    m_.points[v] = best_point;
-    return best_point != p;
+    m_.points[v] = p;
+    if (candidates_.empty()) return false;
+    // The junction fans on the far edges as they are, for the wedge guard.
+    states_.clear();
+    for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
+    std::stable_sort(candidates_.begin(), candidates_.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (const auto& [angle, point] : candidates_) {
+      m_.points[v] = point;
+      if (star_passes_guards(star)) return true;
+    }
+    m_.points[v] = p;
+    return false;
   }
 
   // Back onto the surface as it was: the closest point of the star at the reference positions.
@@ -302,6 +313,7 @@ class Relaxer {
   std::vector<std::int32_t> star_, ids_;
   std::vector<std::array<std::int32_t, 2>> curve_;  // curve neighbours of curve vertices
   std::vector<Vec3> old_normals_;
+  std::vector<std::pair<double, Vec3>> candidates_;  // try_move's: star's smallest angle, position
   std::vector<std::array<std::int32_t, 2>> sides_;
   std::vector<int> states_;
 };
