@@ -272,6 +272,21 @@ TEST(ReportHtml, ThousandsInNotesReadAsNumbers) {
   EXPECT_EQ(html.find("&amp;#8201;"), std::string::npos);
 }
 
+TEST(ReportHtml, NotesTetgenRetriesAndTheRemeshFallback) {
+  json rep = base_report(meshed());
+  add_sections(rep);
+  EXPECT_EQ(count(render(rep), "-Y/2"), 0);
+  EXPECT_EQ(count(render(rep), "from before them"), 0);
+  rep["tets"]["tetgen_parts"] = 5;
+  rep["tets"]["tetgen_steiner_rule_retries"] = 1;
+  rep["surface"]["remesh_fallback"] = {{"reason", "part 3 of 5: TetGen aborted"}, {"note", "x"}};
+  const std::string html = render(rep);
+  EXPECT_EQ(count(html, "TetGen aborted on 1 of 5 parts"), 1);
+  EXPECT_EQ(count(html, "(part 3 of 5: TetGen aborted); the tets and surface.vtp are the surface from before them"), 1);
+  rep["tets"]["tetgen_parts"] = 1;
+  EXPECT_EQ(count(render(rep), "TetGen aborted while recovering surface edges"), 1);
+}
+
 TEST(ReportHtml, ShowsTheSizingReachedAndWarnsFarFromTheTarget) {
   // Tet edges have a median of 1.0 mm on every label (add_sections); a sizing of 1.1 mm holds for
   // labels 1 and 3, label 2 asked for 2 mm: only label 2 gets the warning.

@@ -686,6 +686,25 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
                       "them (report.json lists the changes); on noisy segmentations that removes most of the worst tets.");
     }
   }
+  // TetGen's own trouble: parts run again with its second Steiner-point rule, and a surface
+  // the tets could not be built on.
+  if (const json* t = object(rep, "tets")) {
+    const auto retries = number(*t, "tetgen_steiner_rule_retries");
+    if (retries && *retries > 0) {
+      const double parts = number(*t, "tetgen_parts").value_or(1);
+      notes.push_back("TetGen aborted" + (parts > 1 ? " on " + fmt_int(*retries) + " of " + fmt_int(parts) + " parts" : std::string()) +
+                      " while recovering surface edges and meshed on a second try with its other rule for placing "
+                      "Steiner points (-Y/2); the tets conform to the surface all the same.");
+    }
+  }
+  if (const json* s = object(rep, "surface")) {
+    if (const json* fb = object(*s, "remesh_fallback")) {
+      const auto reason = fb->find("reason");
+      notes.push_back("TetGen failed on the surface after the edge flips and the relaxation" +
+                      (reason != fb->end() && reason->is_string() ? " (" + reason->get<std::string>() + ")" : std::string()) +
+                      "; the tets and surface.vtp are the surface from before them, with poorer triangles.");
+    }
+  }
   for (const std::string& n : notes) h += "<div class=\"note\">" + html_escape(n) + "</div>\n";
 
   // Per-label table.
