@@ -362,11 +362,14 @@ TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
 // --split-encroached-rounds on the demo (96): the kept round leaves fewer tets outside 10-165
 // degrees and no worse a worst angle (computed from tets.vtu with numpy), the tets still conform
 // to surface.vtp face for face, and each label's tet volume is what it was without the splits
-// (they do not move the surface).
+// (they do not move the surface). With the wedge target at 30 degrees (the default before 45):
+// at 45 the demo has 2 bad tets left and no round improves on them (the option is off by default
+// for that reason, README "Defaults").
 TEST(FeQuality, SplittingEncroachedEdgesImprovesTheDemosWorstTets) {
   const fs::path out = temp_dir("encroached");
-  ASSERT_EQ(cli("demo -q --formats vtu -o " + (out / "off").string()).code, 0);
-  const RunResult r = cli("demo -q --formats vtp,vtu --split-encroached-rounds 3 -o " + (out / "on").string());
+  ASSERT_EQ(cli("demo -q --open-wedges-deg 30 --formats vtu -o " + (out / "off").string()).code, 0);
+  const RunResult r =
+      cli("demo -q --open-wedges-deg 30 --formats vtp,vtu --split-encroached-rounds 3 -o " + (out / "on").string());
   ASSERT_EQ(r.code, 0) << r.output;
   const json on = read_json(out / "on" / "report.json");
   const json& se = on["tets"]["split_encroached"];

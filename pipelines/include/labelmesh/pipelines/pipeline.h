@@ -57,7 +57,8 @@ struct PipelineOptions {
   // Then open the material wedges narrower than this (degrees) at junction curves and creases
   // by turning the patch vertices next to them about the edge (meshing::open_narrow_wedges),
   // each vertex by at most open_wedge_max_move_voxels (times the smallest spacing). 0 = off.
-  double open_wedge_deg = 30;
+  // 45 rather than 30 since the angle-based relaxation (README "Relaxation targets").
+  double open_wedge_deg = 45;
   double open_wedge_max_move_voxels = 0.25;
   double patch_flip_fold_deg = 30;
   double patch_flip_deviation_voxels = 0.1;
