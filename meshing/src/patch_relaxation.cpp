@@ -167,14 +167,7 @@ class Relaxer {
     for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
     const double before = star_min_angle(star);
     m_.points[v] = projected;
-    bool ok = star_min_angle(star) > before + gain_;
-    for (std::size_t i = 0; ok && i < star.size(); ++i) {
-      const Triangle& tr = m_.triangles[star[i]];
-      const auto [nt, at] = detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]);
-      ok = at > 0 && dot(nt, old_normals_[i]) >= cos_turn_;
-    }
-    for (std::size_t i = 0; ok && i < sides_.size(); ++i)
-      ok = detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]));
+    const bool ok = star_min_angle(star) > before + gain_ && star_passes_guards(star);
     if (!ok) m_.points[v] = p;
     return ok;
   }
@@ -291,8 +284,8 @@ class Relaxer {
   }
 
   // With v at its trial position: no star triangle degenerate or turned by more than
-  // max_normal_turn_deg (against old_normals_), and every junction fan on the star's far edges
-  // (sides_, states_) still in label order.
+  // max_normal_turn_deg (against old_normals_), and every junction fan on the edges in sides_
+  // (a patch vertex's far edges, a curve vertex's every star edge; states_) still in label order.
   bool star_passes_guards(const std::vector<std::int32_t>& star) {
     for (std::size_t i = 0; i < star.size(); ++i) {
       const Triangle& tr = m_.triangles[star[i]];

@@ -232,15 +232,19 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
       for (int a = 0; a < 3; ++a) in.holelist[3 * h + a] = holes[h]->point[a];
     if (progress) progress(0.05);
 
-    std::vector<char> buffer(switches.begin(), switches.end());
-    buffer.push_back('\0');
     // TetGen keeps global state (exactinit's predicate constants), but it runs in a forked child
-    // (run_tetgen), so the parts of a large surface can run at the same time.
-    tetgenbehavior behavior;
-    if (!behavior.parse_commandline(buffer.data()))
-      return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");
-    try {
+    // (run_tetgen), so the parts of a large surface can run at the same time. False when TetGen's
+    // parser rejects the switches.
+    const auto run = [&](const std::string& sw) {
+      std::vector<char> buffer(sw.begin(), sw.end());
+      buffer.push_back('\0');
+      tetgenbehavior behavior;
+      if (!behavior.parse_commandline(buffer.data())) return false;
       internal::run_tetgen(behavior, in, out);
+      return true;
+    };
+    try {
+      if (!run(switches)) return tetgen_failed("TetGen rejected the switches \"" + switches + "\"");
     } catch (int code) {
       // With the surface kept (-Y), TetGen recovers a missing segment by adding a Steiner point
       // inside; its first rule for placing it (-Y/1, the default) can find no place on some
@@ -248,12 +252,7 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
       // "Assertion `0' failed"). Its second rule (-Y/2) places the point differently: try once
       // more with it. On itk_KmeansT1PrelimSeg one of five parts needed it.
       const std::string retry = with_second_steiner_rule(switches);
-      if ((code != internal::kTetgenAborted && code != 2) || retry.empty()) throw;
-      std::vector<char> second(retry.begin(), retry.end());
-      second.push_back('\0');
-      tetgenbehavior again;
-      if (!again.parse_commandline(second.data())) throw;
-      internal::run_tetgen(again, in, out);
+      if ((code != internal::kTetgenAborted && code != 2) || retry.empty() || !run(retry)) throw;
       if (report) {
         report->switches = retry;
         report->steiner_rule_retries = 1;
