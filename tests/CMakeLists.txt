@@ -22,6 +22,8 @@ endforeach()
 # The tet tests smooth and repair surfaces as the pipeline does.
 if(TARGET tetra_tests)
   target_link_libraries(tetra_tests PRIVATE labelmesh_meshing)
+  # ... and check the conformity predicate (tetra/src/conformity.h) on its own.
+  target_include_directories(tetra_tests PRIVATE ${PROJECT_SOURCE_DIR}/tetra/src)
 endif()
 
 if(TARGET pipelines_tests)

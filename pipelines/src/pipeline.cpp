@@ -957,7 +957,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"holes", tr.holes},
                       {"relabelled_tets", tr.relabelled_tets},
                       {"tetgen_parts", tr.parts},
-                      {"tetgen_steiner_rule_retries", tr.steiner_rule_retries}};
+                      {"tetgen_steiner_rule_retries", tr.steiner_rule_retries},
+                      {"tetgen_nonconforming_retries", tr.nonconforming_retries}};
     if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
     if (!refine_json.is_null()) {
       report["tets"]["split_encroached"] = refine_json;

@@ -465,6 +465,24 @@ TEST(FeQuality, TetgenFailureAfterRemeshingFallsBackToTheSurfaceBefore) {
   EXPECT_FALSE(rr["surface"].contains("remesh_fallback"));
   EXPECT_EQ(rr["tets"]["tetgen_steiner_rule_retries"].get<int>(), 1);
   EXPECT_EQ(rep["tets"]["tetgen_steiner_rule_retries"].get<int>(), 0);  // the fallback's own run went through
+  // Tets that do not keep every surface triangle (TetGen says nothing then): once, the -Y/2 run
+  // conforms; twice, the fallback surface is meshed instead. Never a non-conforming mesh.
+  const RunResult dropped = run_command("LABELMESH_TEST_TETGEN_DROPS_FACE=once " + std::string(LABELMESH_CLI) +
+                                        " demo --size 24 -q -o " + (out / "dropped").string());
+  ASSERT_EQ(dropped.code, 0) << dropped.output;
+  const json rd = read_json(out / "dropped" / "report.json");
+  EXPECT_FALSE(rd["surface"].contains("remesh_fallback"));
+  EXPECT_EQ(rd["tets"]["tetgen_nonconforming_retries"].get<int>(), 1);
+  EXPECT_EQ(rd["tets"]["tetgen_steiner_rule_retries"].get<int>(), 1);
+  EXPECT_FALSE(rd["tets"]["sliver_pass"].contains("note") &&
+               rd["tets"]["sliver_pass"]["note"].get<std::string>().find("do not conform") != std::string::npos);
+  const RunResult dropped_twice = run_command("LABELMESH_TEST_TETGEN_DROPS_FACE=twice " + std::string(LABELMESH_CLI) +
+                                              " demo --size 24 -q -o " + (out / "dropped_twice").string());
+  ASSERT_EQ(dropped_twice.code, 0) << dropped_twice.output;
+  const json rd2 = read_json(out / "dropped_twice" / "report.json");
+  ASSERT_TRUE(rd2["surface"].contains("remesh_fallback")) << rd2["surface"].dump();
+  EXPECT_NE(rd2["surface"]["remesh_fallback"]["reason"].get<std::string>().find("did not keep the surface"), std::string::npos);
+  EXPECT_EQ(rd2["tets"]["tetgen_nonconforming_retries"].get<int>(), 0);
   const RunResult always = run_command("LABELMESH_TEST_TETGEN_ABORTS=1 " + std::string(LABELMESH_CLI) +
                                        " demo --size 24 -q -o " + (out / "always").string());
   EXPECT_EQ(always.code, 5) << always.output;

@@ -284,7 +284,16 @@ TEST(ReportHtml, NotesTetgenRetriesAndTheRemeshFallback) {
   EXPECT_EQ(count(html, "TetGen aborted on 1 of 5 parts"), 1);
   EXPECT_EQ(count(html, "(part 3 of 5: TetGen aborted); the tets and surface.vtp are the surface from before them"), 1);
   rep["tets"]["tetgen_parts"] = 1;
-  EXPECT_EQ(count(render(rep), "TetGen aborted while recovering surface edges"), 1);
+  EXPECT_EQ(count(render(rep), "TetGen aborted while recovering surface edges. Those parts"), 1);
+  // A retry because the tets did not keep the surface, next to one because TetGen aborted.
+  rep["tets"]["tetgen_parts"] = 5;
+  rep["tets"]["tetgen_steiner_rule_retries"] = 3;
+  rep["tets"]["tetgen_nonconforming_retries"] = 1;
+  const std::string both = render(rep);
+  EXPECT_EQ(count(both, "TetGen aborted on 2 of 5 parts while recovering surface edges; it returned tets that did not keep "
+                        "every surface triangle as a face on 1 of 5 parts."), 1) << both;
+  rep["tets"]["tetgen_steiner_rule_retries"] = 1;
+  EXPECT_EQ(count(render(rep), "TetGen returned tets that did not keep every surface triangle as a face on 1 of 5 parts."), 1);
 }
 
 TEST(ReportHtml, ShowsTheSizingReachedAndWarnsFarFromTheTarget) {

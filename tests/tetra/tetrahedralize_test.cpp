@@ -171,6 +171,56 @@ TEST(Tetrahedralize, AbortWithTheSurfaceKeptIsRetriedWithTheSecondSteinerRule) {
   EXPECT_EQ(clean.steiner_rule_retries, 0);
 }
 
+// TetGen 1.5 with -Y does not always keep every surface triangle as a face, and says nothing
+// (seen once on a 2.3 M-tet run). Each run's output is checked: one that does not conform is run
+// once more with -Y/2, and one that does not conform then either is an error, not a mesh with a
+// gap at an interface. The hook drops the tet behind surface triangle 0 from a run's output.
+TEST(Tetrahedralize, OutputThatDoesNotKeepTheSurfaceIsRetriedThenRefused) {
+  QuadSurface s;
+  s.add_box({0, 0, 0}, {1, 1, 1}, 1, 0, false, 1);
+  s.add_box({1, 0, 0}, {2, 1, 1}, 2, 0, false, 0);
+  s.add_quad({1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {1, 0, 1}, 1, 2);
+  TetrahedralizeOptions options;
+  options.preserve_surface = true;
+  TetrahedralizeReport report;
+  ::setenv("LABELMESH_TEST_TETGEN_DROPS_FACE", "once", 1);
+  auto retried = tetrahedralize(s.mesh(), options, &report);
+  ::unsetenv("LABELMESH_TEST_TETGEN_DROPS_FACE");
+  ASSERT_TRUE(retried.ok()) << retried.status().message();
+  EXPECT_EQ(report.nonconforming_retries, 1);
+  EXPECT_EQ(report.steiner_rule_retries, 1);
+  EXPECT_NE(report.switches.find("Y/2"), std::string::npos) << report.switches;
+  EXPECT_EQ(boundary_faces(*retried), surface_faces(s.mesh()));
+  const TetMeasures m = measure_tets(*retried);
+  EXPECT_NEAR(m.volume_per_label.at(1), 1.0, 1e-12);
+  EXPECT_NEAR(m.volume_per_label.at(2), 1.0, 1e-12);
+
+  ::setenv("LABELMESH_TEST_TETGEN_DROPS_FACE", "twice", 1);
+  auto refused = tetrahedralize(s.mesh(), options, &report);
+  ::unsetenv("LABELMESH_TEST_TETGEN_DROPS_FACE");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), StatusCode::kTetgenFailed);
+  EXPECT_NE(refused.status().message().find("did not keep the surface"), std::string::npos) << refused.status().message();
+  EXPECT_NE(refused.status().message().find("surface triangle 0"), std::string::npos) << refused.status().message();
+
+  // In parts (one per label here), each part is checked on its own.
+  options.part_triangles = 10;
+  TetrahedralizeReport parts;
+  ::setenv("LABELMESH_TEST_TETGEN_DROPS_FACE", "once", 1);
+  auto in_parts = tetrahedralize(s.mesh(), options, &parts);
+  ::unsetenv("LABELMESH_TEST_TETGEN_DROPS_FACE");
+  ASSERT_TRUE(in_parts.ok()) << in_parts.status().message();
+  EXPECT_EQ(parts.parts, 2);
+  EXPECT_EQ(parts.nonconforming_retries, 1);
+  EXPECT_EQ(boundary_faces(*in_parts), surface_faces(s.mesh()));
+
+  // A clean run retries nothing.
+  TetrahedralizeReport clean;
+  ASSERT_TRUE(tetrahedralize(s.mesh(), options, &clean).ok());
+  EXPECT_EQ(clean.nonconforming_retries, 0);
+  EXPECT_EQ(clean.steiner_rule_retries, 0);
+}
+
 TEST(Tetrahedralize, CavityIsNotMeshed) {
   QuadSurface s;
   s.add_box({0, 0, 0}, {3, 3, 3}, 1, 0);

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "background_fill.h"
+#include "conformity.h"
 #include "sliver_insertion.h"
 #include "labelmesh/tetra/tet_quality.h"
 
@@ -39,111 +40,6 @@ namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Tr = CGAL::Tetrahedral_remeshing::Remeshing_triangulation_3<K>;
-
-struct KeyHash {
-  std::size_t operator()(const std::array<std::int32_t, 3>& k) const {
-    std::size_t h = static_cast<std::uint32_t>(k[0]);
-    h = h * 1000003u ^ static_cast<std::uint32_t>(k[1]);
-    h = h * 1000003u ^ static_cast<std::uint32_t>(k[2]);
-    return h;
-  }
-};
-using FaceKey = std::array<std::int32_t, 3>;
-FaceKey sorted(std::int32_t a, std::int32_t b, std::int32_t c) {
-  FaceKey k{a, b, c};
-  std::sort(k.begin(), k.end());
-  return k;
-}
-
-double det(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
-  const double bx = b[0] - a[0], by = b[1] - a[1], bz = b[2] - a[2];
-  const double cx = c[0] - a[0], cy = c[1] - a[1], cz = c[2] - a[2];
-  const double dx = d[0] - a[0], dy = d[1] - a[1], dz = d[2] - a[2];
-  return bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
-}
-
-// Tet point ids of the surface triangles' corners, found by position (-Y keeps surface points
-// bit-exact): one sorted array of the tet points and a binary search per corner, instead of a
-// std::map of every point. Empty when a corner is not a tet point (`missing` is then its triangle).
-std::vector<std::array<std::int32_t, 3>> surface_face_ids(const SurfaceMesh& surface, const TetMesh& mesh,
-                                                          std::int64_t& missing) {
-  std::vector<std::int32_t> order(mesh.points.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::int32_t>(i);
-  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
-    return mesh.points[a] < mesh.points[b] || (mesh.points[a] == mesh.points[b] && a < b);
-  });
-  std::vector<std::array<std::int32_t, 3>> out;
-  out.reserve(surface.triangles.size());
-  missing = -1;
-  for (std::size_t s = 0; s < surface.triangles.size(); ++s) {
-    std::array<std::int32_t, 3> id{};
-    for (int k = 0; k < 3; ++k) {
-      const Vec3& p = surface.points[surface.triangles[s][k]];
-      auto it = std::lower_bound(order.begin(), order.end(), p,
-                                 [&](std::int32_t a, const Vec3& q) { return mesh.points[a] < q; });
-      if (it == order.end() || mesh.points[*it] != p) {
-        missing = static_cast<std::int64_t>(s);
-        return {};
-      }
-      id[k] = *it;  // the first of equal points, as std::map::emplace kept
-    }
-    out.push_back(id);
-  }
-  return out;
-}
-
-// Checks that every surface triangle is a face of `mesh` with labels[0] behind and labels[1] in
-// front (background = no tet), that tets are positive, and returns "" or what is wrong. Only the
-// surface's faces are indexed (a hash map of ~1/20 of the tet faces), and each tet face is looked
-// up in it. `ids`: the surface triangles as tet point ids, for the insertion.
-std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh,
-                             std::vector<std::array<std::int32_t, 3>>* ids = nullptr) {
-  std::int64_t missing = -1;
-  std::vector<std::array<std::int32_t, 3>> face_ids = surface_face_ids(surface, mesh, missing);
-  if (missing >= 0) return "surface point of triangle " + std::to_string(missing) + " is not a tet vertex";
-  std::unordered_map<FaceKey, std::int32_t, KeyHash> index;
-  index.reserve(face_ids.size());
-  for (std::size_t s = 0; s < face_ids.size(); ++s) {
-    const auto& f = face_ids[s];
-    index.emplace(sorted(f[0], f[1], f[2]), static_cast<std::int32_t>(s));
-  }
-  // Per surface triangle, the (tet, face) pairs that have it: at most 2 are stored, `count` counts.
-  std::vector<std::array<std::pair<std::int64_t, int>, 2>> owners(face_ids.size(), {{{-1, 0}, {-1, 0}}});
-  std::vector<std::int32_t> count(face_ids.size(), 0);
-  static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    const Tet& v = mesh.tets[t];
-    if (!(det(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) > 0))
-      return "tet " + std::to_string(t) + " is not positively oriented";
-    for (int f = 0; f < 4; ++f) {
-      auto it = index.find(sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]));
-      if (it == index.end()) continue;
-      const std::int32_t s = it->second;
-      if (count[s] < 2) owners[s][count[s]] = {static_cast<std::int64_t>(t), f};
-      ++count[s];
-    }
-  }
-  for (std::size_t s = 0; s < face_ids.size(); ++s) {
-    const auto& id = face_ids[s];
-    if (count[s] == 0) return "surface triangle " + std::to_string(s) + " is not a tet face";
-    const LabelPair lp = surface.labels[s];
-    const std::int32_t expected = lp[1] == 0 ? 1 : 2;
-    if (count[s] != expected)
-      return "surface triangle " + std::to_string(s) + " has " + std::to_string(count[s]) + " tets, expected " +
-             std::to_string(expected);
-    const Vec3 &A = mesh.points[id[0]], &B = mesh.points[id[1]], &C = mesh.points[id[2]];
-    for (std::int32_t o = 0; o < count[s]; ++o) {
-      const auto [t, f] = owners[s][o];
-      const Vec3& D = mesh.points[mesh.tets[t][f]];
-      const Label want = det(A, B, C, D) > 0 ? lp[1] : lp[0];
-      if (mesh.labels[t] != want)
-        return "the tet behind/in front of surface triangle " + std::to_string(s) + " has label " +
-               std::to_string(mesh.labels[t]) + ", expected " + std::to_string(want);
-    }
-  }
-  if (ids) *ids = std::move(face_ids);
-  return "";
-}
 
 // Grid cells (size h) within r of the centroid of a bad tet.
 struct Selection {
@@ -193,7 +89,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   r = SliverPassReport{};
   r.tets_before = static_cast<std::int64_t>(tets.tets.size());
   std::vector<std::array<std::int32_t, 3>> surface_faces;
-  if (std::string bad = check_conformity(surface, tets, &surface_faces); !bad.empty()) {
+  if (std::string bad = internal::check_conformity(surface, tets, &surface_faces); !bad.empty()) {
     // TetGen does not always keep every surface triangle as a face (itk_KmeansT1PrelimSeg, 10k
     // pieces): the pass then has no surface to keep, and leaves the tets as they are.
     r.kept_input = true;
@@ -351,7 +247,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
     r.max_dihedral_after = max_before;
     return tets;
   };
-  if (std::string bad = check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
+  if (std::string bad = internal::check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
   // One pass over the result: volume per label, worst angles (over positive tets, as
   // measure_tets), and the bad count.
   std::vector<double> volume_after(volume_before.size(), 0.0);

@@ -79,27 +79,28 @@ bool write_all(int fd, const void* data, std::size_t bytes) {
 
 }  // namespace
 
+bool test_hook(const char* name) {
+  // Parts of one surface call this from several threads; the environment is not thread-safe.
+  // (Not tetgen_mutex(): background_fill.cpp holds that one around run_tetgen.)
+  static std::mutex env_mutex;
+  std::lock_guard<std::mutex> lock(env_mutex);
+  const char* e = std::getenv(name);
+  if (!e) return false;
+  const bool on = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0 || std::strcmp(e, "twice") == 0;
+  if (std::strcmp(e, "once") == 0) ::unsetenv(name);
+  if (std::strcmp(e, "twice") == 0) ::setenv(name, "once", 1);
+  return on;
+}
+
 // TetGen 1.5 (Debian's build keeps its asserts) aborts the whole process on some degenerate
 // inputs (e.g. "insphere_s: Assertion `oriB != 0.0' failed", seen on a real label image), which
 // would end a run without an error message or report. So the stages run in a forked child that
 // sends the mesh back through a pipe; a child killed by a signal becomes TetGen code
 // kTetgenAborted, which the callers report as a failed tetrahedralisation (exit 5).
 void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
-  // Test hook (tests/tetra/tetrahedralize_test.cpp, tests/pipelines/fe_test.cpp): "1" makes
-  // every child die as TetGen's failed asserts make it die, "once" only the next one, "twice"
-  // the next two (a run and its retry with -Y/2, see tetrahedralize.cpp).
-  bool test_abort = false;
-  {
-    // Parts of one surface call this from several threads; the environment is not thread-safe.
-    // (Not tetgen_mutex(): background_fill.cpp holds that one around this call.)
-    static std::mutex env_mutex;
-    std::lock_guard<std::mutex> lock(env_mutex);
-    if (const char* e = std::getenv("LABELMESH_TEST_TETGEN_ABORTS")) {
-      test_abort = std::strcmp(e, "1") == 0 || std::strcmp(e, "once") == 0 || std::strcmp(e, "twice") == 0;
-      if (std::strcmp(e, "once") == 0) ::unsetenv("LABELMESH_TEST_TETGEN_ABORTS");
-      if (std::strcmp(e, "twice") == 0) ::setenv("LABELMESH_TEST_TETGEN_ABORTS", "once", 1);
-    }
-  }
+  // Test hook (tests/tetra/tetrahedralize_test.cpp, tests/pipelines/fe_test.cpp): every child
+  // dies as TetGen's failed asserts make it die (see test_hook).
+  const bool test_abort = test_hook("LABELMESH_TEST_TETGEN_ABORTS");
   int fds[2];
   if (::pipe(fds) != 0) throw 2;
   std::fflush(nullptr);

@@ -20,4 +20,11 @@ constexpr int kTetgenAborted = 101;
 // kTetgenAborted; see tetgen_driver.cpp for why TetGen's own driver is not used.
 void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out);
 
+// Test hooks, read from the environment variable `name`: "1" is on for every call, "once" for
+// the next call only, "twice" for the next two (a run and its retry with -Y/2). Thread-safe.
+//   LABELMESH_TEST_TETGEN_ABORTS: the TetGen child dies as TetGen's failed asserts make it die.
+//   LABELMESH_TEST_TETGEN_DROPS_FACE: a run's output loses the tet behind surface triangle 0, as
+//   if TetGen had not kept that triangle (tetrahedralize.cpp).
+bool test_hook(const char* name);
+
 }  // namespace labelmesh::tetra::internal

@@ -33,6 +33,7 @@
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/core/region_seeds.h"
+#include "conformity.h"
 #include "tetgen_driver.h"
 
 namespace labelmesh::tetra {
@@ -139,7 +140,7 @@ Status check_options(const TetrahedralizeOptions& options) {
 // result the surface point it is (-1 for a Steiner point).
 StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
                                        TetrahedralizeReport* report, const ProgressCallback& progress,
-                                       std::vector<std::int32_t>* source_point) {
+                                       std::vector<std::int32_t>* source_point, bool second_rule) {
   // Surface.
   if (surface.triangles.empty()) return InvalidInput("tetrahedralize: the surface is empty");
   if (surface.labels.size() != surface.triangles.size())
@@ -181,6 +182,11 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
   switches += "O" + std::to_string(options.optimize_level) + "/7";
   if (options.optimize_max_dihedral_deg > 0) switches += "o/" + number(options.optimize_max_dihedral_deg);
   switches += options.extra_switches;
+  if (second_rule) {
+    const std::string changed = with_second_steiner_rule(switches);
+    if (changed.empty()) return tetgen_failed("no -Y to change in \"" + switches + "\"");
+    switches = changed;
+  }
 
   if (report) {
     report->switches = switches;
@@ -188,6 +194,8 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
     report->input_triangles = static_cast<std::int64_t>(surface.triangles.size());
     report->regions = static_cast<std::int64_t>(regions.size());
     report->holes = static_cast<std::int64_t>(holes.size());
+    report->steiner_rule_retries = second_rule ? 1 : 0;
+    report->nonconforming_retries = 0;
   }
 
   TetMesh result;
@@ -437,6 +445,50 @@ StatusOr<TetMesh> tetrahedralize_whole(const SurfaceMesh& surface, const Tetrahe
   return result;
 }
 
+// One TetGen run whose output is checked against the surface. With -Y every surface triangle
+// should come back as a face between its two labels, but TetGen 1.5 does not always keep one and
+// says nothing (itk_KmeansT1PrelimSeg with --relax-curves: a triangle of one part with a tet on
+// one side only). Such a result is run once more with -Y/2; when that does not conform either,
+// it is a failure, so that the caller tries its fallback surface and no mesh with a gap or an
+// overlap at an interface is passed on.
+// The test hook LABELMESH_TEST_TETGEN_DROPS_FACE (tetgen_driver.h): removes a tet that has the
+// corners of surface triangle 0 (the one behind it, or in front).
+void drop_a_tet_of_triangle_zero(const SurfaceMesh& surface, TetMesh& mesh) {
+  const Triangle& tr = surface.triangles[0];
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    int corners = 0;
+    for (std::int32_t v : mesh.tets[t])
+      for (std::int32_t s : tr) corners += mesh.points[v] == surface.points[s] ? 1 : 0;
+    if (corners == 3) {
+      mesh.tets.erase(mesh.tets.begin() + static_cast<std::ptrdiff_t>(t));
+      mesh.labels.erase(mesh.labels.begin() + static_cast<std::ptrdiff_t>(t));
+      return;
+    }
+  }
+}
+
+StatusOr<TetMesh> tetrahedralize_checked(const SurfaceMesh& surface, const TetrahedralizeOptions& options,
+                                         TetrahedralizeReport* report, const ProgressCallback& progress,
+                                         std::vector<std::int32_t>* source_point) {
+  TetrahedralizeReport local;
+  TetrahedralizeReport& r = report ? *report : local;
+  StatusOr<TetMesh> result = tetrahedralize_whole(surface, options, &r, progress, source_point, false);
+  if (!result.ok() || !options.preserve_surface) return result;
+  if (internal::test_hook("LABELMESH_TEST_TETGEN_DROPS_FACE")) drop_a_tet_of_triangle_zero(surface, *result);
+  const std::string bad = internal::check_conformity(surface, *result);
+  if (bad.empty()) return result;
+  if (r.steiner_rule_retries > 0) return tetgen_failed("TetGen did not keep the surface (" + bad + "), with -Y/2");
+  if (source_point) source_point->clear();
+  result = tetrahedralize_whole(surface, options, &r, progress, source_point, true);
+  if (result.ok() && internal::test_hook("LABELMESH_TEST_TETGEN_DROPS_FACE")) drop_a_tet_of_triangle_zero(surface, *result);
+  if (!result.ok())
+    return tetgen_failed("TetGen did not keep the surface (" + bad + "), and with -Y/2: " + result.status().message());
+  if (std::string again = internal::check_conformity(surface, *result); !again.empty())
+    return tetgen_failed("TetGen did not keep the surface (" + bad + "; with -Y/2: " + again + ")");
+  r.nonconforming_retries = 1;
+  return result;
+}
+
 // The labels of `surface` in parts of about part_triangles boundary triangles each (a triangle
 // counts for both its materials), cut along the longest axis by label centroid so that the parts'
 // shared interfaces stay small. Depends on the surface only. Fewer than 2 parts: empty.
@@ -514,13 +566,13 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   const bool split = options.preserve_surface && options.part_triangles > 0 && !surface.triangles.empty() &&
                      surface.labels.size() == surface.triangles.size() &&
                      static_cast<std::int64_t>(surface.triangles.size()) > options.part_triangles;
-  if (!split) return tetrahedralize_whole(surface, options, report, progress, nullptr);
+  if (!split) return tetrahedralize_checked(surface, options, report, progress, nullptr);
   for (const Triangle& tr : surface.triangles)
     for (std::int32_t v : tr)
       if (v < 0 || v >= static_cast<std::int64_t>(surface.points.size()))
         return InvalidInput("tetrahedralize: triangle vertex id out of range");
   const std::vector<std::vector<Label>> parts = label_parts(surface, options.part_triangles);
-  if (parts.empty()) return tetrahedralize_whole(surface, options, report, progress, nullptr);
+  if (parts.empty()) return tetrahedralize_checked(surface, options, report, progress, nullptr);
 
   // Each part on its own, at the same time (TetGen runs in a child process per part). Under
   // AddressSanitizer one after another: its allocator is not fork-safe while other threads
@@ -542,7 +594,7 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   core::parallel_for_chunks(0, n, 1, threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
     for (std::int64_t i = b; i < e; ++i) {
       const SurfaceMesh part = part_surface(surface, parts[i]);
-      results[i] = tetrahedralize_whole(part, options, &reports[i], {}, &sources[i]);
+      results[i] = tetrahedralize_checked(part, options, &reports[i], {}, &sources[i]);
     }
   });
   for (std::int64_t i = 0; i < n; ++i) {
@@ -589,11 +641,13 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
     report->input_points = used;  // the surface's, each once (a shared interface is in two parts)
     report->input_triangles = static_cast<std::int64_t>(surface.triangles.size());
     report->regions = report->holes = report->relabelled_tets = report->steiner_rule_retries = 0;
+    report->nonconforming_retries = 0;
     for (const auto& r : reports) {
       report->regions += r.regions;
       report->holes += r.holes;
       report->relabelled_tets += r.relabelled_tets;
       report->steiner_rule_retries += r.steiner_rule_retries;
+      report->nonconforming_retries += r.nonconforming_retries;
     }
     report->parts = n;
   }

@@ -690,11 +690,20 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
   // the tets could not be built on.
   if (const json* t = object(rep, "tets")) {
     const auto retries = number(*t, "tetgen_steiner_rule_retries");
+    const double nonconforming = number(*t, "tetgen_nonconforming_retries").value_or(0);
     if (retries && *retries > 0) {
       const double parts = number(*t, "tetgen_parts").value_or(1);
-      notes.push_back("TetGen aborted" + (parts > 1 ? " on " + fmt_int(*retries) + " of " + fmt_int(parts) + " parts" : std::string()) +
-                      " while recovering surface edges and meshed on a second try with its other rule for placing "
-                      "Steiner points (-Y/2); the tets conform to the surface all the same.");
+      const double aborted = *retries - nonconforming;
+      const auto of_parts = [&](double k) {
+        return parts > 1 ? " on " + fmt_int(k) + " of " + fmt_int(parts) + " parts" : std::string();
+      };
+      std::string what;
+      if (aborted > 0) what = "TetGen aborted" + of_parts(aborted) + " while recovering surface edges";
+      if (nonconforming > 0)
+        what += (what.empty() ? "TetGen" : "; it") + std::string(" returned tets that did not keep every surface triangle as a face") +
+                of_parts(nonconforming);
+      notes.push_back(what + ". Those parts were meshed again with its other rule for placing Steiner points (-Y/2); "
+                      "the tets were checked and conform to the surface.");
     }
   }
   if (const json* s = object(rep, "surface")) {

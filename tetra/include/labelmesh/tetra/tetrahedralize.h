@@ -64,6 +64,10 @@ struct TetrahedralizeReport {
   // TetGen runs that aborted with -Y and were run again with -Y/2 (its second rule for placing
   // the Steiner points that recover segments), over all parts; switches shows the first part's.
   std::int64_t steiner_rule_retries = 0;
+  // Of those, the runs whose output did not keep every surface triangle as a face between its two
+  // labels (TetGen reports no error then); each such run's output is checked, and a run that
+  // does not conform with -Y/2 either is a kTetgenFailed error.
+  std::int64_t nonconforming_retries = 0;
 };
 
 // Tetrahedralizes the regions bounded by `surface` (closed per label; regions may touch along
@@ -73,7 +77,8 @@ struct TetrahedralizeReport {
 // Errors: kInvalidInput for an empty or malformed surface or one whose regions cannot be seeded
 // (see core::find_region_seeds); kInvalidArgument for out-of-range options; kTetgenFailed when
 // TetGen fails (the message explains its error code: self-intersection, close facets, ...), or
-// when a label is missing from the result or its tet volume differs from the enclosed volume.
+// when a label is missing from the result or its tet volume differs from the enclosed volume, or
+// with preserve_surface when the tets do not conform to the surface (see nonconforming_retries).
 // TetGen prints nothing (-Q) and never ends the process. Thread-safe: calls into TetGen, which
 // keeps global state, are serialized. After a TetGen failure a small amount of memory is leaked
 // (TetGen 1.5.0 cannot clean up after itself there; see tetrahedralize.cpp).
