@@ -368,7 +368,9 @@ class Recent {
   std::int32_t ids_[2] = {-1, -1};
 };
 
-double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options) {
+// The largest distance (mm) and a sample of `from` where it is reached (*at; unchanged when there
+// is no sample).
+double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options, Vec3* at) {
   DistanceGrid grid;
   if (!grid.build(to, options.threads)) return from.triangles.empty() ? 0.0 : kInf;
   if (from.triangles.empty()) return 0.0;
@@ -411,22 +413,29 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
   // from the start instead of each chunk raising its own from zero. Real samples' distances, so
   // it cannot exceed the result.
   double seed = 0;
+  Vec3 seed_at{0, 0, 0};
   {
     Scratch& local = local_scratch();
     const std::int64_t step = std::max<std::int64_t>(1, items / kSeedSamples);
     for (std::int64_t i = step / 2; i < items; i += step) {
       const Vec3 q = by_triangle ? centroid(i) : from.points[used_points[static_cast<std::size_t>(i)]];
       std::int32_t nearest = -1;
-      seed = std::max(seed, grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest));
+      const double d2 = grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest);
+      if (d2 > seed || i == step / 2) {
+        seed = std::max(seed, d2);
+        seed_at = q;
+      }
     }
   }
   std::atomic<double> shared_worst{seed};  // squared; only ever a distance some sample has
 
   std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
+  std::vector<Vec3> worst_at(static_cast<std::size_t>(chunks), Vec3{0, 0, 0});
   core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
     Scratch& local = local_scratch();
     for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
       double w = 0;  // the largest squared distance measured in this chunk
+      Vec3 w_at{0, 0, 0};
       auto cut = [&] { return std::max(w, shared_worst.load(std::memory_order_relaxed)); };
       // The last sample and an upper bound on its distance, and the target triangles that gave
       // recent bounds.
@@ -468,6 +477,7 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
         recent.note(nearest);
         if (d2 > w) {
           w = d2;
+          w_at = q;
           double seen_worst = shared_worst.load(std::memory_order_relaxed);
           while (w > seen_worst && !shared_worst.compare_exchange_weak(seen_worst, w, std::memory_order_relaxed)) {
           }
@@ -505,18 +515,88 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
         visit({(c[0] + a[0]) / 2, (c[1] + a[1]) / 2, (c[2] + a[2]) / 2});
       }
       worst[static_cast<std::size_t>(ch)] = w;
+      worst_at[static_cast<std::size_t>(ch)] = w_at;
     }
   });
-  return std::sqrt(std::max(seed, *std::max_element(worst.begin(), worst.end())));
+  // The first chunk with the maximum (the result does not depend on the thread count), or the
+  // seed's sample when no chunk measured more.
+  const auto top = std::max_element(worst.begin(), worst.end());
+  if (at) *at = *top > seed ? worst_at[static_cast<std::size_t>(top - worst.begin())] : seed_at;
+  return std::sqrt(std::max(seed, *top));
 }
 
 }  // namespace
 
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const SurfaceMesh& to, double tolerance,
+                                            const HausdorffOptions& options) {
+  std::vector<FarSample> out;
+  if (from.triangles.empty() || !(tolerance >= 0)) return out;
+  DistanceGrid grid;
+  if (!grid.build(to, options.threads)) {
+    for (std::size_t t = 0; t < from.triangles.size(); ++t)
+      out.push_back({from.points[from.triangles[t][0]], kInf, static_cast<std::int32_t>(t), -1});
+    return out;
+  }
+  const double c2 = tolerance * tolerance;
+  const auto items = static_cast<std::int64_t>(from.triangles.size());
+  const std::int64_t chunk = kChunk / 4;
+  const std::int64_t chunks = (items + chunk - 1) / chunk;
+  struct Scratch {
+    std::vector<std::uint32_t> seen;
+    std::uint32_t stamp = 0;
+  };
+  tbb::enumerable_thread_specific<Scratch> scratch;
+  std::vector<std::vector<FarSample>> found(static_cast<std::size_t>(chunks));
+  core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
+    Scratch& local = scratch.local();
+    if (local.seen.size() != grid.triangles()) local.seen.assign(grid.triangles(), 0);
+    for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
+      Recent recent;
+      std::vector<FarSample>& mine = found[static_cast<std::size_t>(ch)];
+      const std::int64_t i_end = std::min(items, (ch + 1) * chunk);
+      for (std::int64_t i = ch * chunk; i < i_end; ++i) {
+        const Triangle& tr = from.triangles[static_cast<std::size_t>(i)];
+        const Vec3 &a = from.points[tr[0]], &b = from.points[tr[1]], &c = from.points[tr[2]];
+        // Within the tolerance of one target triangle at all three corners: everywhere (the
+        // distance to a triangle is convex).
+        bool covered = false;
+        for (const std::int32_t t : recent)
+          if (grid.squared_distance_to(t, a) <= c2 && grid.squared_distance_to(t, b) <= c2 &&
+              grid.squared_distance_to(t, c) <= c2) {
+            covered = true;
+            break;
+          }
+        if (covered) continue;
+        const Vec3 samples[7] = {a, b, c,
+                                 {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3},
+                                 {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2},
+                                 {(b[0] + c[0]) / 2, (b[1] + c[1]) / 2, (b[2] + c[2]) / 2},
+                                 {(c[0] + a[0]) / 2, (c[1] + a[1]) / 2, (c[2] + a[2]) / 2}};
+        for (const Vec3& q : samples) {
+          std::int32_t hit = -1;
+          double hit_d2 = kInf;
+          if (grid.any_within(q, c2, &hit, &hit_d2)) {
+            recent.note(hit);
+            continue;
+          }
+          std::int32_t nearest = -1;
+          const double d2 = grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest);
+          if (d2 <= c2) continue;  // any_within is exact; round-off only
+          mine.push_back({q, std::sqrt(d2), static_cast<std::int32_t>(i), nearest});
+        }
+      }
+    }
+  });
+  for (auto& f : found) out.insert(out.end(), f.begin(), f.end());
+  std::stable_sort(out.begin(), out.end(), [](const FarSample& x, const FarSample& y) { return x.distance > y.distance; });
+  return out;
+}
+
 HausdorffResult hausdorff_distance(const SurfaceMesh& a, const SurfaceMesh& b,
                                    const HausdorffOptions& options) {
   HausdorffResult r;
-  r.a_to_b = one_sided(a, b, options);
-  r.b_to_a = one_sided(b, a, options);
+  r.a_to_b = one_sided(a, b, options, &r.a_to_b_at);
+  r.b_to_a = one_sided(b, a, options, &r.b_to_a_at);
   r.symmetric = std::max(r.a_to_b, r.b_to_a);
   return r;
 }

@@ -406,6 +406,10 @@ Verdict Simplifier::check(Placement& pl) {
   // Wedge order around the edges of the new star: a fold of one triangle past another around a
   // junction edge is invisible to the intersection test (they share the edge); near folds too.
   if (!wedges_ok(r, k, pl.p)) return Verdict::kGeometry;
+  if (!deviation_ok(pl)) {
+    ++report_.rejected_deviation;
+    return Verdict::kGeometry;
+  }
 
   removed_id_ = r;
   keep_id_ = k;
@@ -465,6 +469,9 @@ void Simplifier::preserve_volume(Placement& pl) const {
   const Vec3 shift{s * g[0], s * g[1], s * g[2]};
   const Vec3 e = sub(P_[r], P_[k]);
   if (dot(shift, shift) > dot(e, e)) return;
+  // The shift moves the surface off the quadric's position, along the star's normal: no farther
+  // than the deviation bound (the volume is restored per piece after the simplification anyway).
+  if (o_.max_deviation > 0 && dot(shift, shift) > o_.max_deviation * o_.max_deviation) return;
   pl.p = {pl.p[0] + shift[0], pl.p[1] + shift[1], pl.p[2] + shift[2]};
   Quadric q = quadric_[r];
   q += quadric_[k];
@@ -645,6 +652,7 @@ bool Simplifier::intersects_nearby() {
 }
 
 void Simplifier::apply(const Placement& pl) {
+  apply_deviation(pl);
   for (const auto& [id, delta] : piece_delta_) piece_vol6_[id] += delta;
   piece_delta_.clear();
   const std::int32_t r = pl.remove, k = pl.keep;
@@ -733,6 +741,7 @@ void Simplifier::compact(SimplifyReport& report) {
       carry_->weights_out[remap[v]] = weight_[v];
     }
     carry_->point_ids = std::move(ids);
+    carry_deviation_out(remap, np);
   }
   for (auto& tr : T_) {
     for (auto& x : tr) x = remap[x];
@@ -771,6 +780,7 @@ SimplifyReport Simplifier::run(const ProgressCallback& progress) {
   rebuild_stars();
   classify();
   init_small_pieces();
+  init_deviation();
   if (o_.check_self_intersections) {
     rec_.resize(T_.size());
     for (std::size_t t = 0; t < T_.size(); ++t) {
@@ -854,6 +864,7 @@ StatusOr<SimplifyReport> simplify_surface(SurfaceMesh& mesh, const SimplifyOptio
     return InvalidArgument("max_normal_change_deg must be in (0, 180]");
   }
   if (!(options.feature_weight >= 0)) return InvalidArgument("feature_weight must be >= 0");
+  if (!(options.max_deviation >= 0)) return InvalidArgument("max_deviation must be >= 0");
   if (!(options.crease_angle_deg >= 0 && options.crease_angle_deg < 180)) {
     return InvalidArgument("crease_angle_deg must be in [0, 180)");
   }

@@ -1,9 +1,11 @@
 #include "labelmesh/meshing/distance.h"
+#include "triangle_distance.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "validate_fixtures.h"
@@ -185,6 +187,58 @@ TEST(Hausdorff, SmoothBumpMaximumIsExact) {
     EXPECT_DOUBLE_EQ(h.a_to_b, brute_one_sided(bump, plane, triangles)) << triangles;
     EXPECT_GT(h.a_to_b, 1.49) << triangles;
   }
+}
+
+// The far samples: every sample of `from` (as the Hausdorff figure takes them) whose brute-force
+// distance to `to` exceeds the tolerance, and no other; farthest first; the same for any thread
+// count. And the location of the Hausdorff maximum is such a sample.
+TEST(Hausdorff, FarSamplesMatchBruteForceAndTheMaximumIsLocated) {
+  const SurfaceMesh b = testing::make_sphere({0, 0, 0}, 10, 2);
+  SurfaceMesh a = testing::make_sphere({0, 0, 0}, 10, 4);
+  for (const std::size_t which : {a.points.size() / 3, a.points.size() / 2}) {
+    Vec3& v = a.points[which];
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int i = 0; i < 3; ++i) v[i] *= (len + 1.0) / len;
+  }
+  const double tolerance = 0.5;
+  std::vector<double> brute;
+  for (const auto& t : a.triangles) {
+    const Vec3 &p = a.points[t[0]], &q = a.points[t[1]], &r = a.points[t[2]];
+    const Vec3 samples[7] = {p, q, r, {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
+                             {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
+                             {(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
+                             {(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
+    for (const Vec3& x : samples) {
+      const double d = brute_distance(x, b);
+      if (d > tolerance) brute.push_back(d);
+    }
+  }
+  std::sort(brute.begin(), brute.end(), std::greater<>());
+  ASSERT_GT(brute.size(), 10u);
+  HausdorffOptions one;
+  one.threads = 1;
+  const std::vector<FarSample> far = samples_farther_than(a, b, tolerance, one);
+  ASSERT_EQ(far.size(), brute.size());
+  for (std::size_t i = 0; i < far.size(); ++i) {
+    EXPECT_NEAR(far[i].distance, brute[i], 1e-9) << i;
+    EXPECT_NEAR(brute_distance(far[i].at, b), far[i].distance, 1e-9) << i;
+    ASSERT_GE(far[i].from_triangle, 0);
+    ASSERT_GE(far[i].to_triangle, 0);
+    const Triangle& nt = b.triangles[far[i].to_triangle];
+    EXPECT_NEAR(std::sqrt(detail::squared_distance_to_triangle(far[i].at, b.points[nt[0]], b.points[nt[1]], b.points[nt[2]])),
+                far[i].distance, 1e-9);
+  }
+  HausdorffOptions two;
+  two.threads = 2;
+  const std::vector<FarSample> again = samples_farther_than(a, b, tolerance, two);
+  ASSERT_EQ(again.size(), far.size());
+  for (std::size_t i = 0; i < far.size(); ++i) EXPECT_EQ(again[i].at, far[i].at);
+  EXPECT_TRUE(samples_farther_than(a, b, brute.front() + 1e-6).empty());
+  // The maximum's location.
+  const HausdorffResult h = hausdorff_distance(a, b);
+  EXPECT_NEAR(h.a_to_b, far.front().distance, 1e-9);
+  EXPECT_NEAR(brute_distance(h.a_to_b_at, b), h.a_to_b, 1e-9);
+  EXPECT_NEAR(brute_distance(h.b_to_a_at, a), h.b_to_a, 1e-9);
 }
 
 }  // namespace

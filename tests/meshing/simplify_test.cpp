@@ -393,6 +393,41 @@ TEST(Simplify, MaxErrorBoundsTheDeviation) {
   EXPECT_LT(meshing::hausdorff_distance(before, a).symmetric, 0.2);
 }
 
+// max_error bounds an RMS: far below the triangle target a collapse can take off a narrow bump
+// whose few planes weigh little. max_deviation keeps every input vertex within the bound of the
+// result, in one piece and in slabs (the original points are carried into the last run).
+TEST(Simplify, MaxDeviationKeepsEveryInputVertexClose) {
+  const LabelVolume vol = core::make_liver_phantom(48);
+  const SurfaceMesh before = extract(vol, true);
+  const double bound = 0.3 * vol.spacing[0];
+  meshing::HausdorffOptions vertices;
+  vertices.sample_triangles = false;
+  SimplifyOptions o;
+  o.target_ratio = 0.02;
+  o.max_error = 0;
+  SurfaceMesh free_run = before;
+  ASSERT_TRUE(simplify_surface(free_run, o).ok());
+  const double unguarded = meshing::hausdorff_distance(before, free_run, vertices).a_to_b;
+  EXPECT_GT(unguarded, 1.5 * bound) << "the case must need the guard";
+  for (const std::int64_t blocks : {std::int64_t{0}, std::int64_t{6000}}) {
+    SimplifyOptions g = o;
+    g.max_deviation = bound;
+    g.block_triangles = blocks;
+    Tolerances tol;
+    tol.volume_rel = 0.06;  // at 2% of the triangles the vessel (label 9) loses 5% (the pipeline restores it after)
+    const SurfaceMesh after = simplify_and_check(before, g, tol);
+    SurfaceMesh again = before;
+    auto r = simplify_surface(again, g);
+    ASSERT_TRUE(r.ok());
+    EXPECT_GT(r->rejected_deviation, 0);
+    if (blocks > 0) EXPECT_GT(r->blocks, 1);
+    const double d = meshing::hausdorff_distance(before, after, vertices).a_to_b;
+    EXPECT_LE(d, bound * (1 + 1e-9)) << "blocks " << blocks;
+    std::printf("input vertices to the result: %.3f mm unguarded, %.3f mm with a bound of %.3f mm (%zu -> %zu triangles)\n",
+                unguarded, d, bound, before.triangles.size(), after.triangles.size());
+  }
+}
+
 TEST(Simplify, RejectsBadInputAndOptions) {
   SurfaceMesh m = octa_sphere(1, 1.0);
   SimplifyOptions o;

@@ -233,6 +233,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     report.rejected_topology += r.report.rejected_topology;
     report.rejected_geometry += r.report.rejected_geometry;
     report.rejected_intersection += r.report.rejected_intersection;
+    report.rejected_deviation += r.report.rejected_deviation;
     report.max_collapse_error = std::max(report.max_collapse_error, r.report.max_collapse_error);
   }
   // The last run gets only the points the merged triangles use (about twice the target's share,
@@ -260,8 +261,45 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     carry.quadrics_in.resize(static_cast<std::size_t>(kept));
     carry.weights_in.resize(static_cast<std::size_t>(kept), 0.0);
     std::vector<std::uint8_t> have_quadric(static_cast<std::size_t>(kept), 0);
+    // The deviation guard's original points: a slab's own points bring their lists; a point a
+    // block had pinned (another slab's) is at the head of its list there, and brings what that
+    // block attached to it behind it.
+    const bool deviation = options.max_deviation > 0;
+    std::vector<std::int64_t> fill;
+    if (deviation) {
+      auto& off = carry.originals_offsets_in;
+      off.assign(static_cast<std::size_t>(kept) + 1, 0);
+      carry.deviation_in.assign(static_cast<std::size_t>(kept), 0.0f);
+      for (std::int64_t j = 0; j < slabs; ++j) {
+        const Carry& c = results[static_cast<std::size_t>(j)].carry;
+        for (std::size_t v = 0; v + 1 < c.originals_offsets_out.size(); ++v) {
+          const std::int32_t g = c.point_ids[v];
+          const std::int32_t to = remap[g];
+          if (to < 0) continue;
+          const std::int64_t n = c.originals_offsets_out[v + 1] - c.originals_offsets_out[v];
+          off[static_cast<std::size_t>(to) + 1] += slab[g] == j ? n : std::max<std::int64_t>(0, n - 1);
+          carry.deviation_in[static_cast<std::size_t>(to)] =
+              std::max(carry.deviation_in[static_cast<std::size_t>(to)], c.deviation_out[v]);
+        }
+      }
+      for (std::size_t i = 0; i + 1 < off.size(); ++i) off[i + 1] += off[i];
+      carry.originals_in.resize(static_cast<std::size_t>(off.back()));
+      fill.assign(off.begin(), off.end() - 1);
+    }
     for (std::int64_t j = 0; j < slabs; ++j) {
       BlockResult& r = results[static_cast<std::size_t>(j)];
+      if (deviation) {
+        const Carry& c = r.carry;
+        for (std::size_t v = 0; v + 1 < c.originals_offsets_out.size(); ++v) {
+          const std::int32_t g = c.point_ids[v];
+          const std::int32_t to = remap[g];
+          if (to < 0) continue;
+          const std::int64_t b = c.originals_offsets_out[v] + (slab[g] == j ? 0 : 1);
+          for (std::int64_t i = b; i < c.originals_offsets_out[v + 1]; ++i)
+            carry.originals_in[static_cast<std::size_t>(fill[static_cast<std::size_t>(to)]++)] =
+                c.originals_out[static_cast<std::size_t>(i)];
+        }
+      }
       for (std::size_t v = 0; v < r.mesh.points.size(); ++v) {
         const std::int32_t g = r.carry.point_ids[v];
         const std::int32_t to = remap[g];
@@ -300,6 +338,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   report.rejected_topology += last.rejected_topology;
   report.rejected_geometry += last.rejected_geometry;
   report.rejected_intersection += last.rejected_intersection;
+  report.rejected_deviation += last.rejected_deviation;
   report.max_collapse_error = std::max(report.max_collapse_error, last.max_collapse_error);
   report.triangles_after = last.triangles_after;
   report.points_after = last.points_after;

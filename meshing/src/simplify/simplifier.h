@@ -44,6 +44,12 @@ struct Carry {
   std::vector<std::int32_t> point_ids;
   std::vector<Quadric> quadrics_in, quadrics_out;
   std::vector<double> weights_in, weights_out;
+  // Deviation guard (SimplifyOptions::max_deviation): per point, the original points it stands
+  // for (CSR: offsets has one entry per point plus one) and the bound on their distance to its
+  // star. Empty _in: every point stands for itself.
+  std::vector<std::int64_t> originals_offsets_in, originals_offsets_out;
+  std::vector<Vec3> originals_in, originals_out;
+  std::vector<float> deviation_in, deviation_out;
 };
 
 class Simplifier {
@@ -83,6 +89,11 @@ class Simplifier {
   bool wedges_ok(std::int32_t r, std::int32_t k, const Vec3& p);
   bool planar_collapse(const Placement& pl) const;
   bool sizes_ok(const Placement& pl) const;
+  // Deviation guard (simplify/deviation.cpp).
+  void init_deviation();
+  bool deviation_ok(const Placement& pl);
+  void apply_deviation(const Placement& pl);
+  void carry_deviation_out(const std::vector<std::int32_t>& remap, std::int32_t points);
   void compact(SimplifyReport& report);
 
   SurfaceMesh& m_;
@@ -107,6 +118,22 @@ class Simplifier {
   bool sizing_ = false;
 
   QuadHeap heap_;
+
+  // Deviation guard: every original point (the input's vertices, or what a carried run was
+  // given) belongs to one vertex, at first its own; a removed vertex's go to the vertex it
+  // collapses into. A collapse is made only when every original point stays within
+  // max_deviation of the star of its vertex. dev_ bounds each vertex's distance from above; it
+  // grows by how far the changed triangles of its star moved, and is measured exactly (and
+  // reset) only when that bound would pass the limit.
+  bool deviation_ = false;
+  std::vector<Vec3> orig_pos_;
+  std::vector<std::int32_t> orig_next_;               // next in the same vertex's list; -1 at the end
+  std::vector<std::int32_t> orig_head_, orig_tail_;   // per vertex
+  std::vector<float> dev_;                            // per vertex, mm
+  std::vector<double> shift_;                         // per new_tris_: how far its old triangle was from it
+  std::vector<std::pair<std::int32_t, float>> dev_new_;  // check() -> apply(): new bounds
+  std::vector<std::int32_t> dev_star_, dev_tris_;
+  std::vector<std::array<Vec3, 3>> dev_q_;
 
   TriangleGrid grid_;
   // Per triangle, its vertex ids and positions side by side (kept current for live triangles):

@@ -1,6 +1,9 @@
 // Distances between two triangle surfaces, e.g. a surface before and after simplification.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "labelmesh/core/types.h"
 
 namespace labelmesh::meshing {
@@ -19,8 +22,25 @@ struct HausdorffOptions {
 // gives 0 towards it if the other is empty too, infinity otherwise.
 struct HausdorffResult {
   double a_to_b = 0, b_to_a = 0, symmetric = 0;
+  // A sample of `a` at a_to_b from `b` (and of `b` at b_to_a from `a`), in the surfaces' space:
+  // where to look. When several samples share the maximum, one of them (the same for any thread
+  // count). The origin for an empty surface.
+  Vec3 a_to_b_at{0, 0, 0}, b_to_a_at{0, 0, 0};
 };
 HausdorffResult hausdorff_distance(const SurfaceMesh& a, const SurfaceMesh& b,
                                    const HausdorffOptions& options = {});
+
+// The samples of `from` (as hausdorff_distance takes them with sample_triangles: vertices,
+// centroids and edge mid-points) farther than `tolerance` (mm) from the surface `to`, farthest
+// first (ties in triangle order; the same for any thread count). A sample shared by triangles
+// may be listed once per triangle. from_triangle: the triangle of `from` it was taken on;
+// to_triangle: the triangle of `to` nearest to it (-1 when `to` has none).
+struct FarSample {
+  Vec3 at{0, 0, 0};
+  double distance = 0;
+  std::int32_t from_triangle = -1, to_triangle = -1;
+};
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const SurfaceMesh& to, double tolerance,
+                                            const HausdorffOptions& options = {});
 
 }  // namespace labelmesh::meshing

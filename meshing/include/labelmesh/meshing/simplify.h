@@ -21,6 +21,13 @@ struct SimplifyOptions {
   // mm. A collapse whose quadric error, expressed as an RMS distance (sqrt of the area-weighted
   // mean squared distance to the accumulated planes), exceeds this is never made. 0 = unbounded.
   double max_error = 0;
+  // mm; 0 = off. No collapse takes the surface farther than this from any vertex of the input
+  // (each input vertex is kept within this distance of the star of the vertex that absorbed it;
+  // simplify/deviation.cpp). max_error bounds an area-weighted RMS distance, under which a
+  // narrow bump or finger can still be flattened; this bounds the largest one-sided distance
+  // from the input's vertices to the output (the Hausdorff distance in that direction, up to the
+  // input's sampling).
+  double max_deviation = 0;
   // Degrees. A collapse that creates a triangle with a smaller angle is rejected, unless its
   // worst new angle is no worse than the worst angle among the triangles it replaces.
   double min_angle_deg = 10;
@@ -67,6 +74,7 @@ struct SimplifyReport {
   std::int64_t rejected_topology = 0;  // link condition, label-pair or patch-topology guard
   std::int64_t rejected_geometry = 0;  // normal change, minimum angle, self-intersection
   std::int64_t rejected_intersection = 0;  // of which by the self-intersection check
+  std::int64_t rejected_deviation = 0;     // of which by max_deviation
   double min_angle_deg_after = 0;      // smallest triangle angle of the output (degrees)
   double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
   std::int64_t blocks = 1;             // slabs simplified on their own before the last run

@@ -1,0 +1,201 @@
+// The simplifier's deviation guard (SimplifyOptions::max_deviation; see simplifier.h).
+//
+// Why: the quadric error is an area-weighted RMS distance to the accumulated planes, so one
+// collapse can take off a narrow bump or finger whose few planes weigh little against a large
+// flat neighbourhood. On itk_KmeansT1PrelimSeg the simplified surface lay 3.4 mm (1.7 voxels)
+// from the smoothed one at such a spot, with the quadric bound at 1 mm.
+//
+// The invariant: every original point is within max_deviation of the star of the vertex it
+// belongs to. A collapse of r into k at p changes the stars of k and of the vertices around it
+// only. A point of an old triangle (x, a, b), x in {r, k}, is within dist(x, (p, a, b)) of the new
+// triangle (distance to one triangle is convex, and a, b are its corners); a point of a vanished
+// triangle (r, k, c) is within max(dist(r, T), dist(k, T)) of a new triangle T on (p, c). So a
+// vertex's bound grows by the largest of these over its changed triangles; only where that would
+// pass the limit are its original points measured against its new star, exactly. The other
+// direction (the new triangles near the input) is bounded at the new vertex only: it must lie
+// within the limit of one of the original points of r and k.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "../triangle_distance.h"
+#include "simplifier.h"
+
+namespace labelmesh::meshing::simplify_detail {
+
+void Simplifier::init_deviation() {
+  deviation_ = o_.max_deviation > 0;
+  if (!deviation_) return;
+  const std::size_t n = P_.size();
+  orig_head_.assign(n, -1);
+  orig_tail_.assign(n, -1);
+  dev_.assign(n, 0.0f);
+  if (carry_ && !carry_->originals_offsets_in.empty()) {
+    orig_pos_ = std::move(carry_->originals_in);
+    orig_next_.assign(orig_pos_.size(), -1);
+    const auto& off = carry_->originals_offsets_in;
+    for (std::size_t v = 0; v < n; ++v)
+      for (std::int64_t i = off[v]; i < off[v + 1]; ++i) {
+        const auto id = static_cast<std::int32_t>(i);
+        if (orig_head_[v] < 0) {
+          orig_head_[v] = id;
+        } else {
+          orig_next_[orig_tail_[v]] = id;
+        }
+        orig_tail_[v] = id;
+      }
+    if (carry_->deviation_in.size() == n) dev_ = std::move(carry_->deviation_in);
+    carry_->originals_offsets_in = {};
+    carry_->originals_in = {};
+    carry_->deviation_in = {};
+  } else {
+    orig_pos_ = P_;
+    orig_next_.assign(n, -1);
+    for (std::size_t v = 0; v < n; ++v) orig_head_[v] = orig_tail_[v] = static_cast<std::int32_t>(v);
+  }
+}
+
+bool Simplifier::deviation_ok(const Placement& pl) {
+  dev_new_.clear();
+  if (!deviation_) return true;
+  using detail::squared_distance_to_triangle;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double limit = o_.max_deviation, limit2 = limit * limit;
+  const std::int32_t r = pl.remove, k = pl.keep;
+  auto dist = [](const Vec3& x, const std::array<Vec3, 3>& q) {
+    return std::sqrt(squared_distance_to_triangle(x, q[0], q[1], q[2]));
+  };
+  // The new position itself near the input: within the bound of one of the original points of r
+  // and k (they are half a voxel apart on the smoothed surface, so a position on that surface
+  // among them passes; the quadric optimum and the volume shift can put it off the surface).
+  {
+    double best = kInf;
+    for (const std::int32_t h : {orig_head_[r], orig_head_[k]})
+      for (std::int32_t o = h; o >= 0 && best > limit2; o = orig_next_[o]) {
+        const Vec3 d = sub(pl.p, orig_pos_[o]);
+        best = std::min(best, dot(d, d));
+      }
+    if (best > limit2) return false;
+  }
+  // How far the points of each changed triangle's old version are from it.
+  shift_.assign(new_tris_.size(), 0.0);
+  double all_shift = 0;
+  for (std::size_t i = 0; i < new_tris_.size(); ++i) {
+    if (!new_changed_[i]) continue;
+    const Triangle& tr = T_[new_tris_[i]];
+    shift_[i] = dist(P_[has(tr, r) ? r : k], new_pos_[i]);
+    all_shift = std::max(all_shift, shift_[i]);
+  }
+  // The vanished triangles (r, k, c), one per opposite vertex c.
+  auto vanished = [&](std::int32_t c) {
+    double best = kInf;
+    for (std::size_t i = 0; i < new_tris_.size(); ++i) {
+      if (!has(T_[new_tris_[i]], c)) continue;
+      best = std::min(best, std::max(dist(P_[r], new_pos_[i]), dist(P_[k], new_pos_[i])));
+    }
+    return best;
+  };
+  for (std::int32_t c : opposite_) all_shift = std::max(all_shift, vanished(c));
+
+  // Largest distance of the original points in the lists of `heads` to triangles `star`; false
+  // (stop) as soon as one is beyond the limit.
+  auto measure = [&](std::initializer_list<std::int32_t> heads, const std::vector<std::array<Vec3, 3>>& star,
+                     double& worst2) {
+    worst2 = 0;
+    for (std::int32_t h : heads)
+      for (std::int32_t o = h; o >= 0; o = orig_next_[o]) {
+        const Vec3& x = orig_pos_[o];
+        double best = kInf;
+        for (const auto& q : star) {
+          best = std::min(best, squared_distance_to_triangle(x, q[0], q[1], q[2]));
+          if (best <= worst2) break;  // cannot raise the maximum
+        }
+        if (best > limit2) return false;
+        worst2 = std::max(worst2, best);
+      }
+    return true;
+  };
+
+  // k: the points of r and of k.
+  const double bound_k = std::max(dev_[r], dev_[k]) + all_shift;
+  if (bound_k <= limit) {
+    dev_new_.push_back({k, static_cast<float>(bound_k)});
+  } else {
+    double worst2 = 0;
+    if (!measure({orig_head_[r], orig_head_[k]}, new_pos_, worst2)) return false;
+    dev_new_.push_back({k, static_cast<float>(std::sqrt(worst2))});
+  }
+  // The other vertices of the new star.
+  dev_star_.clear();
+  for (std::size_t i = 0; i < new_tris_.size(); ++i)
+    for (std::int32_t x : T_[new_tris_[i]])
+      if (x != r && x != k) dev_star_.push_back(x);
+  std::sort(dev_star_.begin(), dev_star_.end());
+  dev_star_.erase(std::unique(dev_star_.begin(), dev_star_.end()), dev_star_.end());
+  for (std::int32_t a : dev_star_) {
+    double shift = 0;
+    for (std::size_t i = 0; i < new_tris_.size(); ++i)
+      if (new_changed_[i] && has(T_[new_tris_[i]], a)) shift = std::max(shift, shift_[i]);
+    if (std::binary_search(opposite_.begin(), opposite_.end(), a)) shift = std::max(shift, vanished(a));
+    if (shift == 0) continue;
+    const double bound = dev_[a] + shift;
+    if (bound <= limit) {
+      dev_new_.push_back({a, static_cast<float>(bound)});
+      continue;
+    }
+    // a's star after the collapse: r renamed k, k at p, the triangles on the edge gone.
+    dev_q_.clear();
+    gather_star(a, dev_tris_);
+    for (std::int32_t t : dev_tris_) {
+      const Triangle& tr = T_[t];
+      if (has(tr, r) && has(tr, k)) continue;
+      std::array<Vec3, 3> q;
+      for (int c = 0; c < 3; ++c) q[c] = (tr[c] == r || tr[c] == k) ? pl.p : P_[tr[c]];
+      dev_q_.push_back(q);
+    }
+    double worst2 = 0;
+    if (!measure({orig_head_[a]}, dev_q_, worst2)) return false;
+    dev_new_.push_back({a, static_cast<float>(std::sqrt(worst2))});
+  }
+  return true;
+}
+
+void Simplifier::apply_deviation(const Placement& pl) {
+  if (!deviation_) return;
+  for (const auto& [v, b] : dev_new_) dev_[v] = b;
+  dev_new_.clear();
+  const std::int32_t r = pl.remove, k = pl.keep;
+  if (orig_head_[r] < 0) return;
+  if (orig_head_[k] < 0) {
+    orig_head_[k] = orig_head_[r];
+  } else {
+    orig_next_[orig_tail_[k]] = orig_head_[r];
+  }
+  orig_tail_[k] = orig_tail_[r];
+  orig_head_[r] = orig_tail_[r] = -1;
+}
+
+void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std::int32_t points) {
+  if (!deviation_ || !carry_) return;
+  auto& off = carry_->originals_offsets_out;
+  auto& pos = carry_->originals_out;
+  off.assign(static_cast<std::size_t>(points) + 1, 0);
+  carry_->deviation_out.assign(static_cast<std::size_t>(points), 0.0f);
+  // Counts, then the lists in the new point order.
+  for (std::size_t v = 0; v < remap.size(); ++v) {
+    if (remap[v] < 0) continue;
+    std::int64_t n = 0;
+    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) ++n;
+    off[static_cast<std::size_t>(remap[v]) + 1] = n;
+    carry_->deviation_out[static_cast<std::size_t>(remap[v])] = dev_[v];
+  }
+  for (std::size_t i = 0; i + 1 < off.size(); ++i) off[i + 1] += off[i];
+  pos.resize(static_cast<std::size_t>(off.back()));
+  for (std::size_t v = 0; v < remap.size(); ++v) {
+    if (remap[v] < 0) continue;
+    std::int64_t at = off[static_cast<std::size_t>(remap[v])];
+    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) pos[static_cast<std::size_t>(at++)] = orig_pos_[o];
+  }
+}
+
+}  // namespace labelmesh::meshing::simplify_detail

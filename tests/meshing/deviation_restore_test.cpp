@@ -1,0 +1,64 @@
+// restore_far_moves: moves that took the surface too far from the reference are undone, other
+// moves and unmoved vertices are left alone.
+#include "labelmesh/meshing/deviation_restore.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "labelmesh/meshing/distance.h"
+#include "validate_fixtures.h"
+
+namespace labelmesh::meshing {
+namespace {
+
+void push(Vec3& v, double by) {
+  const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  for (int i = 0; i < 3; ++i) v[i] *= (len + by) / len;
+}
+
+TEST(DeviationRestore, UndoesOnlyTheMovesThatWentTooFar) {
+  const SurfaceMesh reference = testing::make_sphere({0, 0, 0}, 10, 4);
+  SurfaceMesh surface = testing::make_sphere({0, 0, 0}, 10, 3);
+  const std::vector<Vec3> before = surface.points;
+  const std::size_t far = surface.points.size() / 3, near = surface.points.size() / 2, fixed = surface.points.size() / 4;
+  push(surface.points[far], 2.0);     // a move that goes too far
+  push(surface.points[near], 0.05);   // one that stays within the tolerance
+  std::vector<Vec3> start = before;   // a vertex far already before the moves: not touched
+  push(start[fixed], -1.5);
+  surface.points[fixed] = start[fixed];
+  DeviationRestoreOptions o;
+  o.tolerance = 0.5;
+  const double far_before = hausdorff_distance(reference, surface).symmetric;
+  auto r = restore_far_moves(surface, reference, start, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(surface.points[far], before[far]);
+  EXPECT_NE(surface.points[near], before[near]);
+  EXPECT_EQ(surface.points[fixed], start[fixed]);
+  EXPECT_GE(r->vertices_restored, 1);
+  EXPECT_GT(r->far_samples_before, r->far_samples_after);
+  EXPECT_GT(r->far_samples_after, 0);  // around the vertex that was far from the start
+  EXPECT_NEAR(r->before_mm, far_before, 1e-9);
+  EXPECT_LT(r->after_mm, r->before_mm);
+  // Nothing far left once the unmoved outlier is put right too.
+  surface.points[fixed] = before[fixed];
+  auto clean = restore_far_moves(surface, reference, before, o);
+  ASSERT_TRUE(clean.ok());
+  EXPECT_EQ(clean->far_samples_after, 0);
+  EXPECT_LE(hausdorff_distance(reference, surface).symmetric, 0.5);
+}
+
+TEST(DeviationRestore, RejectsBadArguments) {
+  SurfaceMesh s = testing::make_sphere({0, 0, 0}, 10, 2);
+  DeviationRestoreOptions o;
+  EXPECT_FALSE(restore_far_moves(s, s, s.points, o).ok());  // tolerance 0
+  o.tolerance = 1;
+  EXPECT_FALSE(restore_far_moves(s, s, {}, o).ok());
+  auto r = restore_far_moves(s, s, s.points, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r->rounds, 0);
+  EXPECT_EQ(r->far_samples_before, 0);
+}
+
+}  // namespace
+}  // namespace labelmesh::meshing
