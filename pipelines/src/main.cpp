@@ -167,6 +167,12 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--max-error-voxels", o.max_error_voxels,
                   "Also bound the simplification error by this many voxels (smallest spacing); 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--max-deviation-voxels", o.max_deviation_voxels,
+                  "The simplification moves the surface no farther than this many voxels (smallest spacing) from any vertex of the smoothed surface; 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--restore-far-voxels", o.restore_far_voxels,
+                  "After the relaxation and the wedge opening, undo their moves where the surface is farther than this many voxels from the smoothed one (either way); 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--edge-length", o.sizing.edge_length,
                   "Target edge length of the surface and the tets, mm: replaces --target-ratio/--target-triangles "
                   "(edges over 4/3 of it split, under 4/5 of it collapsed; tets up to the regular tet's volume) (0 = off)")

@@ -31,6 +31,7 @@
 #include "labelmesh/meshing/patch_relaxation.h"
 #include "labelmesh/meshing/wedge_opening.h"
 #include "labelmesh/meshing/vertex_separation.h"
+#include "labelmesh/meshing/deviation_restore.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 #include "labelmesh/meshing/wedge_order.h"
@@ -530,6 +531,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       const double bound = error_voxels * min_spacing;
       so_simplify.max_error = so_simplify.max_error > 0 ? std::min(so_simplify.max_error, bound) : bound;
     }
+    if (options.max_deviation_voxels > 0) {
+      const double bound = options.max_deviation_voxels * min_spacing;
+      so_simplify.max_deviation = so_simplify.max_deviation > 0 ? std::min(so_simplify.max_deviation, bound) : bound;
+    }
     auto simplified = stages.run("simplify", [&](auto progress) {
       return meshing::simplify_surface(surface, so_simplify, progress);
     });
@@ -550,6 +555,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"vertices_after", simplified->points_after},
         {"collapses", simplified->collapses},
         {"max_error_mm", so_simplify.max_error},
+        {"max_deviation_mm", so_simplify.max_deviation},
+        {"rejected_by_deviation", simplified->rejected_deviation},
         {"min_angle_deg", simplified->min_angle_deg_after},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};
@@ -569,7 +576,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // Edge flips inside the interface patches, then tangential relaxation of the patches'
   // interior vertices, then flips again (what the relaxed triangles now favour). Junction
   // curves, label pairs and closed regions stay; each change is re-checked locally.
-  json flip_json, relax_json, wedge_json;
+  json flip_json, relax_json, wedge_json, restore_json;
   const bool open_wedges = options.open_wedge_deg > 0;
   const bool may_remesh = options.patch_flips || options.patch_relaxation || open_wedges;
   const bool moves_points = options.patch_relaxation || open_wedges;
@@ -614,6 +621,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       flips.min_angle_deg_after = f->min_angle_deg_after;
       return Status::Ok();
     };
+    const std::vector<Vec3> simplified_points = moves_points ? surface.points : std::vector<Vec3>{};
     if (options.patch_flips)
       if (Status st = flip(); !st.ok()) return fail(st);
     if (options.patch_relaxation) {
@@ -650,6 +658,29 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                     {"moves_undone", opened->moves_undone},
                     {"rounds", opened->rounds},
                     {"largest_move_mm", opened->max_move_mm}};
+    }
+    // The relaxation slides vertices along the simplified surface and the wedge opening turns
+    // some: where a vertex sat on a tip or a ridge of the smoothed surface, that cuts it off
+    // (cgal_liver: 0.39 mm, 0.64 voxel, against 0.21 mm before). Undo those moves locally where
+    // either surface is farther than the tolerance from the other.
+    const bool any_moves = (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) ||
+                           (!wedge_json.is_null() && wedge_json["moves"].get<std::int64_t>() > 0);
+    if (any_moves && smoothed_surface_copy && options.restore_far_voxels > 0) {
+      meshing::DeviationRestoreOptions dro;
+      dro.tolerance = options.restore_far_voxels * min_spacing;
+      dro.threads = options.threads;
+      auto restored = stages.run("restore", [&](auto) {
+        return meshing::restore_far_moves(surface, *smoothed_surface_copy, simplified_points, dro);
+      });
+      if (!restored.ok()) return fail(restored.status());
+      restore_json = {{"tolerance_mm", dro.tolerance},
+                      {"far_samples_before", restored->far_samples_before},
+                      {"far_samples_after", restored->far_samples_after},
+                      {"farthest_before_mm", restored->before_mm},
+                      {"farthest_after_mm", restored->after_mm},
+                      {"vertices_restored", restored->vertices_restored},
+                      {"restores_refused", restored->restores_refused},
+                      {"rounds", restored->rounds}};
     }
     // Relaxation keeps vertices on the surface, but on its flat triangles, so a curved region
     // loses a little volume (the demo's vessel: 0.3%); the wedge opening moves some too, and the
@@ -803,6 +834,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                         {"voxels", h.symmetric / min_spacing},
                         {"smoothed_to_final_mm", h.a_to_b},
                         {"final_to_smoothed_mm", h.b_to_a},
+                        {"smoothed_to_final_at_lps_mm", {h.a_to_b_at[0], h.a_to_b_at[1], h.a_to_b_at[2]}},
+                        {"final_to_smoothed_at_lps_mm", {h.b_to_a_at[0], h.b_to_a_at[1], h.b_to_a_at[2]}},
                         {"sampling", "vertices, triangle centroids and edge mid-points of both surfaces, each to the nearest point of the other"}};
     }
     {
@@ -821,6 +854,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       if (!flip_json.is_null()) s["edge_flips"] = flip_json;
       if (!relax_json.is_null()) s["vertex_relaxation"] = relax_json;
       if (!wedge_json.is_null()) s["wedge_opening"] = wedge_json;
+      if (!restore_json.is_null()) s["deviation_restore"] = restore_json;
       json per_pair = json::array();
       for (const auto& [lp, n] : core::triangles_per_label_pair(surface)) {
         per_pair.push_back({{"labels", {lp[0], lp[1]}},
@@ -894,6 +928,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       report["surface"].erase("edge_flips");
       report["surface"].erase("vertex_relaxation");
       report["surface"].erase("wedge_opening");
+      report["surface"].erase("deviation_restore");
+      restore_json = json();
       flip_json = json();
       relax_json = json();
       wedge_json = json();

@@ -351,6 +351,14 @@ TEST(Cli, RealTotalSegmentatorFileMeshes) {
   EXPECT_EQ(rep["surface"]["junction_zip"]["undone"], false);
   EXPECT_GT(rep["surface"]["junction_zip"]["caps_removed"].get<int>(), 0);
   EXPECT_EQ(rep["tets"]["per_label"].size(), 61u);
+  // Within half a voxel of the smoothed surface, both ways (the simplifier's deviation bound
+  // and the undo of the relaxation's far moves; before them 0.74 voxel), and where the largest
+  // distance is.
+  const json& h = rep["surface"]["hausdorff_to_smoothed"];
+  EXPECT_LE(h["voxels"].get<double>(), 0.5) << h.dump();
+  EXPECT_EQ(h["smoothed_to_final_at_lps_mm"].size(), 3u);
+  EXPECT_GT(rep["simplification"]["rejected_by_deviation"].get<int>(), 0);
+  EXPECT_GT(rep["surface"]["deviation_restore"]["vertices_restored"].get<int>(), 0);
 }
 
 TEST(Cli, ValidationFailureSaysWhereAndWritesNoMesh) {

@@ -411,8 +411,9 @@ TEST(FeQuality, LoneVoxelRuleIsAnOptionAndReported) {
 
 // report.json surface.hausdorff_to_smoothed measures the surface the tets are built on (after
 // simplification, flips, relaxation, wedge opening, volume restore and vertex separation)
-// against the smoothed one: issue 9's bound of half a voxel holds on the demo at 48^3 (0.37;
-// at 32^3, 6.25 mm voxels, the simplification alone takes it to 0.70); without simplification
+// against the smoothed one: issue 9's bound of half a voxel holds on the demo at 48^3 (0.43;
+// at 32^3, 6.25 mm voxels, 0.41, where the simplification alone took it to 0.70 before its
+// deviation bound); without simplification
 // the patch passes alone still move it (less), and with every pass off there is nothing to
 // measure. report.html grades it.
 TEST(FeQuality, FinalSurfaceIsMeasuredAgainstTheSmoothedOne) {
@@ -435,6 +436,12 @@ TEST(FeQuality, FinalSurfaceIsMeasuredAgainstTheSmoothedOne) {
   std::ifstream html(out / "all" / "report.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("Distance to the smoothed surface (Hausdorff)"), std::string::npos);
+  // Where the largest distance is (a sample of the surface that gives it; distance_test.cpp checks it is at that distance).
+  ASSERT_EQ(h["smoothed_to_final_at_lps_mm"].size(), 3u);
+  ASSERT_EQ(h["final_to_smoothed_at_lps_mm"].size(), 3u);
+  EXPECT_NE(page.find(") mm LPS, a point of the"), std::string::npos);
+  EXPECT_TRUE(all["surface"].contains("deviation_restore"));
+  EXPECT_GT(all["simplification"]["max_deviation_mm"].get<double>(), 0);
   fs::remove_all(out);
 }
 

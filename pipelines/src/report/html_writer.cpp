@@ -606,6 +606,15 @@ StatusOr<std::string> render_report_html(const std::string& report_json, const L
       if (const auto vox = number(*h, "voxels")) {
         c.verdict = grade_low(*vox, th.smoothed_distance_voxels_pass, th.smoothed_distance_voxels_warn);
         c.value = fmt(*vox, "%.2f") + " vox (" + fmt(number(*h, "mm").value_or(0), "%.3g") + " mm)";
+        // Where: the sample of the direction that gives the figure.
+        const bool forward = number(*h, "smoothed_to_final_mm").value_or(0) >= number(*h, "final_to_smoothed_mm").value_or(0);
+        const auto at = h->find(forward ? "smoothed_to_final_at_lps_mm" : "final_to_smoothed_at_lps_mm");
+        if (at != h->end() && at->is_array() && at->size() == 3 && (*at)[0].is_number() && (*at)[1].is_number() &&
+            (*at)[2].is_number()) {
+          c.value += ", largest at (" + fmt((*at)[0].get<double>(), "%.1f") + ", " + fmt((*at)[1].get<double>(), "%.1f") +
+                     ", " + fmt((*at)[2].get<double>(), "%.1f") + ") mm LPS, " +
+                     (forward ? "a point of the smoothed surface" : "a point of the final surface");
+        }
         c.source = "report.json surface.hausdorff_to_smoothed (the surface the tets are built on)";
       }
       checks.push_back(c);

@@ -102,6 +102,16 @@ struct PipelineOptions {
   // stricter of this and simplify_options.max_error wins. Keeps small or detailed inputs from
   // being simplified beyond their shape when the ratio target alone would. 0 = off.
   double max_error_voxels = 0.5;
+  // The simplification takes the surface no farther than this many voxels (times the smallest
+  // spacing) from any vertex of the smoothed surface (meshing::SimplifyOptions::max_deviation):
+  // the quadric bound above is an RMS and let narrow bumps go (itk_KmeansT1PrelimSeg: 1.7 voxels
+  // from the smoothed surface). Below the report's 0.5-voxel Hausdorff grade, leaving room for
+  // the passes after it. 0 = off.
+  double max_deviation_voxels = 0.35;
+  // After the relaxation and the wedge opening: where the surface and the smoothed one are
+  // farther apart than this many voxels (smallest spacing), the moves of the vertices there are
+  // undone (meshing::restore_far_moves). 0 = off.
+  double restore_far_voxels = 0.45;
   bool tets = true;                  // tetrahedralise (false: surface only)
   // TetGen options. The pipeline keeps the surface (-Y) by default: the tets then conform
   // exactly to surface.vtp, and on smoothed surfaces TetGen otherwise splits the boundary into
