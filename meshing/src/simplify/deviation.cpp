@@ -68,9 +68,13 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   // The new position itself near the input: within the bound of one of the original points of r
   // and k (they are half a voxel apart on the smoothed surface, so a position on that surface
   // among them passes; the quadric optimum and the volume shift can put it off the surface).
-  {
+  // A position one of them already has passed when it was placed (its points are all in the
+  // lists now); otherwise the list of the nearer end first.
+  if (pl.p != P_[k] && pl.p != P_[r]) {
+    const Vec3 dk = sub(pl.p, P_[k]), dr = sub(pl.p, P_[r]);
+    const bool k_first = dot(dk, dk) <= dot(dr, dr);
     double best = kInf;
-    for (const std::int32_t h : {orig_head_[r], orig_head_[k]})
+    for (const std::int32_t h : {orig_head_[k_first ? k : r], orig_head_[k_first ? r : k]})
       for (std::int32_t o = h; o >= 0 && best > limit2; o = orig_next_[o]) {
         const Vec3 d = sub(pl.p, orig_pos_[o]);
         best = std::min(best, dot(d, d));
@@ -95,7 +99,11 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     }
     return best;
   };
-  for (std::int32_t c : opposite_) all_shift = std::max(all_shift, vanished(c));
+  vanished_.clear();
+  for (std::int32_t c : opposite_) {
+    vanished_.push_back(vanished(c));
+    all_shift = std::max(all_shift, vanished_.back());
+  }
 
   // Largest distance of the original points in the lists of `heads` to triangles `star`; false
   // (stop) as soon as one is beyond the limit.
@@ -125,18 +133,32 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     if (!measure({orig_head_[r], orig_head_[k]}, new_pos_, worst2)) return false;
     dev_new_.push_back({k, static_cast<float>(std::sqrt(worst2))});
   }
-  // The other vertices of the new star.
+  // The other vertices of the new star, each with the largest shift of its changed triangles.
   dev_star_.clear();
   for (std::size_t i = 0; i < new_tris_.size(); ++i)
     for (std::int32_t x : T_[new_tris_[i]])
       if (x != r && x != k) dev_star_.push_back(x);
   std::sort(dev_star_.begin(), dev_star_.end());
   dev_star_.erase(std::unique(dev_star_.begin(), dev_star_.end()), dev_star_.end());
-  for (std::int32_t a : dev_star_) {
-    double shift = 0;
-    for (std::size_t i = 0; i < new_tris_.size(); ++i)
-      if (new_changed_[i] && has(T_[new_tris_[i]], a)) shift = std::max(shift, shift_[i]);
-    if (std::binary_search(opposite_.begin(), opposite_.end(), a)) shift = std::max(shift, vanished(a));
+  dev_shift_.assign(dev_star_.size(), 0.0);
+  auto slot = [&](std::int32_t x) {
+    return static_cast<std::size_t>(std::lower_bound(dev_star_.begin(), dev_star_.end(), x) - dev_star_.begin());
+  };
+  for (std::size_t i = 0; i < new_tris_.size(); ++i) {
+    if (!new_changed_[i]) continue;
+    for (std::int32_t x : T_[new_tris_[i]])
+      if (x != r && x != k) {
+        double& d = dev_shift_[slot(x)];
+        d = std::max(d, shift_[i]);
+      }
+  }
+  for (std::size_t c = 0; c < opposite_.size(); ++c) {
+    const std::size_t at = slot(opposite_[c]);
+    if (at < dev_star_.size() && dev_star_[at] == opposite_[c]) dev_shift_[at] = std::max(dev_shift_[at], vanished_[c]);
+  }
+  for (std::size_t ai = 0; ai < dev_star_.size(); ++ai) {
+    const std::int32_t a = dev_star_[ai];
+    const double shift = dev_shift_[ai];
     if (shift == 0) continue;
     const double bound = dev_[a] + shift;
     if (bound <= limit) {

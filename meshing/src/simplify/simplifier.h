@@ -134,6 +134,7 @@ class Simplifier {
   std::vector<std::pair<std::int32_t, float>> dev_new_;  // check() -> apply(): new bounds
   std::vector<std::int32_t> dev_star_, dev_tris_;
   std::vector<std::array<Vec3, 3>> dev_q_;
+  std::vector<double> dev_shift_, vanished_;
 
   TriangleGrid grid_;
   // Per triangle, its vertex ids and positions side by side (kept current for live triangles):
