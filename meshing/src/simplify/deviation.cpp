@@ -23,6 +23,15 @@
 
 namespace labelmesh::meshing::simplify_detail {
 
+namespace {
+// A bound kept as a float, rounded up so that it stays a bound.
+float up(double x) {
+  float f = static_cast<float>(x);
+  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+}  // namespace
+
 void Simplifier::init_deviation() {
   deviation_ = o_.max_deviation > 0;
   if (!deviation_) return;
@@ -127,11 +136,11 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   // k: the points of r and of k.
   const double bound_k = std::max(dev_[r], dev_[k]) + all_shift;
   if (bound_k <= limit) {
-    dev_new_.push_back({k, static_cast<float>(bound_k)});
+    dev_new_.push_back({k, up(bound_k)});
   } else {
     double worst2 = 0;
     if (!measure({orig_head_[r], orig_head_[k]}, new_pos_, worst2)) return false;
-    dev_new_.push_back({k, static_cast<float>(std::sqrt(worst2))});
+    dev_new_.push_back({k, up(std::sqrt(worst2))});
   }
   // The other vertices of the new star, each with the largest shift of its changed triangles.
   dev_star_.clear();
@@ -162,7 +171,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     if (shift == 0) continue;
     const double bound = dev_[a] + shift;
     if (bound <= limit) {
-      dev_new_.push_back({a, static_cast<float>(bound)});
+      dev_new_.push_back({a, up(bound)});
       continue;
     }
     // a's star after the collapse: r renamed k, k at p, the triangles on the edge gone.
@@ -177,7 +186,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     }
     double worst2 = 0;
     if (!measure({orig_head_[a]}, dev_q_, worst2)) return false;
-    dev_new_.push_back({a, static_cast<float>(std::sqrt(worst2))});
+    dev_new_.push_back({a, up(std::sqrt(worst2))});
   }
   return true;
 }
