@@ -688,9 +688,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     // volume as smoothing does (core::correct_piece_volumes, offsets along the normals), with the
     // moved stars re-checked for crossings. The fallback surface for TetGen (pre_remesh) is from
     // before all this and keeps the simplification's loss.
-    const bool points_moved = (!relax_json.is_null() && relax_json["moves"].get<std::int64_t>() > 0) ||
-                              (!wedge_json.is_null() && wedge_json["moves"].get<std::int64_t>() > 0);
-    if (points_moved || restores_simplification) {
+    if (any_moves || restores_simplification) {
       const std::vector<Vec3> before_correction = surface.points;
       core::VolumeCorrectionOptions vc;
       vc.threads = options.threads;
