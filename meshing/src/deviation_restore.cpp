@@ -9,18 +9,18 @@
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
+#include "patch_geometry.h"
 
 namespace labelmesh::meshing {
 
 namespace {
 
-Vec3 normal_of(const SurfaceMesh& m, const Triangle& t) {
-  const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
-  const Vec3 u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-  return {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-}
+using detail::normal_area;
+using simplify_detail::dot;
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+std::pair<Vec3, double> normal_of(const SurfaceMesh& m, const Triangle& t) {
+  return normal_area(m.points[t[0]], m.points[t[1]], m.points[t[2]]);
+}
 
 }  // namespace
 
@@ -72,16 +72,16 @@ StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const S
       for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) touched.push_back(tris.ids[k]);
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
-    std::vector<Vec3> normal_moved(touched.size());
+    std::vector<std::pair<Vec3, double>> normal_moved(touched.size());
     for (std::size_t i = 0; i < touched.size(); ++i) normal_moved[i] = normal_of(surface, surface.triangles[touched[i]]);
     for (std::int32_t v : restore) surface.points[v] = before[v];
     const double cos60 = 0.5;
     for (int pass = 0; pass < 8; ++pass) {
       std::vector<std::int32_t> bad;
       for (std::size_t i = 0; i < touched.size(); ++i) {
-        const Vec3 n = normal_of(surface, surface.triangles[touched[i]]);
-        const double nn = std::sqrt(dot(n, n) * dot(normal_moved[i], normal_moved[i]));
-        if (!(nn > 0) || dot(n, normal_moved[i]) < cos60 * nn) bad.push_back(touched[i]);
+        const auto [n, area] = normal_of(surface, surface.triangles[touched[i]]);
+        if (!(area > 0) || !(normal_moved[i].second > 0) || dot(n, normal_moved[i].first) < cos60)
+          bad.push_back(touched[i]);
       }
       for (const auto& pr : find_self_intersections_among(surface, touched, options.threads)) {
         bad.push_back(pr[0]);

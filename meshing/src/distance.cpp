@@ -368,6 +368,26 @@ class Recent {
   std::int32_t ids_[2] = {-1, -1};
 };
 
+// The samples of a source triangle: its corners, its centroid and its edge mid-points.
+std::array<Vec3, 7> triangle_samples(const Vec3& a, const Vec3& b, const Vec3& c) {
+  return {a, b, c, Vec3{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3},
+          Vec3{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2},
+          Vec3{(b[0] + c[0]) / 2, (b[1] + c[1]) / 2, (b[2] + c[2]) / 2},
+          Vec3{(c[0] + a[0]) / 2, (c[1] + a[1]) / 2, (c[2] + a[2]) / 2}};
+}
+
+// The distance to one target triangle is convex over a source triangle, so it is largest at a
+// corner: if a recent target triangle is within sqrt(c2) of all three corners, it is within
+// that of every point of the source triangle.
+bool covered_by_recent(const DistanceGrid& grid, const Recent& recent, const Vec3& a, const Vec3& b, const Vec3& c,
+                       double c2) {
+  for (const std::int32_t t : recent)
+    if (grid.squared_distance_to(t, a) <= c2 && grid.squared_distance_to(t, b) <= c2 &&
+        grid.squared_distance_to(t, c) <= c2)
+      return true;
+  return false;
+}
+
 // The largest distance (mm) and a sample of `from` where it is reached (*at; unchanged when there
 // is no sample).
 double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options, Vec3* at) {
@@ -491,28 +511,11 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
           visit(from.points[used_points[static_cast<std::size_t>(i)]]);
           continue;
         }
-        // The distance to one target triangle is convex over the source triangle, so it is
-        // largest at a corner: if a recent target triangle is within the cut of all three
-        // corners, it is within the cut of every point of the source triangle, and none of its
-        // samples can raise the maximum.
+        // A triangle a recent target triangle covers within the cut has no sample that can
+        // raise the maximum.
         const Vec3 &a = corner(i, 0), &b = corner(i, 1), &c = corner(i, 2);
-        const double c2 = cut();
-        bool covered = false;
-        for (const std::int32_t t : recent) {
-          if (grid.squared_distance_to(t, a) <= c2 && grid.squared_distance_to(t, b) <= c2 &&
-              grid.squared_distance_to(t, c) <= c2) {
-            covered = true;
-            break;
-          }
-        }
-        if (covered) continue;
-        visit(a);
-        visit(b);
-        visit(c);
-        visit(centroid(i));
-        visit({(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2});
-        visit({(b[0] + c[0]) / 2, (b[1] + c[1]) / 2, (b[2] + c[2]) / 2});
-        visit({(c[0] + a[0]) / 2, (c[1] + a[1]) / 2, (c[2] + a[2]) / 2});
+        if (covered_by_recent(grid, recent, a, b, c, cut())) continue;
+        for (const Vec3& q : triangle_samples(a, b, c)) visit(q);
       }
       worst[static_cast<std::size_t>(ch)] = w;
       worst_at[static_cast<std::size_t>(ch)] = w_at;
@@ -557,22 +560,8 @@ std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const Surfa
       for (std::int64_t i = ch * chunk; i < i_end; ++i) {
         const Triangle& tr = from.triangles[static_cast<std::size_t>(i)];
         const Vec3 &a = from.points[tr[0]], &b = from.points[tr[1]], &c = from.points[tr[2]];
-        // Within the tolerance of one target triangle at all three corners: everywhere (the
-        // distance to a triangle is convex).
-        bool covered = false;
-        for (const std::int32_t t : recent)
-          if (grid.squared_distance_to(t, a) <= c2 && grid.squared_distance_to(t, b) <= c2 &&
-              grid.squared_distance_to(t, c) <= c2) {
-            covered = true;
-            break;
-          }
-        if (covered) continue;
-        const Vec3 samples[7] = {a, b, c,
-                                 {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3},
-                                 {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2},
-                                 {(b[0] + c[0]) / 2, (b[1] + c[1]) / 2, (b[2] + c[2]) / 2},
-                                 {(c[0] + a[0]) / 2, (c[1] + a[1]) / 2, (c[2] + a[2]) / 2}};
-        for (const Vec3& q : samples) {
+        if (covered_by_recent(grid, recent, a, b, c, c2)) continue;
+        for (const Vec3& q : triangle_samples(a, b, c)) {
           std::int32_t hit = -1;
           double hit_d2 = kInf;
           if (grid.any_within(q, c2, &hit, &hit_d2)) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -98,14 +99,19 @@ double brute_distance(const Vec3& p, const SurfaceMesh& m) {
 
 // The largest brute-force distance from the samples of `from` (vertices, and with triangles
 // their centroids and edge mid-points) to `to`.
+// A triangle's corners, centroid and edge mid-points.
+std::array<Vec3, 7> samples_of(const SurfaceMesh& m, const Triangle& t) {
+  const Vec3 &p = m.points[t[0]], &q = m.points[t[1]], &r = m.points[t[2]];
+  return {p, q, r, Vec3{(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
+          Vec3{(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
+          Vec3{(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
+          Vec3{(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
+}
+
 double brute_one_sided(const SurfaceMesh& from, const SurfaceMesh& to, bool triangles) {
   double worst = 0;
   for (const auto& t : from.triangles) {
-    const Vec3 &p = from.points[t[0]], &q = from.points[t[1]], &r = from.points[t[2]];
-    const Vec3 samples[7] = {p, q, r, {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
-                             {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
-                             {(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
-                             {(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
+    const auto samples = samples_of(from, t);
     for (int k = 0; k < (triangles ? 7 : 3); ++k) worst = std::max(worst, brute_distance(samples[k], to));
   }
   return worst;
@@ -203,12 +209,7 @@ TEST(Hausdorff, FarSamplesMatchBruteForceAndTheMaximumIsLocated) {
   const double tolerance = 0.5;
   std::vector<double> brute;
   for (const auto& t : a.triangles) {
-    const Vec3 &p = a.points[t[0]], &q = a.points[t[1]], &r = a.points[t[2]];
-    const Vec3 samples[7] = {p, q, r, {(p[0] + q[0] + r[0]) / 3, (p[1] + q[1] + r[1]) / 3, (p[2] + q[2] + r[2]) / 3},
-                             {(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2},
-                             {(q[0] + r[0]) / 2, (q[1] + r[1]) / 2, (q[2] + r[2]) / 2},
-                             {(r[0] + p[0]) / 2, (r[1] + p[1]) / 2, (r[2] + p[2]) / 2}};
-    for (const Vec3& x : samples) {
+    for (const Vec3& x : samples_of(a, t)) {
       const double d = brute_distance(x, b);
       if (d > tolerance) brute.push_back(d);
     }
