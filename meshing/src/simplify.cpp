@@ -730,6 +730,12 @@ void Simplifier::compact(SimplifyReport& report) {
   }
   P_.resize(np);
   if (!m_.node_classes.empty()) m_.node_classes.resize(np);
+  // The output is a tenth of the input: without this its arrays keep the input's capacity, and
+  // the slabs' results held as much as the whole raw surface until the merge.
+  T_.shrink_to_fit();
+  m_.labels.shrink_to_fit();
+  P_.shrink_to_fit();
+  m_.node_classes.shrink_to_fit();
   if (carry_) {
     std::vector<std::int32_t> ids(static_cast<std::size_t>(np));
     carry_->quadrics_out.resize(static_cast<std::size_t>(np));

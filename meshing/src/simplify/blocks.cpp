@@ -187,6 +187,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     o.target_triangles = std::max<std::int64_t>(
         1, elsewhere + static_cast<std::int64_t>(std::floor(ratio * double(own) + (1 - ratio) * double(own_frozen))));
     carry.axis = axis;
+    carry.original_points = &mesh.points;
     carry.slab_lo = x0;
     carry.slab_hi = x1;
     try {
@@ -243,6 +244,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   // each slab's result freed once merged) the peak went 887 -> 573 MB on the half-size atlas
   // phantom (1 thread) and 4.15 -> 3.12 GB on the atlas phantom.
   Carry carry;
+  carry.original_points = &mesh.points;  // unchanged until the end: the runs work on copies
   {
     std::vector<std::int32_t> remap(static_cast<std::size_t>(np), -1);
     for (const Triangle& t : merged.triangles)

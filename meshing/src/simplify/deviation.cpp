@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "../triangle_distance.h"
 #include "simplifier.h"
@@ -39,9 +40,15 @@ void Simplifier::init_deviation() {
   orig_head_.assign(n, -1);
   orig_tail_.assign(n, -1);
   dev_.assign(n, 0.0f);
+  if (carry_ && carry_->original_points) {
+    orig_src_ = carry_->original_points;
+  } else {
+    orig_copy_ = P_;
+    orig_src_ = &orig_copy_;
+  }
   if (carry_ && !carry_->originals_offsets_in.empty()) {
-    orig_pos_ = std::move(carry_->originals_in);
-    orig_next_.assign(orig_pos_.size(), -1);
+    orig_id_ = std::move(carry_->originals_in);
+    orig_next_.assign(orig_id_.size(), -1);
     const auto& off = carry_->originals_offsets_in;
     for (std::size_t v = 0; v < n; ++v)
       for (std::int64_t i = off[v]; i < off[v + 1]; ++i) {
@@ -58,9 +65,13 @@ void Simplifier::init_deviation() {
     carry_->originals_in = {};
     carry_->deviation_in = {};
   } else {
-    orig_pos_ = P_;
+    const bool ids = carry_ && carry_->original_points && !carry_->point_ids.empty();
+    orig_id_.resize(n);
     orig_next_.assign(n, -1);
-    for (std::size_t v = 0; v < n; ++v) orig_head_[v] = orig_tail_[v] = static_cast<std::int32_t>(v);
+    for (std::size_t v = 0; v < n; ++v) {
+      orig_id_[v] = ids ? carry_->point_ids[v] : static_cast<std::int32_t>(v);
+      orig_head_[v] = orig_tail_[v] = static_cast<std::int32_t>(v);
+    }
   }
 }
 
@@ -85,7 +96,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     double best = kInf;
     for (const std::int32_t h : {orig_head_[k_first ? k : r], orig_head_[k_first ? r : k]})
       for (std::int32_t o = h; o >= 0 && best > limit2; o = orig_next_[o]) {
-        const Vec3 d = sub(pl.p, orig_pos_[o]);
+        const Vec3 d = sub(pl.p, orig_pos(o));
         best = std::min(best, dot(d, d));
       }
     if (best > limit2) return false;
@@ -121,7 +132,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     worst2 = 0;
     for (std::int32_t h : heads)
       for (std::int32_t o = h; o >= 0; o = orig_next_[o]) {
-        const Vec3& x = orig_pos_[o];
+        const Vec3& x = orig_pos(o);
         double best = kInf;
         for (const auto& q : star) {
           best = std::min(best, squared_distance_to_triangle(x, q[0], q[1], q[2]));
@@ -208,6 +219,8 @@ void Simplifier::apply_deviation(const Placement& pl) {
 
 void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std::int32_t points) {
   if (!deviation_ || !carry_) return;
+  // The indices carried out refer to the carry's points; this run's own copy ends with it.
+  if (!carry_->original_points) throw std::logic_error("simplify: deviation lists carried out without original_points");
   auto& off = carry_->originals_offsets_out;
   auto& pos = carry_->originals_out;
   off.assign(static_cast<std::size_t>(points) + 1, 0);
@@ -225,7 +238,7 @@ void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std
   for (std::size_t v = 0; v < remap.size(); ++v) {
     if (remap[v] < 0) continue;
     std::int64_t at = off[static_cast<std::size_t>(remap[v])];
-    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) pos[static_cast<std::size_t>(at++)] = orig_pos_[o];
+    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) pos[static_cast<std::size_t>(at++)] = orig_id_[o];
   }
 }
 

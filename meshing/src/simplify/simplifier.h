@@ -44,11 +44,16 @@ struct Carry {
   std::vector<std::int32_t> point_ids;
   std::vector<Quadric> quadrics_in, quadrics_out;
   std::vector<double> weights_in, weights_out;
-  // Deviation guard (SimplifyOptions::max_deviation): per point, the original points it stands
-  // for (CSR: offsets has one entry per point plus one) and the bound on their distance to its
-  // star. Empty _in: every point stands for itself.
+  // Deviation guard (SimplifyOptions::max_deviation): where the original points are (the surface
+  // before any block ran, unchanged while the runs last; it must be set for a run that carries
+  // them out); per point, the original points it stands for, as indices into *original_points
+  // (CSR: offsets has one entry per point plus one), and the bound on their distance to its star.
+  // Empty _in: every point stands for itself (point_ids[v], or v without ids). Indices, not
+  // positions: 4 bytes per original point, not 24 (the atlas phantom's 6.8 M points were 163 MB
+  // in the last run, and twice that while the slabs' lists were merged).
+  const std::vector<Vec3>* original_points = nullptr;
   std::vector<std::int64_t> originals_offsets_in, originals_offsets_out;
-  std::vector<Vec3> originals_in, originals_out;
+  std::vector<std::int32_t> originals_in, originals_out;
   std::vector<float> deviation_in, deviation_out;
 };
 
@@ -126,7 +131,10 @@ class Simplifier {
   // grows by how far the changed triangles of its star moved, and is measured exactly (and
   // reset) only when that bound would pass the limit.
   bool deviation_ = false;
-  std::vector<Vec3> orig_pos_;
+  const std::vector<Vec3>* orig_src_ = nullptr;  // the carry's original_points, or orig_copy_
+  std::vector<Vec3> orig_copy_;
+  std::vector<std::int32_t> orig_id_;             // per original point, its index in *orig_src_
+  const Vec3& orig_pos(std::int32_t o) const { return (*orig_src_)[static_cast<std::size_t>(orig_id_[o])]; }
   std::vector<std::int32_t> orig_next_;               // next in the same vertex's list; -1 at the end
   std::vector<std::int32_t> orig_head_, orig_tail_;   // per vertex
   std::vector<float> dev_;                            // per vertex, mm
