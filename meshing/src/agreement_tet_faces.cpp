@@ -50,23 +50,52 @@ double orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
 
 }  // namespace
 
-SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Label, std::int64_t>>* components) {
+SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Label, std::int64_t>>* components,
+                                  std::int64_t faces_per_pass) {
   const auto nt = static_cast<std::int32_t>(tets.tets.size());
-  std::vector<FaceRef> faces;
-  faces.reserve(static_cast<std::size_t>(nt) * 4);
+  const std::size_t np = tets.points.size();
+  auto face_key = [&](const Tet& tet, int f) {
+    std::array<std::int32_t, 3> k{};
+    for (int i = 0, j = 0; i < 4; ++i) {
+      if (i != f) k[j++] = tet[i];
+    }
+    std::sort(k.begin(), k.end());
+    return k;
+  };
+  // The faces are sorted by their smallest vertex first, so passes over ranges of that vertex
+  // visit them in the order of one sort of all of them, and hold only their range: the 28 M
+  // faces of the atlas phantom's 7 M tets were 560 MB in one array, the peak of the whole run.
+  if (faces_per_pass <= 0) faces_per_pass = std::int64_t{1} << 22;  // 80 MB
+  std::vector<std::int64_t> per_vertex(np + 1, 0);
   for (std::int32_t t = 0; t < nt; ++t) {
     if (tets.labels[t] == 0) continue;
     const Tet& tet = tets.tets[t];
-    for (int f = 0; f < 4; ++f) {
-      std::array<std::int32_t, 3> k{};
-      for (int i = 0, j = 0; i < 4; ++i) {
-        if (i != f) k[j++] = tet[i];
+    for (int f = 0; f < 4; ++f) ++per_vertex[static_cast<std::size_t>(face_key(tet, f)[0])];
+  }
+  std::vector<std::int32_t> pass_end;  // passes: smallest vertex in [pass_end[i-1], pass_end[i])
+  {
+    std::int64_t in_pass = 0;
+    for (std::size_t v = 0; v < np; ++v) {
+      if (in_pass > 0 && in_pass + per_vertex[v] > faces_per_pass) {
+        pass_end.push_back(static_cast<std::int32_t>(v));
+        in_pass = 0;
       }
-      std::sort(k.begin(), k.end());
-      faces.push_back({k, t, static_cast<std::int8_t>(f)});
+      in_pass += per_vertex[v];
+    }
+    pass_end.push_back(static_cast<std::int32_t>(np));
+  }
+  std::int64_t largest = 0;
+  {
+    std::size_t v = 0;
+    for (std::int32_t e : pass_end) {
+      std::int64_t n = 0;
+      for (; v < static_cast<std::size_t>(e); ++v) n += per_vertex[v];
+      largest = std::max(largest, n);
     }
   }
-  std::sort(faces.begin(), faces.end());
+  per_vertex = {};
+  std::vector<FaceRef> faces;
+  faces.reserve(static_cast<std::size_t>(largest));
   std::vector<std::int32_t> parent(static_cast<std::size_t>(nt));
   std::iota(parent.begin(), parent.end(), 0);
   SurfaceMesh out;
@@ -88,6 +117,19 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
     }
     out.triangles.push_back(tri);
   };
+  std::int32_t pass_begin = 0;
+  for (const std::int32_t pass_stop : pass_end) {
+  faces.clear();
+  for (std::int32_t t = 0; t < nt; ++t) {
+    if (tets.labels[t] == 0) continue;
+    const Tet& tet = tets.tets[t];
+    for (int f = 0; f < 4; ++f) {
+      const auto k = face_key(tet, f);
+      if (k[0] >= pass_begin && k[0] < pass_stop) faces.push_back({k, t, static_cast<std::int8_t>(f)});
+    }
+  }
+  pass_begin = pass_stop;
+  std::sort(faces.begin(), faces.end());
   for (std::size_t i = 0; i < faces.size();) {
     std::size_t j = i + 1;
     while (j < faces.size() && faces[j].same_face(faces[i])) ++j;
@@ -108,6 +150,7 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
       if ((j - i) % 2 == 1) emit(faces[j - 1], 0);
     }
     i = j;
+  }
   }
   if (components) {
     std::map<Label, std::int64_t> count;

@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agreement_json.h"
+#include "free_memory.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/core/volume_correction.h"
@@ -107,6 +108,7 @@ class StageRunner {
     auto result = f([this, name](double fraction) {
       if (cb_.progress) cb_.progress(name, fraction);
     });
+    release_free_memory();  // what the stage freed, before the next one allocates
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     timing_[name] = timing_.value(name, 0.0) + s;
     if (cb_.end) cb_.end(name, s);
@@ -502,10 +504,13 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   meshing::EdgeSizing sizing = options.sizing;
   std::map<Label, double> thickness;
   // The smoothed surface, kept until the final surface is measured against it (Hausdorff),
-  // when a later pass moves the surface.
+  // when a later pass moves the surface. Its points and triangles only: the distances and the
+  // restore read nothing else (the labels were 110 MB of the atlas phantom's 13.7 M triangles).
   std::optional<SurfaceMesh> smoothed_surface_copy;
   if (options.simplify || options.patch_flips || options.patch_relaxation || options.open_wedge_deg > 0) {
-    smoothed_surface_copy = surface;
+    smoothed_surface_copy.emplace();
+    smoothed_surface_copy->points = surface.points;
+    smoothed_surface_copy->triangles = surface.triangles;
   }
   if (options.simplify) {
     json split_json;

@@ -216,6 +216,15 @@ TEST(Agreement, InterfaceSurfaceFollowsTheLabelPairConvention) {
   }
   EXPECT_EQ(between, 8);  // the shared 2x2 square, 2 triangles per unit square
   EXPECT_EQ(s.triangles.size(), 8u + 2 * (5 * 8));  // plus each box's 5 outer 2x2 sides
+  // Matched in passes over ranges of the smallest vertex: the same surface, in the same order,
+  // for any pass size (1: a pass per vertex; 40: passes that split a vertex's faces never).
+  for (const std::int64_t per_pass : {1, 5, 40, 1000}) {
+    std::vector<std::pair<Label, std::int64_t>> comp_p;
+    const SurfaceMesh p = meshing::tet_interface_surface(m, &comp_p, per_pass);
+    EXPECT_EQ(p.triangles, s.triangles) << per_pass;
+    EXPECT_EQ(p.labels, s.labels) << per_pass;
+    EXPECT_EQ(comp_p, comp) << per_pass;
+  }
 }
 
 TEST(Agreement, BoxSurfaceByRayParity) {

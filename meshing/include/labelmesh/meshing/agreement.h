@@ -103,8 +103,11 @@ std::vector<Label> voxelise_surface(const LabelVolume& grid, const SurfaceMesh& 
 // The faces of `tets` between tets of different labels, and those on the mesh boundary, with
 // label pairs as in SurfaceMesh (background 0 outside). Points are tets.points (unused ones
 // included). `components` (may be null) receives the connected tet regions per label (tets of a
-// label connected through shared faces), as a sorted list of (label, count).
+// label connected through shared faces), as a sorted list of (label, count). The faces are
+// matched in passes of at most about `faces_per_pass` faces (0: 4 M; the output is the same for
+// any value).
 SurfaceMesh tet_interface_surface(const TetMesh& tets,
-                                  std::vector<std::pair<Label, std::int64_t>>* components = nullptr);
+                                  std::vector<std::pair<Label, std::int64_t>>* components = nullptr,
+                                  std::int64_t faces_per_pass = 0);
 
 }  // namespace labelmesh::meshing
