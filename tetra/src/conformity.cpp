@@ -76,6 +76,12 @@ std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh,
     const auto& f = face_ids[s];
     index.emplace(sorted(f[0], f[1], f[2]), static_cast<std::int32_t>(s));
   }
+  // Only a face whose three corners are surface points can be a surface face: the other faces
+  // (most of them; all four of an inner tet's) skip the hash lookup. On the atlas phantom's 7 M
+  // tets the 28 M lookups, each a cache miss, were 11 s of CPU over the run's checks.
+  std::vector<std::uint8_t> on_surface(mesh.points.size(), 0);
+  for (const auto& f : face_ids)
+    for (std::int32_t v : f) on_surface[static_cast<std::size_t>(v)] = 1;
   // Per surface triangle, the (tet, face) pairs that have it: at most 2 are stored, `count` counts.
   std::vector<std::array<std::pair<std::int64_t, int>, 2>> owners(face_ids.size(), {{{-1, 0}, {-1, 0}}});
   std::vector<std::int32_t> count(face_ids.size(), 0);
@@ -84,7 +90,10 @@ std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh,
     const Tet& v = mesh.tets[t];
     if (!(det(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) > 0))
       return "tet " + std::to_string(t) + " is not positively oriented";
+    const int surface_corners = on_surface[v[0]] + on_surface[v[1]] + on_surface[v[2]] + on_surface[v[3]];
+    if (surface_corners < 3) continue;
     for (int f = 0; f < 4; ++f) {
+      if (surface_corners == 3 && on_surface[v[f]]) continue;  // the face without v[f] has an inner corner
       auto it = index.find(sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]));
       if (it == index.end()) continue;
       const std::int32_t s = it->second;
