@@ -61,6 +61,9 @@ void Simplifier::init_deviation() {
         orig_tail_[v] = id;
       }
     if (carry_->deviation_in.size() == n) dev_ = std::move(carry_->deviation_in);
+    head_pos_.resize(n);
+    for (std::size_t v = 0; v < n; ++v)
+      if (orig_head_[v] >= 0) head_pos_[v] = orig_pos(orig_head_[v]);
     carry_->originals_offsets_in = {};
     carry_->originals_in = {};
     carry_->deviation_in = {};
@@ -72,6 +75,7 @@ void Simplifier::init_deviation() {
       orig_id_[v] = ids ? carry_->point_ids[v] : static_cast<std::int32_t>(v);
       orig_head_[v] = orig_tail_[v] = static_cast<std::int32_t>(v);
     }
+    head_pos_ = P_;  // each point its own original: a block's points are copies of theirs
   }
 }
 
@@ -90,16 +94,24 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   // among them passes; the quadric optimum and the volume shift can put it off the surface).
   // A position one of them already has passed when it was placed (its points are all in the
   // lists now); otherwise the list of the nearer end first.
+  // The heads first, from their contiguous copies: walking a list is a cache miss per point.
   if (pl.p != P_[k] && pl.p != P_[r]) {
-    const Vec3 dk = sub(pl.p, P_[k]), dr = sub(pl.p, P_[r]);
-    const bool k_first = dot(dk, dk) <= dot(dr, dr);
-    double best = kInf;
-    for (const std::int32_t h : {orig_head_[k_first ? k : r], orig_head_[k_first ? r : k]})
-      for (std::int32_t o = h; o >= 0 && best > limit2; o = orig_next_[o]) {
-        const Vec3 d = sub(pl.p, orig_pos(o));
-        best = std::min(best, dot(d, d));
+    auto near_head = [&](std::int32_t v) {
+      if (orig_head_[v] < 0) return false;
+      const Vec3 d = sub(pl.p, head_pos_[v]);
+      return dot(d, d) <= limit2;
+    };
+    if (!near_head(k) && !near_head(r)) {
+      double best = kInf;
+      for (const std::int32_t v : {k, r}) {
+        if (orig_head_[v] < 0) continue;
+        for (std::int32_t o = orig_next_[orig_head_[v]]; o >= 0 && best > limit2; o = orig_next_[o]) {
+          const Vec3 d = sub(pl.p, orig_pos(o));
+          best = std::min(best, dot(d, d));
+        }
       }
-    if (best > limit2) return false;
+      if (best > limit2) return false;
+    }
   }
   // How far the points of each changed triangle's old version are from it.
   shift_.assign(new_tris_.size(), 0.0);
@@ -210,6 +222,7 @@ void Simplifier::apply_deviation(const Placement& pl) {
   if (orig_head_[r] < 0) return;
   if (orig_head_[k] < 0) {
     orig_head_[k] = orig_head_[r];
+    head_pos_[k] = head_pos_[r];
   } else {
     orig_next_[orig_tail_[k]] = orig_head_[r];
   }

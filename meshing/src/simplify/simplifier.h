@@ -137,6 +137,7 @@ class Simplifier {
   const Vec3& orig_pos(std::int32_t o) const { return (*orig_src_)[static_cast<std::size_t>(orig_id_[o])]; }
   std::vector<std::int32_t> orig_next_;               // next in the same vertex's list; -1 at the end
   std::vector<std::int32_t> orig_head_, orig_tail_;   // per vertex
+  std::vector<Vec3> head_pos_;                        // per vertex with a list: its head's position
   std::vector<float> dev_;                            // per vertex, mm
   std::vector<double> shift_;                         // per new_tris_: how far its old triangle was from it
   std::vector<std::pair<std::int32_t, float>> dev_new_;  // check() -> apply(): new bounds
