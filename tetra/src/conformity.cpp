@@ -42,17 +42,24 @@ std::vector<std::array<std::int32_t, 3>> surface_face_ids(const SurfaceMesh& sur
   std::vector<std::array<std::int32_t, 3>> out;
   out.reserve(surface.triangles.size());
   missing = -1;
+  // One search per surface point, not per corner (six corners per point on a closed surface).
+  constexpr std::int32_t kNotSearched = -2, kAbsent = -1;
+  std::vector<std::int32_t> point_id(surface.points.size(), kNotSearched);
   for (std::size_t s = 0; s < surface.triangles.size(); ++s) {
     std::array<std::int32_t, 3> id{};
     for (int k = 0; k < 3; ++k) {
-      const Vec3& p = surface.points[surface.triangles[s][k]];
-      auto it = std::lower_bound(order.begin(), order.end(), p,
-                                 [&](std::int32_t a, const Vec3& q) { return mesh.points[a] < q; });
-      if (it == order.end() || mesh.points[*it] != p) {
+      std::int32_t& found = point_id[static_cast<std::size_t>(surface.triangles[s][k])];
+      if (found == kNotSearched) {
+        const Vec3& p = surface.points[surface.triangles[s][k]];
+        auto it = std::lower_bound(order.begin(), order.end(), p,
+                                   [&](std::int32_t a, const Vec3& q) { return mesh.points[a] < q; });
+        found = it == order.end() || mesh.points[*it] != p ? kAbsent : *it;  // the first of equal points
+      }
+      if (found == kAbsent) {
         missing = static_cast<std::int64_t>(s);
         return {};
       }
-      id[k] = *it;  // the first of equal points, as std::map::emplace kept
+      id[k] = found;
     }
     out.push_back(id);
   }
