@@ -16,6 +16,7 @@
 
 #include "agreement_internal.h"
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
 
 namespace labelmesh::meshing {
 
@@ -135,7 +136,8 @@ AgreementReport agreement_with_tets(const LabelVolume& volume, const TetMesh& te
       "percentiles (nearest rank), mean is over both sample sets";
   std::vector<std::pair<Label, std::int64_t>> comp;
   auto t = std::chrono::steady_clock::now();
-  SurfaceMesh iface = tet_interface_surface(tets, &comp);
+  SurfaceMesh iface;
+  core::with_threads(options.threads, [&] { iface = tet_interface_surface(tets, &comp); });
   r.components_seconds = seconds_since(t);
   t = std::chrono::steady_clock::now();
   std::vector<Label> mesh_labels = voxelise_tets(volume, tets, options.threads, &r.overlapping_voxels, &r.degenerate_tets);

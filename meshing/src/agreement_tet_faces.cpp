@@ -1,12 +1,15 @@
 // Face matching of a tet mesh: the interface surface (faces between tets of different labels,
 // and boundary faces) and the connected tet regions per label. Every tet contributes its four
 // faces as sorted vertex triples; one sort brings equal faces together (two for an inner face,
-// one for a boundary face). Tets of one label sharing a face are joined in a union-find.
+// one for a boundary face). Tets of one label sharing a face are joined in a union-find. The sort
+// runs on the calling task arena's threads.
 #include <algorithm>
 #include <array>
 #include <map>
 #include <numeric>
 #include <vector>
+
+#include <tbb/parallel_sort.h>
 
 #include "labelmesh/meshing/agreement.h"
 
@@ -129,7 +132,8 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
     }
   }
   pass_begin = pass_stop;
-  std::sort(faces.begin(), faces.end());
+  // (key, tet) is unique, so the order is total and the same for any thread count.
+  tbb::parallel_sort(faces.begin(), faces.end());
   for (std::size_t i = 0; i < faces.size();) {
     std::size_t j = i + 1;
     while (j < faces.size() && faces[j].same_face(faces[i])) ++j;
