@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <unordered_map>
 
+#include "labelmesh/core/parallel.h"
+
 namespace labelmesh::tetra::internal {
 
 namespace {
@@ -90,22 +92,43 @@ std::string check_conformity(const SurfaceMesh& surface, const TetMesh& mesh,
   for (const auto& f : face_ids)
     for (std::int32_t v : f) on_surface[static_cast<std::size_t>(v)] = 1;
   // Per surface triangle, the (tet, face) pairs that have it: at most 2 are stored, `count` counts.
+  // The tets are scanned in parallel chunks; each chunk lists its hits, and the lists are taken
+  // in chunk order, so owners and the first bad tet are those of one serial scan.
   std::vector<std::array<std::pair<std::int64_t, int>, 2>> owners(face_ids.size(), {{{-1, 0}, {-1, 0}}});
   std::vector<std::int32_t> count(face_ids.size(), 0);
   static const int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    const Tet& v = mesh.tets[t];
-    if (!(det(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) > 0))
-      return "tet " + std::to_string(t) + " is not positively oriented";
-    const int surface_corners = on_surface[v[0]] + on_surface[v[1]] + on_surface[v[2]] + on_surface[v[3]];
-    if (surface_corners < 3) continue;
-    for (int f = 0; f < 4; ++f) {
-      if (surface_corners == 3 && on_surface[v[f]]) continue;  // the face without v[f] has an inner corner
-      auto it = index.find(sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]));
-      if (it == index.end()) continue;
-      const std::int32_t s = it->second;
-      if (count[s] < 2) owners[s][count[s]] = {static_cast<std::int64_t>(t), f};
-      ++count[s];
+  constexpr std::int64_t kChunk = 1 << 15;
+  const auto n_tets = static_cast<std::int64_t>(mesh.tets.size());
+  const std::int64_t chunks = (n_tets + kChunk - 1) / kChunk;
+  struct Hit {
+    std::int32_t s;
+    std::int64_t t;
+    int f;
+  };
+  std::vector<std::vector<Hit>> hits(static_cast<std::size_t>(chunks));
+  std::vector<std::int64_t> not_positive(static_cast<std::size_t>(chunks), -1);
+  core::parallel_for_chunks(0, n_tets, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+    auto& out = hits[static_cast<std::size_t>(c)];
+    for (std::int64_t t = b; t < e; ++t) {
+      const Tet& v = mesh.tets[static_cast<std::size_t>(t)];
+      if (!(det(mesh.points[v[0]], mesh.points[v[1]], mesh.points[v[2]], mesh.points[v[3]]) > 0)) {
+        not_positive[static_cast<std::size_t>(c)] = t;
+        return;
+      }
+      const int surface_corners = on_surface[v[0]] + on_surface[v[1]] + on_surface[v[2]] + on_surface[v[3]];
+      if (surface_corners < 3) continue;
+      for (int f = 0; f < 4; ++f) {
+        if (surface_corners == 3 && on_surface[v[f]]) continue;  // the face without v[f] has an inner corner
+        auto it = index.find(sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]));
+        if (it != index.end()) out.push_back({it->second, t, f});
+      }
+    }
+  });
+  for (std::size_t c = 0; c < hits.size(); ++c) {
+    if (not_positive[c] >= 0) return "tet " + std::to_string(not_positive[c]) + " is not positively oriented";
+    for (const Hit& h : hits[c]) {
+      if (count[h.s] < 2) owners[h.s][count[h.s]] = {h.t, h.f};
+      ++count[h.s];
     }
   }
   for (std::size_t s = 0; s < face_ids.size(); ++s) {

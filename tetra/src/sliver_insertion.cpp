@@ -17,6 +17,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/tetra/tet_quality.h"
 
 namespace labelmesh::tetra::internal {
@@ -100,9 +101,16 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
   // star is the vertex's whole star. New tets, made in a cavity, are in the region too.
   std::vector<char> alive(mesh.tets.size(), 1);
   std::vector<char> mark(n_points, 0);  // 1: vertex of a bad tet, 2: vertex of a ring-1 tet
-  for (std::int64_t t = 0; t < n_tets; ++t) {
-    if (!is_bad(shape(mesh.tets[t]))) continue;
-    for (std::int32_t x : mesh.tets[t]) mark[x] = 1;
+  {
+    // The shapes of all tets in parallel (their angles are most of this pass over the mesh).
+    std::vector<char> bad_tet(static_cast<std::size_t>(n_tets), 0);
+    core::parallel_for_chunks(0, n_tets, 1 << 15, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t) bad_tet[static_cast<std::size_t>(t)] = is_bad(shape(mesh.tets[t]));
+    });
+    for (std::int64_t t = 0; t < n_tets; ++t) {
+      if (!bad_tet[static_cast<std::size_t>(t)]) continue;
+      for (std::int32_t x : mesh.tets[t]) mark[x] = 1;
+    }
   }
   for (std::int64_t t = 0; t < n_tets; ++t) {
     const Tet& v = mesh.tets[t];

@@ -25,6 +25,7 @@
 #include <exception>
 #include <map>
 #include <memory>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -32,6 +33,7 @@
 #include "background_fill.h"
 #include "conformity.h"
 #include "sliver_insertion.h"
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/tetra/tet_quality.h"
 
 namespace labelmesh::tetra {
@@ -106,31 +108,56 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   std::vector<Vec3> bad_centroids;
   double min_before = 180, max_before = 0;
   // Volume per label, over the input's distinct labels (any int32 value; a label indexes nothing).
-  std::vector<Label> labels(tets.labels.begin(), tets.labels.end());
-  std::sort(labels.begin(), labels.end());
-  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  std::vector<Label> labels;
+  {
+    std::set<Label> distinct;  // runs of one label are the rule: one set lookup per run
+    for (std::size_t i = 0; i < tets.labels.size(); ++i)
+      if (i == 0 || tets.labels[i] != tets.labels[i - 1]) distinct.insert(tets.labels[i]);
+    labels.assign(distinct.begin(), distinct.end());
+  }
   auto label_index = [&](Label l) -> std::ptrdiff_t {
     auto it = std::lower_bound(labels.begin(), labels.end(), l);
     return it != labels.end() && *it == l ? it - labels.begin() : -1;
   };
-  std::vector<double> volume_before(labels.size(), 0.0);
-  for (std::size_t i = 0; i < tets.tets.size(); ++i) {
-    const Tet& t = tets.tets[i];
-    const TetShape s = tet_shape(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
-    volume_before[static_cast<std::size_t>(label_index(tets.labels[i]))] += s.volume;
-    min_before = std::min(min_before, s.min_dihedral_deg);
-    max_before = std::max(max_before, s.max_dihedral_deg);
-    for (int i = 0; i < 4 && cgal; ++i)
-      for (int j = i + 1; j < 4; ++j) {
-        const Vec3 &a = tets.points[t[i]], &b = tets.points[t[j]];
-        lengths.push_back(std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2])));
+  // One pass in parallel chunks (tet_shape's angles are most of it), combined in chunk order.
+  struct ScanChunk {
+    std::vector<double> volume, lengths;
+    std::vector<Vec3> bad;
+    double min = 180, max = 0;
+  };
+  constexpr std::int64_t kChunk = 1 << 15;
+  const auto n_tets = static_cast<std::int64_t>(tets.tets.size());
+  std::vector<ScanChunk> scan(static_cast<std::size_t>((n_tets + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, n_tets, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t ci) {
+    ScanChunk& out = scan[static_cast<std::size_t>(ci)];
+    out.volume.assign(labels.size(), 0.0);
+    for (std::int64_t i = b; i < e; ++i) {
+      const Tet& t = tets.tets[static_cast<std::size_t>(i)];
+      const TetShape s = tet_shape(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
+      out.volume[static_cast<std::size_t>(label_index(tets.labels[static_cast<std::size_t>(i)]))] += s.volume;
+      out.min = std::min(out.min, s.min_dihedral_deg);
+      out.max = std::max(out.max, s.max_dihedral_deg);
+      for (int a = 0; a < 4 && cgal; ++a)
+        for (int c = a + 1; c < 4; ++c) {
+          const Vec3 &p = tets.points[t[a]], &q = tets.points[t[c]];
+          out.lengths.push_back(std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
+        }
+      if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
+        Vec3 c{0, 0, 0};
+        for (int k = 0; k < 4; ++k)
+          for (int a = 0; a < 3; ++a) c[a] += tets.points[t[k]][a] / 4;
+        out.bad.push_back(c);
       }
-    if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
-      Vec3 c{0, 0, 0};
-      for (int k = 0; k < 4; ++k)
-        for (int a = 0; a < 3; ++a) c[a] += tets.points[t[k]][a] / 4;
-      bad_centroids.push_back(c);
     }
+  });
+  std::vector<double> volume_before(labels.size(), 0.0);
+  for (ScanChunk& c : scan) {
+    for (std::size_t l = 0; l < labels.size(); ++l) volume_before[l] += c.volume[l];
+    min_before = std::min(min_before, c.min);
+    max_before = std::max(max_before, c.max);
+    lengths.insert(lengths.end(), c.lengths.begin(), c.lengths.end());
+    bad_centroids.insert(bad_centroids.end(), c.bad.begin(), c.bad.end());
+    c = ScanChunk{};
   }
   r.min_dihedral_before = r.min_dihedral_after = min_before;
   r.max_dihedral_before = r.max_dihedral_after = max_before;
@@ -250,22 +277,43 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   if (std::string bad = internal::check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
   // One pass over the result: volume per label, worst angles (over positive tets, as
   // measure_tets), and the bad count.
+  struct ResultChunk {
+    std::vector<double> volume;
+    double min = 180, max = 0;
+    std::int64_t bad = 0, unknown = -1;  // unknown: the first tet whose label the input has not
+  };
+  const auto n_result = static_cast<std::int64_t>(result.tets.size());
+  std::vector<ResultChunk> parts(static_cast<std::size_t>((n_result + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, n_result, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t ci) {
+    ResultChunk& out = parts[static_cast<std::size_t>(ci)];
+    out.volume.assign(volume_before.size(), 0.0);
+    for (std::int64_t i = b; i < e; ++i) {
+      const Tet& t = result.tets[static_cast<std::size_t>(i)];
+      const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
+      const std::ptrdiff_t l = label_index(result.labels[static_cast<std::size_t>(i)]);
+      if (l < 0) {
+        out.unknown = i;
+        return;
+      }
+      out.volume[static_cast<std::size_t>(l)] += sh.volume;
+      if (sh.volume > 0) {
+        out.min = std::min(out.min, sh.min_dihedral_deg);
+        out.max = std::max(out.max, sh.max_dihedral_deg);
+      }
+      if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) ++out.bad;
+    }
+  });
   std::vector<double> volume_after(volume_before.size(), 0.0);
   double min_after = 180, max_after = 0;
   std::int64_t bad_after = 0;
-  for (std::size_t i = 0; i < result.tets.size(); ++i) {
-    const Tet& t = result.tets[i];
-    const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
-    const std::ptrdiff_t l = label_index(result.labels[i]);
-    if (l < 0)
-      return keep_input("remeshed tets rejected: a tet has label " + std::to_string(result.labels[i]) +
-                        ", which the input has not");
-    volume_after[static_cast<std::size_t>(l)] += sh.volume;
-    if (sh.volume > 0) {
-      min_after = std::min(min_after, sh.min_dihedral_deg);
-      max_after = std::max(max_after, sh.max_dihedral_deg);
-    }
-    if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) ++bad_after;
+  for (const ResultChunk& c : parts) {
+    if (c.unknown >= 0)
+      return keep_input("remeshed tets rejected: a tet has label " +
+                        std::to_string(result.labels[static_cast<std::size_t>(c.unknown)]) + ", which the input has not");
+    for (std::size_t l = 0; l < volume_after.size(); ++l) volume_after[l] += c.volume[l];
+    min_after = std::min(min_after, c.min);
+    max_after = std::max(max_after, c.max);
+    bad_after += c.bad;
   }
   for (std::size_t l = 0; l < volume_before.size(); ++l) {
     const double v = volume_before[l], w = volume_after[l];
