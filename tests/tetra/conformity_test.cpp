@@ -6,6 +6,8 @@
 
 #include <string>
 
+#include "labelmesh/core/parallel.h"
+
 namespace labelmesh::tetra {
 namespace {
 
@@ -99,6 +101,59 @@ TEST(Conformity, EachWayOfBreakingItIsNamed) {
     t.surface.labels[1] = {1, 2};
     const std::string bad = internal::check_conformity(t.surface, t.mesh);
     EXPECT_NE(bad.find("surface triangle 1 has 1 tets, expected 2"), std::string::npos) << bad;
+  }
+}
+
+
+// A unit cube (label 1) cut into 12 tets from its centre, an inner point: every tet has three
+// surface corners, and only the face opposite the centre is a surface triangle. Copies along x,
+// enough for several of the check's parallel chunks (32,768 tets each).
+struct CubeRow {
+  TetMesh mesh;
+  SurfaceMesh surface;
+  explicit CubeRow(int cubes) {
+    for (int c = 0; c < cubes; ++c) {
+      const auto base = static_cast<std::int32_t>(mesh.points.size());
+      for (int i = 0; i < 8; ++i) mesh.points.push_back({double(c) * 2 + (i & 1), double((i >> 1) & 1), double((i >> 2) & 1)});
+      mesh.points.push_back({double(c) * 2 + 0.5, 0.5, 0.5});
+      // The six sides, two triangles each, facing out.
+      const int sides[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+      for (const auto& q : sides)
+        for (const auto& tri : {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
+          const Triangle t{base + tri[0], base + tri[1], base + tri[2]};
+          surface.triangles.push_back(t);
+          surface.labels.push_back({1, 0});
+          Tet k{t[0], t[2], t[1], base + 8};  // the centre behind the outward triangle: positive
+          mesh.tets.push_back(k);
+          mesh.labels.push_back(1);
+        }
+    }
+    surface.points = mesh.points;
+  }
+};
+
+TEST(Conformity, InnerPointsAndManyChunksGiveTheSerialAnswerForAnyThreadCount) {
+  CubeRow row(6000);  // 72,000 tets: three chunks
+  ASSERT_EQ(row.mesh.tets.size(), 72000u);
+  for (const Tet& k : row.mesh.tets)
+    ASSERT_GT(det(row.mesh.points[k[0]], row.mesh.points[k[1]], row.mesh.points[k[2]], row.mesh.points[k[3]]), 0);
+  for (int threads : {1, 2, 5}) {
+    std::string ok = "unset";
+    core::with_threads(threads, [&] { ok = internal::check_conformity(row.surface, row.mesh); });
+    EXPECT_EQ(ok, "") << threads;
+    // Inverted tets in the third chunk and in the second: the first of them is named.
+    CubeRow bad = row;
+    std::swap(bad.mesh.tets[70001][2], bad.mesh.tets[70001][3]);
+    std::swap(bad.mesh.tets[40000][2], bad.mesh.tets[40000][3]);
+    std::string msg;
+    core::with_threads(threads, [&] { msg = internal::check_conformity(bad.surface, bad.mesh); });
+    EXPECT_EQ(msg, "tet 40000 is not positively oriented") << threads;
+    // A tet taken away in the last chunk: its surface triangle is named.
+    CubeRow gap = row;
+    gap.mesh.tets.erase(gap.mesh.tets.begin() + 71000);
+    gap.mesh.labels.erase(gap.mesh.labels.begin() + 71000);
+    core::with_threads(threads, [&] { msg = internal::check_conformity(gap.surface, gap.mesh); });
+    EXPECT_EQ(msg, "surface triangle 71000 is not a tet face") << threads;
   }
 }
 
