@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "labelmesh/core/parallel.h"
+
 #include <algorithm>
 #include <array>
 #include <map>
@@ -150,6 +152,37 @@ TEST(SliverPass, InsertionRemovesBadTetsOnThePhantom) {
   const TetMeasures mb = measure_tets(before), ma = measure_tets(*after);
   EXPECT_GE(std::min(ma.min_dihedral_deg, 180 - ma.max_dihedral_deg),
             std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
+}
+
+// The pass's scans over all tets (shapes, volumes, the bad tets) run in parallel chunks of
+// 32,768 tets: on a mesh of several chunks the result and the report are the same for 1, 2 and
+// 5 threads.
+TEST(SliverPass, SameResultForAnyThreadCountOverSeveralChunks) {
+  const SurfaceMesh s = smoothed_surface(core::make_liver_phantom(40));
+  const TetMesh before = tetgen(s);
+  ASSERT_GT(before.tets.size(), 2u * 32768u) << before.tets.size();
+  SliverPassOptions o;
+  o.rounds = 1;
+  std::vector<TetMesh> out;
+  std::vector<SliverPassReport> reports;
+  for (int threads : {1, 2, 5}) {
+    SliverPassReport r;
+    StatusOr<TetMesh> after = InternalError("not run");
+    core::with_threads(threads, [&] { after = remove_slivers(s, before, o, &r); });
+    ASSERT_TRUE(after.ok()) << after.status().message();
+    EXPECT_FALSE(r.kept_input) << r.note;
+    EXPECT_EQ(r.bad_before, count_bad(before, 15, 160));
+    out.push_back(std::move(after).value());
+    reports.push_back(r);
+  }
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].points, out[0].points) << i;
+    EXPECT_EQ(out[i].tets, out[0].tets) << i;
+    EXPECT_EQ(out[i].labels, out[0].labels) << i;
+    EXPECT_EQ(reports[i].bad_after, reports[0].bad_after) << i;
+    EXPECT_EQ(reports[i].min_dihedral_before, reports[0].min_dihedral_before) << i;
+    EXPECT_EQ(reports[i].max_dihedral_after, reports[0].max_dihedral_after) << i;
+  }
 }
 
 TEST(SliverPass, LeavesTetsThatDoNotConformAsTheyAre) {
