@@ -93,8 +93,8 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   // and k (they are half a voxel apart on the smoothed surface, so a position on that surface
   // among them passes; the quadric optimum and the volume shift can put it off the surface).
   // A position one of them already has passed when it was placed (its points are all in the
-  // lists now); otherwise the list of the nearer end first.
-  // The heads first, from their contiguous copies: walking a list is a cache miss per point.
+  // lists now); otherwise the lists' heads first, from their contiguous copies (walking a list is
+  // a cache miss per point), then the rest of both lists.
   if (pl.p != P_[k] && pl.p != P_[r]) {
     auto near_head = [&](std::int32_t v) {
       if (orig_head_[v] < 0) return false;
@@ -235,7 +235,7 @@ void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std
   // The indices carried out refer to the carry's points; this run's own copy ends with it.
   if (!carry_->original_points) throw std::logic_error("simplify: deviation lists carried out without original_points");
   auto& off = carry_->originals_offsets_out;
-  auto& pos = carry_->originals_out;
+  auto& ids = carry_->originals_out;
   off.assign(static_cast<std::size_t>(points) + 1, 0);
   carry_->deviation_out.assign(static_cast<std::size_t>(points), 0.0f);
   // Counts, then the lists in the new point order.
@@ -247,11 +247,11 @@ void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std
     carry_->deviation_out[static_cast<std::size_t>(remap[v])] = dev_[v];
   }
   for (std::size_t i = 0; i + 1 < off.size(); ++i) off[i + 1] += off[i];
-  pos.resize(static_cast<std::size_t>(off.back()));
+  ids.resize(static_cast<std::size_t>(off.back()));
   for (std::size_t v = 0; v < remap.size(); ++v) {
     if (remap[v] < 0) continue;
     std::int64_t at = off[static_cast<std::size_t>(remap[v])];
-    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) pos[static_cast<std::size_t>(at++)] = orig_id_[o];
+    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) ids[static_cast<std::size_t>(at++)] = orig_id_[o];
   }
 }
 
