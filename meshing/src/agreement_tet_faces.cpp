@@ -122,39 +122,39 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
   };
   std::int32_t pass_begin = 0;
   for (const std::int32_t pass_stop : pass_end) {
-  faces.clear();
-  for (std::int32_t t = 0; t < nt; ++t) {
-    if (tets.labels[t] == 0) continue;
-    const Tet& tet = tets.tets[t];
-    for (int f = 0; f < 4; ++f) {
-      const auto k = face_key(tet, f);
-      if (k[0] >= pass_begin && k[0] < pass_stop) faces.push_back({k, t, static_cast<std::int8_t>(f)});
-    }
-  }
-  pass_begin = pass_stop;
-  // (key, tet) is unique, so the order is total and the same for any thread count.
-  tbb::parallel_sort(faces.begin(), faces.end());
-  for (std::size_t i = 0; i < faces.size();) {
-    std::size_t j = i + 1;
-    while (j < faces.size() && faces[j].same_face(faces[i])) ++j;
-    if (j - i == 1) {
-      emit(faces[i], 0);
-    } else {
-      // Two tets share the face (more is a non-conforming mesh: pair them in order).
-      for (std::size_t a = i; a + 1 < j; a += 2) {
-        const FaceRef &x = faces[a], &y = faces[a + 1];
-        const Label lx = tets.labels[x.tet], ly = tets.labels[y.tet];
-        if (lx == ly) {
-          const auto rx = find(parent, x.tet), ry = find(parent, y.tet);
-          if (rx != ry) parent[std::max(rx, ry)] = std::min(rx, ry);
-        } else {
-          emit(lx < ly ? x : y, lx < ly ? ly : lx);
-        }
+    faces.clear();
+    for (std::int32_t t = 0; t < nt; ++t) {
+      if (tets.labels[t] == 0) continue;
+      const Tet& tet = tets.tets[t];
+      for (int f = 0; f < 4; ++f) {
+        const auto k = face_key(tet, f);
+        if (k[0] >= pass_begin && k[0] < pass_stop) faces.push_back({k, t, static_cast<std::int8_t>(f)});
       }
-      if ((j - i) % 2 == 1) emit(faces[j - 1], 0);
     }
-    i = j;
-  }
+    pass_begin = pass_stop;
+    // (key, tet) is unique, so the order is total and the same for any thread count.
+    tbb::parallel_sort(faces.begin(), faces.end());
+    for (std::size_t i = 0; i < faces.size();) {
+      std::size_t j = i + 1;
+      while (j < faces.size() && faces[j].same_face(faces[i])) ++j;
+      if (j - i == 1) {
+        emit(faces[i], 0);
+      } else {
+        // Two tets share the face (more is a non-conforming mesh: pair them in order).
+        for (std::size_t a = i; a + 1 < j; a += 2) {
+          const FaceRef &x = faces[a], &y = faces[a + 1];
+          const Label lx = tets.labels[x.tet], ly = tets.labels[y.tet];
+          if (lx == ly) {
+            const auto rx = find(parent, x.tet), ry = find(parent, y.tet);
+            if (rx != ry) parent[std::max(rx, ry)] = std::min(rx, ry);
+          } else {
+            emit(lx < ly ? x : y, lx < ly ? ly : lx);
+          }
+        }
+        if ((j - i) % 2 == 1) emit(faces[j - 1], 0);
+      }
+      i = j;
+    }
   }
   if (components) {
     std::map<Label, std::int64_t> count;
