@@ -78,6 +78,82 @@ struct CellSelector {
 
 double score(double min_dihedral, double max_dihedral) { return std::min(min_dihedral, 180.0 - max_dihedral); }
 
+// One pass over a mesh's tets (tet_shape's angles are most of it), in parallel chunks of 32,768
+// tets combined in chunk order, so the same for any thread count. `labels`: sorted, distinct.
+struct TetScan {
+  std::vector<double> volume;                     // per entry of `labels`
+  double min_all = 180, max_all = 0;              // over every tet
+  double min_positive = 180, max_positive = 0;    // over positive tets, as measure_tets
+  std::int64_t bad = 0;                           // outside the options' dihedral bounds
+  std::int64_t unknown = -1;                      // the first tet whose label `labels` has not
+  std::vector<Vec3> bad_centroids;                // with keep_bad
+  std::vector<double> lengths;                    // with keep_lengths: six per tet
+};
+
+std::ptrdiff_t index_of(const std::vector<Label>& labels, Label l) {
+  auto it = std::lower_bound(labels.begin(), labels.end(), l);
+  return it != labels.end() && *it == l ? it - labels.begin() : -1;
+}
+
+TetScan scan_tets(const TetMesh& m, const std::vector<Label>& labels, const SliverPassOptions& options, bool keep_bad,
+                  bool keep_lengths) {
+  constexpr std::int64_t kChunk = 1 << 15;
+  const auto n = static_cast<std::int64_t>(m.tets.size());
+  std::vector<TetScan> chunks(static_cast<std::size_t>((n + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, n, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t ci) {
+    TetScan& out = chunks[static_cast<std::size_t>(ci)];
+    out.volume.assign(labels.size(), 0.0);
+    for (std::int64_t i = b; i < e; ++i) {
+      const Tet& t = m.tets[static_cast<std::size_t>(i)];
+      const TetShape sh = tet_shape(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]);
+      const std::ptrdiff_t l = index_of(labels, m.labels[static_cast<std::size_t>(i)]);
+      if (l < 0) {
+        out.unknown = i;
+        return;
+      }
+      out.volume[static_cast<std::size_t>(l)] += sh.volume;
+      out.min_all = std::min(out.min_all, sh.min_dihedral_deg);
+      out.max_all = std::max(out.max_all, sh.max_dihedral_deg);
+      if (sh.volume > 0) {
+        out.min_positive = std::min(out.min_positive, sh.min_dihedral_deg);
+        out.max_positive = std::max(out.max_positive, sh.max_dihedral_deg);
+      }
+      for (int a = 0; a < 4 && keep_lengths; ++a)
+        for (int c = a + 1; c < 4; ++c) {
+          const Vec3 &p = m.points[t[a]], &q = m.points[t[c]];
+          out.lengths.push_back(std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
+        }
+      if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) {
+        ++out.bad;
+        if (keep_bad) {
+          Vec3 c{0, 0, 0};
+          for (int k = 0; k < 4; ++k)
+            for (int a = 0; a < 3; ++a) c[a] += m.points[t[k]][a] / 4;
+          out.bad_centroids.push_back(c);
+        }
+      }
+    }
+  });
+  TetScan all;
+  all.volume.assign(labels.size(), 0.0);
+  for (TetScan& c : chunks) {
+    for (std::size_t l = 0; l < labels.size(); ++l) all.volume[l] += c.volume[l];
+    all.min_all = std::min(all.min_all, c.min_all);
+    all.max_all = std::max(all.max_all, c.max_all);
+    all.min_positive = std::min(all.min_positive, c.min_positive);
+    all.max_positive = std::max(all.max_positive, c.max_positive);
+    all.bad += c.bad;
+    all.lengths.insert(all.lengths.end(), c.lengths.begin(), c.lengths.end());
+    all.bad_centroids.insert(all.bad_centroids.end(), c.bad_centroids.begin(), c.bad_centroids.end());
+    if (c.unknown >= 0) {
+      all.unknown = c.unknown;
+      break;
+    }
+    c = TetScan{};
+  }
+  return all;
+}
+
 }  // namespace
 
 StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets, const SliverPassOptions& options,
@@ -103,10 +179,6 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   // Bad tets and the target edge length.
   // The edge lengths only set CGAL's target (their median); the insertion does not need them.
   const bool cgal = options.method != SliverMethod::kInsertion;
-  std::vector<double> lengths;
-  if (cgal) lengths.reserve(tets.tets.size() * 6);
-  std::vector<Vec3> bad_centroids;
-  double min_before = 180, max_before = 0;
   // Volume per label, over the input's distinct labels (any int32 value; a label indexes nothing).
   std::vector<Label> labels;
   {
@@ -115,50 +187,11 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
       if (i == 0 || tets.labels[i] != tets.labels[i - 1]) distinct.insert(tets.labels[i]);
     labels.assign(distinct.begin(), distinct.end());
   }
-  auto label_index = [&](Label l) -> std::ptrdiff_t {
-    auto it = std::lower_bound(labels.begin(), labels.end(), l);
-    return it != labels.end() && *it == l ? it - labels.begin() : -1;
-  };
-  // One pass in parallel chunks (tet_shape's angles are most of it), combined in chunk order.
-  struct ScanChunk {
-    std::vector<double> volume, lengths;
-    std::vector<Vec3> bad;
-    double min = 180, max = 0;
-  };
-  constexpr std::int64_t kChunk = 1 << 15;
-  const auto n_tets = static_cast<std::int64_t>(tets.tets.size());
-  std::vector<ScanChunk> scan(static_cast<std::size_t>((n_tets + kChunk - 1) / kChunk));
-  core::parallel_for_chunks(0, n_tets, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t ci) {
-    ScanChunk& out = scan[static_cast<std::size_t>(ci)];
-    out.volume.assign(labels.size(), 0.0);
-    for (std::int64_t i = b; i < e; ++i) {
-      const Tet& t = tets.tets[static_cast<std::size_t>(i)];
-      const TetShape s = tet_shape(tets.points[t[0]], tets.points[t[1]], tets.points[t[2]], tets.points[t[3]]);
-      out.volume[static_cast<std::size_t>(label_index(tets.labels[static_cast<std::size_t>(i)]))] += s.volume;
-      out.min = std::min(out.min, s.min_dihedral_deg);
-      out.max = std::max(out.max, s.max_dihedral_deg);
-      for (int a = 0; a < 4 && cgal; ++a)
-        for (int c = a + 1; c < 4; ++c) {
-          const Vec3 &p = tets.points[t[a]], &q = tets.points[t[c]];
-          out.lengths.push_back(std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
-        }
-      if (s.min_dihedral_deg < options.min_dihedral_deg || s.max_dihedral_deg > options.max_dihedral_deg) {
-        Vec3 c{0, 0, 0};
-        for (int k = 0; k < 4; ++k)
-          for (int a = 0; a < 3; ++a) c[a] += tets.points[t[k]][a] / 4;
-        out.bad.push_back(c);
-      }
-    }
-  });
-  std::vector<double> volume_before(labels.size(), 0.0);
-  for (ScanChunk& c : scan) {
-    for (std::size_t l = 0; l < labels.size(); ++l) volume_before[l] += c.volume[l];
-    min_before = std::min(min_before, c.min);
-    max_before = std::max(max_before, c.max);
-    lengths.insert(lengths.end(), c.lengths.begin(), c.lengths.end());
-    bad_centroids.insert(bad_centroids.end(), c.bad.begin(), c.bad.end());
-    c = ScanChunk{};
-  }
+  TetScan input = scan_tets(tets, labels, options, /*keep_bad=*/true, /*keep_lengths=*/cgal);
+  const std::vector<double> volume_before = std::move(input.volume);
+  const double min_before = input.min_all, max_before = input.max_all;
+  const std::vector<Vec3> bad_centroids = std::move(input.bad_centroids);
+  std::vector<double> lengths = std::move(input.lengths);
   r.min_dihedral_before = r.min_dihedral_after = min_before;
   r.max_dihedral_before = r.max_dihedral_after = max_before;
   r.bad_before = static_cast<std::int64_t>(bad_centroids.size());
@@ -277,44 +310,13 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   if (std::string bad = internal::check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
   // One pass over the result: volume per label, worst angles (over positive tets, as
   // measure_tets), and the bad count.
-  struct ResultChunk {
-    std::vector<double> volume;
-    double min = 180, max = 0;
-    std::int64_t bad = 0, unknown = -1;  // unknown: the first tet whose label the input has not
-  };
-  const auto n_result = static_cast<std::int64_t>(result.tets.size());
-  std::vector<ResultChunk> parts(static_cast<std::size_t>((n_result + kChunk - 1) / kChunk));
-  core::parallel_for_chunks(0, n_result, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t ci) {
-    ResultChunk& out = parts[static_cast<std::size_t>(ci)];
-    out.volume.assign(volume_before.size(), 0.0);
-    for (std::int64_t i = b; i < e; ++i) {
-      const Tet& t = result.tets[static_cast<std::size_t>(i)];
-      const TetShape sh = tet_shape(result.points[t[0]], result.points[t[1]], result.points[t[2]], result.points[t[3]]);
-      const std::ptrdiff_t l = label_index(result.labels[static_cast<std::size_t>(i)]);
-      if (l < 0) {
-        out.unknown = i;
-        return;
-      }
-      out.volume[static_cast<std::size_t>(l)] += sh.volume;
-      if (sh.volume > 0) {
-        out.min = std::min(out.min, sh.min_dihedral_deg);
-        out.max = std::max(out.max, sh.max_dihedral_deg);
-      }
-      if (sh.min_dihedral_deg < options.min_dihedral_deg || sh.max_dihedral_deg > options.max_dihedral_deg) ++out.bad;
-    }
-  });
-  std::vector<double> volume_after(volume_before.size(), 0.0);
-  double min_after = 180, max_after = 0;
-  std::int64_t bad_after = 0;
-  for (const ResultChunk& c : parts) {
-    if (c.unknown >= 0)
-      return keep_input("remeshed tets rejected: a tet has label " +
-                        std::to_string(result.labels[static_cast<std::size_t>(c.unknown)]) + ", which the input has not");
-    for (std::size_t l = 0; l < volume_after.size(); ++l) volume_after[l] += c.volume[l];
-    min_after = std::min(min_after, c.min);
-    max_after = std::max(max_after, c.max);
-    bad_after += c.bad;
-  }
+  const TetScan after = scan_tets(result, labels, options, /*keep_bad=*/false, /*keep_lengths=*/false);
+  if (after.unknown >= 0)
+    return keep_input("remeshed tets rejected: a tet has label " +
+                      std::to_string(result.labels[static_cast<std::size_t>(after.unknown)]) + ", which the input has not");
+  const std::vector<double>& volume_after = after.volume;
+  const double min_after = after.min_positive, max_after = after.max_positive;
+  const std::int64_t bad_after = after.bad;
   for (std::size_t l = 0; l < volume_before.size(); ++l) {
     const double v = volume_before[l], w = volume_after[l];
     if (std::abs(w - v) > 1e-9 * std::abs(v))
