@@ -322,8 +322,12 @@ bool is_detached_header(const std::string& path) {
     return head.find("\ndata file:") != std::string::npos ||
            head.find("\ndatafile:") != std::string::npos;
   }
+  // A MetaImage header is text lines; a binary header (a NIfTI .nii holding these bytes by chance,
+  // as a fuzzer input did) is not detached, so the size bound below still applies to it.
+  const bool text = std::all_of(head.begin(), head.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(head.size(), 64)),
+                                [](char c) { return c == '\n' || c == '\r' || c == '\t' || (c >= 32 && c < 127); });
   const auto key = head.find("ElementDataFile");
-  if (key != std::string::npos) {
+  if (text && key != std::string::npos) {
     const auto eol = head.find('\n', key);
     const std::string line = head.substr(key, eol == std::string::npos ? std::string::npos : eol - key);
     return line.find("LOCAL") == std::string::npos;
