@@ -25,10 +25,23 @@
 
 namespace {
 
+// Temporary files this process wrote, removed when libFuzzer exits (a crash leaves them; the
+// fuzz script also runs each harness in a scratch TMPDIR it removes).
+std::string* written[2] = {nullptr, nullptr};
+
+void remove_written() {
+  for (std::string* p : written)
+    if (p) std::remove(p->c_str());
+}
+
 std::string temp_path(const char* ext) {
   const char* tmp = std::getenv("TMPDIR");
   const std::string dir = tmp && *tmp ? tmp : "/tmp";
-  return dir + "/labelmesh-fuzz-" + std::to_string(::getpid()) + ext;
+  std::string path = dir + "/labelmesh-fuzz-" + std::to_string(::getpid()) + ext;
+  static int count = 0;
+  if (count == 0) std::atexit(remove_written);
+  if (count < 2) written[count++] = new std::string(path);
+  return path;
 }
 
 void write_file(const std::string& path, const std::uint8_t* data, std::size_t size) {

@@ -38,14 +38,16 @@ for f in "${fuzzers[@]}"; do
   work="$(pwd)/build-fuzz/fuzz-work/$f"
   rm -rf "$work" && mkdir -p "$work"
   cp fuzz/corpus/"$f"/* "$work"/
+  mkdir -p "$work.tmp"
   t0=$(date +%s)
-  if ! build-fuzz/fuzz/fuzz_"$f" -seed="$seed" -runs="$runs" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! TMPDIR="$work.tmp" build-fuzz/fuzz/fuzz_"$f" -seed="$seed" -runs="$runs" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -malloc_limit_mb=1024 -print_final_stats=1 -artifact_prefix="$artifacts/$f-" \
       "$work" fuzz/corpus/"$f" > "build-fuzz/fuzz-$f.log" 2>&1; then
     echo "fuzz: $f FAILED (see build-fuzz/fuzz-$f.log, inputs in $artifacts)"
     tail -40 "build-fuzz/fuzz-$f.log"
     status=1
   fi
+  rm -rf "$work.tmp"
   done_runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/fuzz-$f.log" | grep -o '[0-9]*$' || echo "?")
   echo "fuzz: $f $(( $(date +%s) - t0 )) s, $done_runs inputs"
 done
