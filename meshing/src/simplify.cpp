@@ -507,21 +507,22 @@ bool Simplifier::wedges_ok(std::int32_t r, std::int32_t k, const Vec3& p) {
     fan_.push_back({pos(c), forward, m_.labels[t]});
   };
   fan_nb_.clear();
-  for (std::int32_t t : new_tris_)
+  renamed_.clear();
+  for (std::int32_t t : new_tris_) {
+    renamed_.push_back(renamed(T_[t]));
     for (std::int32_t v : T_[t])
       if (v != r && v != k) fan_nb_.push_back(v);
+  }
   std::sort(fan_nb_.begin(), fan_nb_.end());
   fan_nb_.erase(std::unique(fan_nb_.begin(), fan_nb_.end()), fan_nb_.end());
   for (std::int32_t a : fan_nb_) {
     fan_.clear();
-    for (std::int32_t t : new_tris_) {
-      const Triangle u = renamed(T_[t]);
-      if (has(u, a)) entry(u, k, a, t);
-    }
+    for (std::size_t i = 0; i < new_tris_.size(); ++i)
+      if (has(renamed_[i], a)) entry(renamed_[i], k, a, new_tris_[i]);
     if (fan_.size() >= 2 && !wedges_consistent(p, P_[a], fan_, kMinWedgeRad)) return false;
   }
-  for (std::int32_t t0 : new_tris_) {
-    const Triangle u0 = renamed(T_[t0]);
+  for (std::size_t i0 = 0; i0 < new_tris_.size(); ++i0) {
+    const Triangle& u0 = renamed_[i0];
     std::int32_t a = -1, b = -1;
     for (std::int32_t v : u0) {
       if (v == k) continue;

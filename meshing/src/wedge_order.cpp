@@ -75,6 +75,31 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
                        double min_wedge_rad) {
   const std::size_t n = fan.size();
   if (n < 2 || (n < 3 && !(min_wedge_rad > 0))) return true;
+  if (n == 2) {
+    // Two triangles (the common case, called for every edge a simplifier's collapse changes):
+    // each shows the other the label it must, whatever their order, and the narrower of the
+    // two wedges is the unsigned angle between their third vertices about the axis.
+    const EdgeFanEntry &e0 = fan[0], &e1 = fan[1];
+    if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1] ||
+        e1.labels[e1.forward ? 1 : 0] != e0.labels[e0.forward ? 0 : 1]) {
+      return false;
+    }
+    Vec3 u{pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
+    const double uu = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    if (!(uu > 0)) return false;
+    auto across = [&](const Vec3& pc) {  // pc - pa without its component along the axis
+      Vec3 w{pc[0] - pa[0], pc[1] - pa[1], pc[2] - pa[2]};
+      const double along = (w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) / uu;
+      for (int k = 0; k < 3; ++k) w[k] -= along * u[k];
+      return w;
+    };
+    const Vec3 w0 = across(e0.third), w1 = across(e1.third);
+    const double l0 = w0[0] * w0[0] + w0[1] * w0[1] + w0[2] * w0[2];
+    const double l1 = w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2];
+    if (!(l0 > 0) || !(l1 > 0)) return false;
+    const double c = (w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2]) / std::sqrt(l0 * l1);
+    return c <= std::cos(min_wedge_rad);
+  }
   thread_local std::vector<FanItem> it;
   if (!sort_fan(pa, pb, fan, it)) return false;
   for (std::size_t i = 0; i < n; ++i) {

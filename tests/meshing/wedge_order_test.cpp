@@ -40,6 +40,30 @@ TEST(WedgeOrder, TriangleFoldedPastItsNeighbourFails) {
   EXPECT_TRUE(wedges_consistent({0, 0, 1}, {0, 0, 0}, fan));
 }
 
+// Two triangles on an edge (one interface patch, so they run the edge in opposite directions):
+// the narrower wedge is the unsigned angle between them, whichever way round, and the labels
+// must agree on both sides.
+TEST(WedgeOrder, TwoTriangleFanHasTheAngleBetweenThemAsItsNarrowestWedge) {
+  const double min_rad = 2.0 * 3.14159265358979323846 / 180;
+  auto fan = [](double second_deg, LabelPair second_labels = {1, 2}) {
+    return std::vector<EdgeFanEntry>{{at_angle(0), true, {1, 2}}, {at_angle(second_deg), false, second_labels}};
+  };
+  for (double deg : {3.0, 90.0, 180.0, 270.0, 357.0}) {
+    EXPECT_TRUE(wedges_consistent({0, 0, 0}, {0, 0, 1}, fan(deg), min_rad)) << deg;
+    EXPECT_TRUE(wedges_consistent({0, 0, 1}, {0, 0, 0}, fan(deg), min_rad)) << deg;  // reversed axis
+  }
+  for (double deg : {0.5, 1.9, 358.1, 359.5}) {
+    EXPECT_FALSE(wedges_consistent({0, 0, 0}, {0, 0, 1}, fan(deg), min_rad)) << deg;
+    EXPECT_TRUE(wedges_consistent({0, 0, 0}, {0, 0, 1}, fan(deg), 0)) << deg;  // no angle bound
+  }
+  // Labels that do not match across the wedges, and a triangle on the axis.
+  EXPECT_FALSE(wedges_consistent({0, 0, 0}, {0, 0, 1}, fan(90, {1, 3}), min_rad));
+  EXPECT_FALSE(wedges_consistent({0, 0, 0}, {0, 0, 1}, fan(90, {2, 1}), min_rad));
+  auto on_axis = fan(90);
+  on_axis[1].third = {0, 0, 0.5};
+  EXPECT_FALSE(wedges_consistent({0, 0, 0}, {0, 0, 1}, on_axis, min_rad));
+}
+
 TEST(WedgeOrder, ExtractedAndSmoothedSurfacesHaveNone) {
   for (const auto& v : {testing::eight_labels_in_a_cell(), testing::checkerboard(4), testing::diagonal_contacts(),
                         core::make_liver_phantom(32)}) {

@@ -142,14 +142,45 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   auto measure = [&](std::initializer_list<std::int32_t> heads, const std::vector<std::array<Vec3, 3>>& star,
                      double& worst2) {
     worst2 = 0;
+    // A ball around each triangle (centroid, farthest corner): |x - centre| - radius is a lower
+    // bound on the distance, and a triangle whose bound is not below the best so far cannot
+    // lower it (the margin covers round-off in the bound).
+    balls_.resize(star.size());
+    for (std::size_t i = 0; i < star.size(); ++i) {
+      const auto& q = star[i];
+      const Vec3 c{(q[0][0] + q[1][0] + q[2][0]) / 3, (q[0][1] + q[1][1] + q[2][1]) / 3,
+                   (q[0][2] + q[1][2] + q[2][2]) / 3};
+      double r2 = 0;
+      for (const Vec3& corner : q) {
+        const Vec3 d = sub(corner, c);
+        r2 = std::max(r2, dot(d, d));
+      }
+      balls_[i] = {c, std::sqrt(r2) * (1 + 1e-9)};
+    }
+    // The triangle nearest to the last point first: a list's points are close to each other, so
+    // it is usually near enough for the break. The result does not depend on the order.
+    std::size_t first = 0;
     for (std::int32_t h : heads)
       for (std::int32_t o = h; o >= 0; o = orig_next_[o]) {
         const Vec3& x = orig_pos(o);
         double best = kInf;
-        for (const auto& q : star) {
-          best = std::min(best, squared_distance_to_triangle(x, q[0], q[1], q[2]));
+        std::size_t nearest = first;
+        for (std::size_t j = 0; j < star.size(); ++j) {
+          const std::size_t i = j == 0 ? first : (j <= first ? j - 1 : j);
+          if (j > 0) {
+            const Vec3 d = sub(x, balls_[i].first);
+            const double gap = std::sqrt(dot(d, d)) - balls_[i].second;
+            if (gap > 0 && gap * gap > best * (1 + 1e-9)) continue;
+          }
+          const auto& q = star[i];
+          const double d2 = squared_distance_to_triangle(x, q[0], q[1], q[2]);
+          if (d2 < best) {
+            best = d2;
+            nearest = i;
+          }
           if (best <= worst2) break;  // cannot raise the maximum
         }
+        first = nearest;
         if (best > limit2) return false;
         worst2 = std::max(worst2, best);
       }

@@ -143,6 +143,8 @@ class Simplifier {
   std::vector<std::pair<std::int32_t, float>> dev_new_;  // check() -> apply(): new bounds
   std::vector<std::int32_t> dev_star_, dev_tris_;
   std::vector<std::array<Vec3, 3>> dev_q_;
+  std::vector<Triangle> renamed_;  // wedges_ok: new_tris_ with the removed vertex renamed
+  std::vector<std::pair<Vec3, double>> balls_;  // measure(): per star triangle, a ball holding it
   std::vector<double> dev_shift_, vanished_;
 
   TriangleGrid grid_;
