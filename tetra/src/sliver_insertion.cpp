@@ -189,190 +189,273 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
     return false;
   };
 
+  // One bad tet's step, as a function of the mesh it reads: the cavities tried in turn (the star
+  // of each interior vertex of the tet, re-placing the vertex; the tets around each of its edges
+  // that are not surface edges, from a new vertex starting at the edge's mid-point, which sees
+  // every face of that ring: the flat tets spanning two nearly coplanar surface triangles go this
+  // way; then the tet with 1 and 2 rings of neighbours, from a new vertex) and the first that
+  // wins. `read` gets every tet it looked at: the outcome stays valid as long as none of them is
+  // removed (a face or a vertex star can only change through a removed tet that held it).
+  struct Outcome {
+    bool replace = false;
+    std::vector<std::int64_t> cavity;
+    std::vector<std::array<std::int32_t, 3>> bfaces;
+    Vec3 p{0, 0, 0};
+    std::vector<std::int64_t> read;
+  };
+  auto evaluate = [&](std::int64_t t, Outcome& out) {
+    out.replace = false;
+    out.cavity.clear();
+    out.bfaces.clear();
+    out.read.clear();
+    out.read.push_back(t);
+    std::vector<std::int32_t> interior;
+    for (std::int32_t x : mesh.tets[t])
+      if (!surface_point[x] && complete[x]) interior.push_back(x);
+    std::vector<std::array<std::int32_t, 2>> inner_edges;
+    {
+      const Tet& v = mesh.tets[t];
+      for (int i = 0; i < 4; ++i)
+        for (int j = i + 1; j < 4; ++j)
+          if (!surface_edge.count(edge_key(v[i], v[j]))) inner_edges.push_back({v[i], v[j]});
+    }
+    const int n_vertex = static_cast<int>(interior.size()), n_edge = static_cast<int>(inner_edges.size());
+    const int attempts = n_vertex + n_edge + 2;
+    std::vector<std::int64_t> ring;
+    std::vector<std::int64_t> cavity;
+    std::unordered_set<std::int64_t> in_cavity;
+    for (int attempt = 0; attempt < attempts; ++attempt) {
+      cavity.clear();
+      in_cavity.clear();
+      const bool vertex_star = attempt < n_vertex;
+      const bool around_edge = !vertex_star && attempt < n_vertex + n_edge;
+      const int rings = vertex_star || around_edge ? 0 : attempt - n_vertex - n_edge + 1;
+      if (around_edge) {
+        const auto& e = inner_edges[attempt - n_vertex];
+        const bool closed = edge_ring(t, e[0], e[1], ring);
+        out.read.insert(out.read.end(), ring.begin(), ring.end());
+        if (!closed) continue;
+        for (std::int64_t c : ring)
+          if (in_cavity.insert(c).second) cavity.push_back(c);
+      } else if (vertex_star) {
+        const auto it = vertex_tets.find(interior[attempt]);
+        if (it != vertex_tets.end())
+          for (std::int64_t c : it->second)
+            if (alive[c] && in_cavity.insert(c).second) cavity.push_back(c);
+        out.read.insert(out.read.end(), cavity.begin(), cavity.end());
+      } else {
+        cavity.push_back(t);
+        in_cavity.insert(t);
+      }
+      std::size_t layer_begin = 0;
+      for (int r = 0; r < rings; ++r) {
+        const std::size_t layer_end = cavity.size();
+        for (std::size_t i = layer_begin; i < layer_end; ++i) {
+          const Tet& v = mesh.tets[cavity[i]];
+          for (const auto& f : kFace) {
+            const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
+            if (on_surface.count(k)) continue;
+            auto it = faces.find(k);
+            if (it == faces.end()) continue;
+            for (std::int64_t n : it->second) {
+              if (n < 0) continue;
+              out.read.push_back(n);
+              if (mesh.labels[n] == mesh.labels[t] && in_cavity.insert(n).second) cavity.push_back(n);
+            }
+          }
+        }
+        layer_begin = layer_end;
+      }
+      // Its boundary faces, oriented outward.
+      std::unordered_map<FaceKey, std::array<std::int32_t, 3>, KeyHash> boundary;
+      double worst_old = 1e300;
+      int bad_old = 0, very_bad_old = 0;
+      Vec3 centroid{0, 0, 0};
+      double volume = 0;
+      for (std::int64_t c : cavity) {
+        const Tet& v = mesh.tets[c];
+        const Range s = shape(v);
+        worst_old = std::min(worst_old, score(s));
+        bad_old += is_bad(s) ? 1 : 0;
+        very_bad_old += is_very_bad(s) ? 1 : 0;
+        const double tet_volume = s.det / 6;
+        for (int a = 0; a < 3; ++a)
+          centroid[a] += tet_volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
+        volume += tet_volume;
+        for (const auto& f : kFace) {
+          const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
+          auto it = boundary.find(k);
+          if (it != boundary.end()) {
+            boundary.erase(it);
+          } else {
+            boundary.emplace(k, std::array<std::int32_t, 3>{v[f[0]], v[f[1]], v[f[2]]});
+          }
+        }
+      }
+      if (!(volume > 0)) continue;
+      for (double& x : centroid) x /= volume;
+      std::vector<std::array<std::int32_t, 3>> bfaces;
+      bfaces.reserve(boundary.size());
+      Vec3 vertex_mean{0, 0, 0};
+      double edge = 0;
+      for (const auto& [k, f] : boundary) {
+        bfaces.push_back(f);
+        for (int a = 0; a < 3; ++a) vertex_mean[a] += (mesh.points[f[0]][a] + mesh.points[f[1]][a] + mesh.points[f[2]][a]) / 3;
+        const Vec3 &p = mesh.points[f[0]], &q = mesh.points[f[1]];
+        edge += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+      }
+      for (double& x : vertex_mean) x /= static_cast<double>(bfaces.size());
+      edge /= static_cast<double>(bfaces.size());
+      // The worst score of the star from p, or any value <= `floor` once it is known to be there.
+      auto quality_at = [&](const Vec3& p, double floor) {
+        double q = 1e300;
+        for (const auto& f : bfaces) {
+          // f is outward: (f0, f2, f1, p) is positive when p is inside.
+          q = std::min(q, score(dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p)));
+          if (q <= floor) return q;  // cannot win any more
+        }
+        return q;
+      };
+      Vec3 tet_centroid{0, 0, 0};
+      for (int k = 0; k < 4; ++k)
+        for (int a = 0; a < 3; ++a) tet_centroid[a] += mesh.points[mesh.tets[t][k]][a] / 4;
+      Vec3 best_p = centroid;
+      double best = -1e300;
+      std::vector<Vec3> starts{centroid, vertex_mean, tet_centroid};
+      if (vertex_star) starts.push_back(mesh.points[interior[attempt]]);
+      if (around_edge) {
+        const auto& e = inner_edges[attempt - n_vertex];
+        const Vec3 &p = mesh.points[e[0]], &q = mesh.points[e[1]];
+        starts.push_back({(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2});
+      }
+      for (const Vec3& start : starts) {
+        Vec3 p = start;
+        double q = quality_at(p, std::max(worst_old, best));
+        double step = 0.25 * edge;
+        for (int it = 0; it < 40 && step > 1e-3 * edge; ++it) {
+          bool moved = false;
+          for (int a = 0; a < 3 && !moved; ++a)
+            for (double sgn : {1.0, -1.0}) {
+              Vec3 c = p;
+              c[a] += sgn * step;
+              const double qc = quality_at(c, q);
+              if (qc > q) {
+                p = c;
+                q = qc;
+                moved = true;
+                break;
+              }
+            }
+          if (!moved) step *= 0.5;
+        }
+        if (q > best) {
+          best = q;
+          best_p = p;
+        }
+      }
+      if (!(best > worst_old + 1e-9)) continue;
+      // Not more bad tets than before either (a better worst angle could spread badness) ...
+      int bad_new = 0, very_bad_new = 0;
+      for (const auto& f : bfaces) {
+        const Range r = dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p);
+        bad_new += is_bad(r) ? 1 : 0;
+        very_bad_new += is_very_bad(r) ? 1 : 0;
+      }
+      // ... except for a tet under 5 degrees, the worst kind for a solver: removing it wins, as
+      // long as no more tets under 5 degrees come in its place.
+      if (bad_new > bad_old && worst_old >= 5) continue;
+      if (very_bad_new > very_bad_old) continue;
+      out.replace = true;
+      out.cavity = cavity;
+      out.bfaces = std::move(bfaces);
+      out.p = best_p;
+      return;
+    }
+  };
+  // Replaces the cavity by the star; `killed_in` marks its tets with the batch number.
+  std::vector<std::int32_t> killed_in(mesh.tets.size(), -1);
+  auto apply = [&](std::int64_t t, const Outcome& o, std::int32_t batch_no) {
+    const auto pid = static_cast<std::int32_t>(mesh.points.size());
+    mesh.points.push_back(o.p);
+    surface_point.push_back(0);
+    complete.push_back(1);
+    const Label label = mesh.labels[t];
+    for (std::int64_t c : o.cavity) {
+      remove_tet(c);
+      killed_in[static_cast<std::size_t>(c)] = batch_no;
+    }
+    for (const auto& f : o.bfaces) {
+      mesh.tets.push_back({f[0], f[2], f[1], pid});
+      mesh.labels.push_back(label);
+      alive.push_back(1);
+      killed_in.push_back(-1);
+      region.push_back(static_cast<std::int64_t>(mesh.tets.size()) - 1);
+      add_tet(region.back());
+    }
+  };
+
+  // Bad tets are taken worst first in batches of a fixed size. A batch's steps are evaluated in
+  // parallel on the mesh as the batch found it, then applied in order; a step that read a tet an
+  // earlier step of the batch removed is evaluated again before it is applied. So every step sees
+  // what it would see one after the other: the result is the serial one, for any thread count
+  // and batch size. (Most of the pass's time is the pattern search inside evaluate.)
+  const std::int64_t batch = std::max<std::int64_t>(1, options.batch);
+  std::vector<Outcome> outcomes(static_cast<std::size_t>(batch));
+  Outcome again;
+  std::int32_t batch_no = 0;
   for (int round = 0; round < options.rounds; ++round) {
     std::vector<std::pair<double, std::int64_t>> bad;
-    for (std::int64_t t : region) {
-      if (!alive[t]) continue;
-      const Range s = shape(mesh.tets[t]);
-      if (is_bad(s)) bad.push_back({score(s), t});
+    {
+      const auto n_region = static_cast<std::int64_t>(region.size());
+      std::vector<double> region_score(region.size(), 0.0);
+      std::vector<char> region_bad(region.size(), 0);
+      core::parallel_for_chunks(0, n_region, 1 << 14, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+        for (std::int64_t i = b; i < e; ++i) {
+          const std::int64_t t = region[static_cast<std::size_t>(i)];
+          if (!alive[t]) continue;
+          const Range s = shape(mesh.tets[t]);
+          region_bad[static_cast<std::size_t>(i)] = is_bad(s);
+          region_score[static_cast<std::size_t>(i)] = score(s);
+        }
+      });
+      for (std::size_t i = 0; i < region.size(); ++i)
+        if (region_bad[i]) bad.push_back({region_score[i], region[i]});
     }
     if (bad.empty()) break;
     std::sort(bad.begin(), bad.end());
     std::int64_t replaced_this_round = 0;
-    for (const auto& [old_score, t] : bad) {
-      if (!alive[t]) continue;
-      ++report.attempts;
-      bool done = false;
-      // Cavities tried in turn: the star of each interior vertex of the tet (re-placing the
-      // vertex), the tets around each of its edges that are not surface edges (a new vertex,
-      // starting from the edge's mid-point, which sees every face of that ring: the flat tets
-      // spanning two nearly coplanar surface triangles go this way), then the tet with 1 and 2
-      // rings of neighbours (a new vertex).
-      std::vector<std::int32_t> interior;
-      for (std::int32_t x : mesh.tets[t])
-        if (!surface_point[x] && complete[x]) interior.push_back(x);
-      std::vector<std::array<std::int32_t, 2>> inner_edges;
-      {
-        const Tet& v = mesh.tets[t];
-        for (int i = 0; i < 4; ++i)
-          for (int j = i + 1; j < 4; ++j)
-            if (!surface_edge.count(edge_key(v[i], v[j]))) inner_edges.push_back({v[i], v[j]});
-      }
-      const int n_vertex = static_cast<int>(interior.size()), n_edge = static_cast<int>(inner_edges.size());
-      const int attempts = n_vertex + n_edge + 2;
-      std::vector<std::int64_t> ring;
-      for (int attempt = 0; attempt < attempts && !done; ++attempt) {
-        std::vector<std::int64_t> cavity;
-        std::unordered_set<std::int64_t> in_cavity;
-        const bool vertex_star = attempt < n_vertex;
-        const bool around_edge = !vertex_star && attempt < n_vertex + n_edge;
-        const int rings = vertex_star || around_edge ? 0 : attempt - n_vertex - n_edge + 1;
-        if (around_edge) {
-          const auto& e = inner_edges[attempt - n_vertex];
-          if (!edge_ring(t, e[0], e[1], ring)) continue;
-          for (std::int64_t c : ring)
-            if (in_cavity.insert(c).second) cavity.push_back(c);
-        } else if (vertex_star) {
-          auto& star = vertex_tets[interior[attempt]];
-          star.erase(std::remove_if(star.begin(), star.end(), [&](std::int64_t c) { return !alive[c]; }), star.end());
-          for (std::int64_t c : star)
-            if (in_cavity.insert(c).second) cavity.push_back(c);
-        } else {
-          cavity.push_back(t);
-          in_cavity.insert(t);
-        }
-        std::size_t layer_begin = 0;
-        for (int r = 0; r < rings; ++r) {
-          const std::size_t layer_end = cavity.size();
-          for (std::size_t i = layer_begin; i < layer_end; ++i) {
-            const Tet& v = mesh.tets[cavity[i]];
-            for (const auto& f : kFace) {
-              const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
-              if (on_surface.count(k)) continue;
-              auto it = faces.find(k);
-              if (it == faces.end()) continue;
-              for (std::int64_t n : it->second)
-                if (n >= 0 && mesh.labels[n] == mesh.labels[t] && in_cavity.insert(n).second) cavity.push_back(n);
-            }
-          }
-          layer_begin = layer_end;
-        }
-        // Its boundary faces, oriented outward.
-        std::unordered_map<FaceKey, std::array<std::int32_t, 3>, KeyHash> boundary;
-        double worst_old = 1e300;
-        int bad_old = 0, very_bad_old = 0;
-        Vec3 centroid{0, 0, 0};
-        double volume = 0;
-        for (std::int64_t c : cavity) {
-          const Tet& v = mesh.tets[c];
-          const Range s = shape(v);
-          worst_old = std::min(worst_old, score(s));
-          bad_old += is_bad(s) ? 1 : 0;
-          very_bad_old += is_very_bad(s) ? 1 : 0;
-          const double tet_volume = s.det / 6;
-          for (int a = 0; a < 3; ++a)
-            centroid[a] += tet_volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
-          volume += tet_volume;
-          for (const auto& f : kFace) {
-            const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
-            auto it = boundary.find(k);
-            if (it != boundary.end()) {
-              boundary.erase(it);
-            } else {
-              boundary.emplace(k, std::array<std::int32_t, 3>{v[f[0]], v[f[1]], v[f[2]]});
-            }
+    const auto n_bad = static_cast<std::int64_t>(bad.size());
+    for (std::int64_t b0 = 0; b0 < n_bad; b0 += batch, ++batch_no) {
+      const std::int64_t b1 = std::min(n_bad, b0 + batch);
+      core::parallel_for_chunks(b0, b1, 1, 0, [&](std::int64_t i0, std::int64_t i1, std::int64_t) {
+        for (std::int64_t i = i0; i < i1; ++i) {
+          const std::int64_t t = bad[static_cast<std::size_t>(i)].second;
+          Outcome& o = outcomes[static_cast<std::size_t>(i - b0)];
+          if (alive[t]) {
+            evaluate(t, o);
+          } else {
+            o.replace = false;
+            o.read.clear();
           }
         }
-        if (!(volume > 0)) continue;
-        for (double& x : centroid) x /= volume;
-        std::vector<std::array<std::int32_t, 3>> bfaces;
-        bfaces.reserve(boundary.size());
-        Vec3 vertex_mean{0, 0, 0};
-        double edge = 0;
-        for (const auto& [k, f] : boundary) {
-          bfaces.push_back(f);
-          for (int a = 0; a < 3; ++a) vertex_mean[a] += (mesh.points[f[0]][a] + mesh.points[f[1]][a] + mesh.points[f[2]][a]) / 3;
-          const Vec3 &p = mesh.points[f[0]], &q = mesh.points[f[1]];
-          edge += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+      });
+      for (std::int64_t i = b0; i < b1; ++i) {
+        const std::int64_t t = bad[static_cast<std::size_t>(i)].second;
+        if (!alive[t]) continue;
+        ++report.attempts;
+        const Outcome* o = &outcomes[static_cast<std::size_t>(i - b0)];
+        const bool stale = std::any_of(o->read.begin(), o->read.end(), [&](std::int64_t x) {
+          return killed_in[static_cast<std::size_t>(x)] == batch_no;
+        });
+        if (stale) {
+          ++report.reevaluated;
+          evaluate(t, again);
+          o = &again;
         }
-        for (double& x : vertex_mean) x /= static_cast<double>(bfaces.size());
-        edge /= static_cast<double>(bfaces.size());
-        // The worst score of the star from p, or any value <= `floor` once it is known to be there.
-        auto quality_at = [&](const Vec3& p, double floor) {
-          double q = 1e300;
-          for (const auto& f : bfaces) {
-            // f is outward: (f0, f2, f1, p) is positive when p is inside.
-            q = std::min(q, score(dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p)));
-            if (q <= floor) return q;  // cannot win any more
-          }
-          return q;
-        };
-        Vec3 tet_centroid{0, 0, 0};
-        for (int k = 0; k < 4; ++k)
-          for (int a = 0; a < 3; ++a) tet_centroid[a] += mesh.points[mesh.tets[t][k]][a] / 4;
-        Vec3 best_p = centroid;
-        double best = -1e300;
-        std::vector<Vec3> starts{centroid, vertex_mean, tet_centroid};
-        if (vertex_star) starts.push_back(mesh.points[interior[attempt]]);
-        if (around_edge) {
-          const auto& e = inner_edges[attempt - n_vertex];
-          const Vec3 &p = mesh.points[e[0]], &q = mesh.points[e[1]];
-          starts.push_back({(p[0] + q[0]) / 2, (p[1] + q[1]) / 2, (p[2] + q[2]) / 2});
-        }
-        for (const Vec3& start : starts) {
-          Vec3 p = start;
-          double q = quality_at(p, std::max(worst_old, best));
-          double step = 0.25 * edge;
-          for (int it = 0; it < 40 && step > 1e-3 * edge; ++it) {
-            bool moved = false;
-            for (int a = 0; a < 3 && !moved; ++a)
-              for (double sgn : {1.0, -1.0}) {
-                Vec3 c = p;
-                c[a] += sgn * step;
-                const double qc = quality_at(c, q);
-                if (qc > q) {
-                  p = c;
-                  q = qc;
-                  moved = true;
-                  break;
-                }
-              }
-            if (!moved) step *= 0.5;
-          }
-          if (q > best) {
-            best = q;
-            best_p = p;
-          }
-        }
-        if (!(best > worst_old + 1e-9)) continue;
-        // Not more bad tets than before either (a better worst angle could spread badness) ...
-        int bad_new = 0, very_bad_new = 0;
-        for (const auto& f : bfaces) {
-          const Range r = dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], best_p);
-          bad_new += is_bad(r) ? 1 : 0;
-          very_bad_new += is_very_bad(r) ? 1 : 0;
-        }
-        // ... except for a tet under 5 degrees, the worst kind for a solver: removing it wins, as
-        // long as no more tets under 5 degrees come in its place.
-        if (bad_new > bad_old && worst_old >= 5) continue;
-        if (very_bad_new > very_bad_old) continue;
-        // Replace the cavity by the star.
-        const auto pid = static_cast<std::int32_t>(mesh.points.size());
-        mesh.points.push_back(best_p);
-        surface_point.push_back(0);
-        complete.push_back(1);
-        const Label label = mesh.labels[t];
-        for (std::int64_t c : cavity) remove_tet(c);
-        for (const auto& f : bfaces) {
-          mesh.tets.push_back({f[0], f[2], f[1], pid});
-          mesh.labels.push_back(label);
-          alive.push_back(1);
-          region.push_back(static_cast<std::int64_t>(mesh.tets.size()) - 1);
-          add_tet(region.back());
-        }
+        if (!o->replace) continue;
+        apply(t, *o, batch_no);
         ++report.replaced;
         ++replaced_this_round;
-        done = true;
       }
     }
     if (replaced_this_round == 0) break;

@@ -13,11 +13,13 @@ struct InsertionOptions {
   double min_dihedral_deg = 15;   // a tet is bad below this ...
   double max_dihedral_deg = 160;  // ... or above this (degrees)
   int rounds = 3;                 // passes over the bad tets
+  int batch = 64;                 // bad tets evaluated in parallel before they are applied in order
 };
 
 struct InsertionReport {
   std::int64_t replaced = 0;      // cavities re-tetrahedralized (= points added)
   std::int64_t attempts = 0;      // bad tets tried
+  std::int64_t reevaluated = 0;   // of which evaluated again: an earlier one of their batch changed what they read
 };
 
 // Replaces bad tets of `mesh` in place: for each bad tet (worst first), a cavity (the tet and its
