@@ -98,7 +98,12 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
     const double l1 = w1[0] * w1[0] + w1[1] * w1[1] + w1[2] * w1[2];
     if (!(l0 > 0) || !(l1 > 0)) return false;
     const double c = (w0[0] * w1[0] + w0[1] * w1[1] + w0[2] * w1[2]) / std::sqrt(l0 * l1);
-    return c <= std::cos(min_wedge_rad);
+    thread_local double cached_rad = -1, cached_cos = 1;  // one bound per caller in practice
+    if (min_wedge_rad != cached_rad) {
+      cached_rad = min_wedge_rad;
+      cached_cos = std::cos(min_wedge_rad);
+    }
+    return c <= cached_cos;
   }
   thread_local std::vector<FanItem> it;
   if (!sort_fan(pa, pb, fan, it)) return false;

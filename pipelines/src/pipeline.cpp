@@ -212,7 +212,8 @@ constexpr const char* kRawByConstruction =
 constexpr const char* kUnchangedSinceRepair =
     "not checked again: unchanged since the global check after smoothing but for repair, the junction zip, the edge flips and the relaxation, whose changes were re-checked locally";
 constexpr const char* kGuardedBySimplifier =
-    "not checked globally: every collapse, edge flip and relaxation move was tested against its neighbourhood with exact predicates "
+    "not checked globally: every collapse (in the simplification's blocks: each block's result, as a whole), edge flip and "
+    "relaxation move was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
 
 // The tets follow the sizing: a label's largest tet volume is that of the regular tetrahedron of
@@ -562,6 +563,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"max_error_mm", so_simplify.max_error},
         {"max_deviation_mm", so_simplify.max_deviation},
         {"rejected_by_deviation", simplified->rejected_deviation},
+        {"blocks", simplified->blocks},
+        {"blocks_searched_again", simplified->blocks_searched_again},
         {"min_angle_deg", simplified->min_angle_deg_after},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};

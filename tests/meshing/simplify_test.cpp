@@ -521,6 +521,35 @@ TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
   EXPECT_FALSE(meshing::find_self_intersections(unchecked, 1).empty());
 }
 
+// In blocks, each block runs first without the per-collapse search and is checked as a whole
+// afterwards; on the thin shell that check finds crossings, and those blocks run again with the
+// search, so the result is as free of them as in one piece.
+TEST(Simplify, ThinShellInBlocksIsSearchedAgainWhereTheBlockCheckFindsCrossings) {
+  const int n = 26;
+  LabelVolume v = make_volume(n, n, n);
+  const double c = (n - 1) / 2.0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
+        v.labels[v.index(i, j, k)] = (r > 10 && r < 11.2) ? 1 : 0;
+      }
+  const SurfaceMesh before = extract(v, true);
+  SimplifyOptions o;
+  o.target_ratio = 0.01;
+  o.max_normal_change_deg = 170;
+  o.min_angle_deg = 0;
+  o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 4;
+  SurfaceMesh mesh = before;
+  auto r = simplify_surface(mesh, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GE(r->blocks, 4);
+  EXPECT_GT(r->blocks_searched_again, 0);
+  EXPECT_LT(r->blocks_searched_again, r->blocks + 1);
+  EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
+  for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
+}
+
 TEST(Simplify, EightLabelsMeetingInOnePointHard) {
   const SurfaceMesh before = extract(eight_octants(20), true);
   SimplifyOptions o;

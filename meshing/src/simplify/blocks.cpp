@@ -12,6 +12,7 @@
 #include <tbb/enumerable_thread_specific.h>
 
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/meshing/validate.h"
 #include "simplifier.h"
 
 namespace labelmesh::meshing::simplify_detail {
@@ -191,8 +192,32 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     carry.slab_lo = x0;
     carry.slab_hi = x1;
     try {
-      Simplifier s(sub, o, &carry);
-      out.report = s.run({});
+      if (o.check_self_intersections) {
+        // First without the per-collapse intersection search (a third of a block's time; in the
+        // blocks it rejects about one collapse in 100,000), then one exact check of the block's
+        // result (the validator's): when that finds a crossing, the block runs again from its
+        // input with the search. The block holds every triangle that reaches into its slab and
+        // keeps its moved vertices inside the slab, so any crossing it makes is between two of
+        // its own triangles, where the check sees it.
+        const SurfaceMesh sub_in = sub;
+        const Carry carry_in = carry;
+        SimplifyOptions fast = o;
+        fast.check_self_intersections = false;
+        {
+          Simplifier s(sub, fast, &carry);
+          out.report = s.run({});
+        }
+        if (!find_self_intersections(sub, 1).empty()) {
+          sub = sub_in;
+          carry = carry_in;
+          Simplifier s(sub, o, &carry);
+          out.report = s.run({});
+          out.report.blocks_searched_again = 1;
+        }
+      } else {
+        Simplifier s(sub, o, &carry);
+        out.report = s.run({});
+      }
     } catch (const std::exception& e) {
       out.error = e.what();
     }
@@ -235,6 +260,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     report.rejected_geometry += r.report.rejected_geometry;
     report.rejected_intersection += r.report.rejected_intersection;
     report.rejected_deviation += r.report.rejected_deviation;
+    report.blocks_searched_again += r.report.blocks_searched_again;
     report.max_collapse_error = std::max(report.max_collapse_error, r.report.max_collapse_error);
   }
   // The last run gets only the points the merged triangles use (about twice the target's share,

@@ -78,6 +78,7 @@ struct SimplifyReport {
   double min_angle_deg_after = 0;      // smallest triangle angle of the output (degrees)
   double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
   std::int64_t blocks = 1;             // slabs simplified on their own before the last run
+  std::int64_t blocks_searched_again = 0;  // of which run again with the intersection search (see blocks.cpp)
 };
 
 // Simplifies `mesh` in place. Guarantees, for a valid input (every region closed and consistently
