@@ -521,9 +521,9 @@ TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
   EXPECT_FALSE(meshing::find_self_intersections(unchecked, 1).empty());
 }
 
-// In blocks, each block runs first without the per-collapse search and is checked as a whole
-// afterwards; on the thin shell that check finds crossings, and those blocks run again with the
-// search, so the result is as free of them as in one piece.
+// In blocks, the probe blocks run first without the per-collapse search and are checked as a
+// whole afterwards; on the thin shell that check finds crossings, those blocks run again with
+// the search and so do all the others, so the result is as free of them as in one piece.
 TEST(Simplify, ThinShellInBlocksIsSearchedAgainWhereTheBlockCheckFindsCrossings) {
   const int n = 26;
   LabelVolume v = make_volume(n, n, n);
@@ -546,6 +546,27 @@ TEST(Simplify, ThinShellInBlocksIsSearchedAgainWhereTheBlockCheckFindsCrossings)
   EXPECT_GE(r->blocks, 4);
   EXPECT_GT(r->blocks_searched_again, 0);
   EXPECT_LT(r->blocks_searched_again, r->blocks + 1);
+  EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
+  for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
+}
+
+// Where no sheets are close (the liver phantom's segments touch, with no gaps), the probe blocks
+// pass their check, so every block runs without the per-collapse search; the result is still
+// free of crossings.
+TEST(Simplify, BlocksWithoutCloseSheetsSkipThePerCollapseSearch) {
+  const SurfaceMesh before = extract(core::make_liver_phantom(48), true);
+  SimplifyOptions o;  // the pipeline's bounds, in voxels of 200 / 48 mm
+  const double voxel = 200.0 / 48;
+  o.target_ratio = 0.1;
+  o.max_error = 0.5 * voxel;
+  o.max_deviation = 0.35 * voxel;
+  o.min_angle_deg = 20;
+  o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 6;
+  SurfaceMesh mesh = before;
+  auto r = simplify_surface(mesh, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GE(r->blocks, 6);
+  EXPECT_EQ(r->blocks_searched_again, 0);
   EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
   for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
 }

@@ -128,7 +128,17 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   std::vector<BlockResult> results(static_cast<std::size_t>(slabs));
   std::mutex progress_mutex;
   std::int64_t done = 0;
-  core::parallel_for_chunks(0, slabs, 1, options.threads, [&](std::int64_t j, std::int64_t, std::int64_t) {
+  // Whether a block first runs without the per-collapse intersection search (see below). Two
+  // probe blocks, a third and two thirds along the axis, go first; when either of them has to be
+  // run again, the surface has close sheets that collapses cross (organs a voxel or two apart,
+  // specks), and the other blocks go straight to the search. Decided by the blocks' results
+  // only, so the same for any thread count.
+  std::vector<std::int64_t> probes{slabs / 3, (2 * slabs) / 3};
+  probes.erase(std::unique(probes.begin(), probes.end()), probes.end());
+  std::vector<std::uint8_t> is_probe(static_cast<std::size_t>(slabs), 0);
+  for (std::int64_t j : probes) is_probe[static_cast<std::size_t>(j)] = 1;
+  bool optimistic = options.check_self_intersections;
+  auto run_block = [&](std::int64_t j) {
     BlockResult& out = results[static_cast<std::size_t>(j)];
     const double x0 = j == 0 ? -HUGE_VAL : cuts[j - 1];
     const double x1 = j + 1 == slabs ? HUGE_VAL : cuts[j];
@@ -192,7 +202,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     carry.slab_lo = x0;
     carry.slab_hi = x1;
     try {
-      if (o.check_self_intersections) {
+      if (o.check_self_intersections && optimistic) {
         // First without the per-collapse intersection search (a third of a block's time; in the
         // blocks it rejects about one collapse in 100,000), then one exact check of the block's
         // result (the validator's): when that finds a crossing, the block runs again from its
@@ -225,7 +235,16 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
       std::lock_guard<std::mutex> lock(progress_mutex);
       progress(0.8 * double(++done) / double(slabs));
     }
-  });
+  };
+  core::parallel_for_chunks(0, static_cast<std::int64_t>(probes.size()), 1, options.threads,
+                            [&](std::int64_t i, std::int64_t, std::int64_t) { run_block(probes[static_cast<std::size_t>(i)]); });
+  for (std::int64_t j : probes)
+    if (results[static_cast<std::size_t>(j)].report.blocks_searched_again) optimistic = false;
+  std::vector<std::int64_t> rest;
+  for (std::int64_t j = 0; j < slabs; ++j)
+    if (!is_probe[static_cast<std::size_t>(j)]) rest.push_back(j);
+  core::parallel_for_chunks(0, static_cast<std::int64_t>(rest.size()), 1, options.threads,
+                            [&](std::int64_t i, std::int64_t, std::int64_t) { run_block(rest[static_cast<std::size_t>(i)]); });
   for (const BlockResult& r : results) {
     if (!r.error.empty()) return InternalError("simplify_surface: " + r.error);
   }
