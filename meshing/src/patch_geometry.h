@@ -80,9 +80,7 @@ class WedgeGuard {
     fan_.clear();
     for (std::int32_t t : ids_)
       fan_.push_back({m_.points[third(m_.triangles[t], a, b)], runs(m_.triangles[t], a, b), m_.labels[t]});
-    const Vec3 &pa = m_.points[a], &pb = m_.points[b];
-    if (!wedges_consistent(pa, pb, fan_)) return -1;
-    return wedge_ > 0 && wedges_consistent(pa, pb, fan_, wedge_) ? 2 : 1;
+    return fan_order_state(m_.points[a], m_.points[b], fan_, wedge_);
   }
 
   static bool allowed(int before, int after) { return before == 0 || (after >= 1 && (before < 2 || after == 2)); }

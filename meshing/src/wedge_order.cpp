@@ -117,6 +117,20 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
   return true;
 }
 
+int fan_order_state(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, double min_wedge_rad) {
+  const std::size_t n = fan.size();
+  thread_local std::vector<FanItem> it;
+  if (!sort_fan(pa, pb, fan, it)) return -1;
+  bool wide = min_wedge_rad > 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const EdgeFanEntry& e0 = fan[it[i].i];
+    const EdgeFanEntry& e1 = fan[it[(i + 1) % n].i];
+    if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1]) return -1;
+    if (wide && wedge_after(it, i) < min_wedge_rad) wide = false;
+  }
+  return wide ? 2 : 1;
+}
+
 bool fan_wedges(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, std::vector<FanWedge>& out) {
   out.clear();
   const std::size_t n = fan.size();

@@ -64,6 +64,16 @@ TEST(WedgeOrder, TwoTriangleFanHasTheAngleBetweenThemAsItsNarrowestWedge) {
   EXPECT_FALSE(wedges_consistent({0, 0, 0}, {0, 0, 1}, on_axis, min_rad));
 }
 
+TEST(WedgeOrder, FanOrderStateIsOrderThenWidthInOneSort) {
+  const double deg = 3.14159265358979323846 / 180;
+  EXPECT_EQ(fan_order_state({0, 0, 0}, {0, 0, 1}, three_wedges(120), 2 * deg), 2);
+  EXPECT_EQ(fan_order_state({0, 0, 0}, {0, 0, 1}, three_wedges(120), 0), 1);
+  EXPECT_EQ(fan_order_state({0, 0, 0}, {0, 0, 1}, three_wedges(200), 50 * deg), 1);  // 40 deg wedge
+  EXPECT_EQ(fan_order_state({0, 0, 0}, {0, 0, 1}, three_wedges(200), 30 * deg), 2);
+  EXPECT_EQ(fan_order_state({0, 0, 0}, {0, 0, 1}, three_wedges(300), 2 * deg), -1);
+  EXPECT_EQ(fan_order_state({0, 0, 0}, {0, 0, 0}, three_wedges(120), 2 * deg), -1);  // no axis
+}
+
 TEST(WedgeOrder, ExtractedAndSmoothedSurfacesHaveNone) {
   for (const auto& v : {testing::eight_labels_in_a_cell(), testing::checkerboard(4), testing::diagonal_contacts(),
                         core::make_liver_phantom(32)}) {

@@ -29,6 +29,11 @@ struct EdgeFanEntry {
 bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan,
                        double min_wedge_rad = 0);
 
+// The fan of two or more triangles in one sort: -1 when out of label order (or a zero-length edge,
+// or a first triangle on the axis), 2 when in order and, with min_wedge_rad > 0, no wedge is
+// narrower than that, else 1. The same as wedges_consistent without and then with the bound.
+int fan_order_state(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, double min_wedge_rad);
+
 // True when the triangles `tris` (all containing the edge a-b) are ordered consistently with
 // their labels around the edge. Edges with fewer than three triangles are always consistent.
 bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b,
