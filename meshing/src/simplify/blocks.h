@@ -14,6 +14,11 @@
 //   (as it was, or as the block changed it), and the self-intersection guard sees it; so do the
 //   wedge-order and link checks, as every star they read is whole;
 // - a triangle is taken from the block whose slab holds its centroid, so each one appears once.
+// A block may run without the per-collapse self-intersection search and have its result
+// checked as a whole instead (the validator's exact check; the argument above says every
+// crossing it could make is between its own triangles); a result that crosses itself is thrown
+// away and the block runs again with the search. Two probe blocks decide, before the others
+// start, whether that pays: when either had to run again, the others search from the start.
 // Each block stops at its share of the target; one last run over the merged surface, with
 // every vertex's quadric carried over from its block (errors keep being measured against the
 // original planes), removes the seams' excess. The blocks run in parallel (core::parallel_for_chunks).
