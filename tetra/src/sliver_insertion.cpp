@@ -45,13 +45,18 @@ constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 struct Range {
   double min_deg = 0, max_deg = 180, det = 0;
 };
-Range dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+// 6 x the signed volume of tet abcd and, when it is positive, the smallest and largest cosine of
+// its dihedral angles.
+struct Cosines {
+  double det = 0, cmin = 1, cmax = -1;
+};
+Cosines dihedral_cosines(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   auto sub = [](const Vec3& x, const Vec3& y) { return Vec3{x[0] - y[0], x[1] - y[1], x[2] - y[2]}; };
   auto cross = [](const Vec3& x, const Vec3& y) {
     return Vec3{x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]};
   };
   auto dot = [](const Vec3& x, const Vec3& y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
-  Range r;
+  Cosines r;
   const Vec3 ab = sub(b, a), ac = sub(c, a), ad = sub(d, a);
   r.det = dot(ab, cross(ac, ad));
   if (!(r.det > 0)) return r;
@@ -59,17 +64,25 @@ Range dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d)
   const Vec3 n[4] = {cross(sub(c, b), sub(d, b)), cross(ad, ac), cross(ab, ad), cross(ac, ab)};
   double len[4];
   for (int f = 0; f < 4; ++f) len[f] = std::sqrt(dot(n[f], n[f]));
-  double cmin = 1, cmax = -1;  // cosines of the dihedral angles
   for (int f = 0; f < 4; ++f)
     for (int g = f + 1; g < 4; ++g) {
       const double cosine = -dot(n[f], n[g]) / (len[f] * len[g]);
-      cmin = std::min(cmin, cosine);
-      cmax = std::max(cmax, cosine);
+      r.cmin = std::min(r.cmin, cosine);
+      r.cmax = std::max(r.cmax, cosine);
     }
-  constexpr double kDeg = 57.29577951308232;
-  r.min_deg = std::acos(std::clamp(cmax, -1.0, 1.0)) * kDeg;
-  r.max_deg = std::acos(std::clamp(cmin, -1.0, 1.0)) * kDeg;
   return r;
+}
+constexpr double kDeg = 57.29577951308232;
+Range to_range(const Cosines& c) {
+  Range r;
+  r.det = c.det;
+  if (!(c.det > 0)) return r;
+  r.min_deg = std::acos(std::clamp(c.cmax, -1.0, 1.0)) * kDeg;
+  r.max_deg = std::acos(std::clamp(c.cmin, -1.0, 1.0)) * kDeg;
+  return r;
+}
+Range dihedral_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  return to_range(dihedral_cosines(a, b, c, d));
 }
 
 double score(const Range& r) {
@@ -307,11 +320,21 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
       for (double& x : vertex_mean) x /= static_cast<double>(bfaces.size());
       edge /= static_cast<double>(bfaces.size());
       // The worst score of the star from p, or any value <= `floor` once it is known to be there.
+      // A tet whose score cannot be below the running minimum q needs no acos: its score is at
+      // least q exactly when its largest dihedral cosine is at most cos(q) and its smallest at
+      // least -cos(q) (a score is at most 70.5 degrees, so q is below 90 after the first tet).
+      // The skip leaves a margin far above round-off, so q comes out bit for bit the same.
       auto quality_at = [&](const Vec3& p, double floor) {
-        double q = 1e300;
+        double q = 1e300, cos_q = -2;  // cos_q: cos(q), or -2 while q is not in (0, 90)
         for (const auto& f : bfaces) {
           // f is outward: (f0, f2, f1, p) is positive when p is inside.
-          q = std::min(q, score(dihedral_range(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p)));
+          const Cosines c = dihedral_cosines(mesh.points[f[0]], mesh.points[f[2]], mesh.points[f[1]], p);
+          if (c.det > 0 && c.cmax < cos_q - 1e-12 && c.cmin > 1e-12 - cos_q) continue;
+          const double s_f = score(to_range(c));
+          if (s_f < q) {
+            q = s_f;
+            cos_q = q > 0 && q < 90 ? std::cos(q / kDeg) : -2;
+          }
           if (q <= floor) return q;  // cannot win any more
         }
         return q;
