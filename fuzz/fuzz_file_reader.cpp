@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "labelmesh/io/label_table.h"
 #include "labelmesh/io/read_label_image.h"
@@ -27,20 +28,19 @@ namespace {
 
 // Temporary files this process wrote, removed when libFuzzer exits (a crash leaves them; the
 // fuzz script also runs each harness in a scratch TMPDIR it removes).
-std::string* written[2] = {nullptr, nullptr};
-
-void remove_written() {
-  for (std::string* p : written)
-    if (p) std::remove(p->c_str());
+std::vector<std::string>& written() {
+  static std::vector<std::string> paths;  // built before the atexit handler is registered
+  return paths;
 }
 
 std::string temp_path(const char* ext) {
   const char* tmp = std::getenv("TMPDIR");
   const std::string dir = tmp && *tmp ? tmp : "/tmp";
   std::string path = dir + "/labelmesh-fuzz-" + std::to_string(::getpid()) + ext;
-  static int count = 0;
-  if (count == 0) std::atexit(remove_written);
-  if (count < 2) written[count++] = new std::string(path);
+  if (written().empty()) std::atexit([] {
+    for (const std::string& p : written()) std::remove(p.c_str());
+  });
+  written().push_back(path);
   return path;
 }
 

@@ -105,16 +105,8 @@ bool wedges_consistent(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEn
     }
     return c <= cached_cos;
   }
-  thread_local std::vector<FanItem> it;
-  if (!sort_fan(pa, pb, fan, it)) return false;
-  for (std::size_t i = 0; i < n; ++i) {
-    const EdgeFanEntry& e0 = fan[it[i].i];
-    const EdgeFanEntry& e1 = fan[it[(i + 1) % n].i];
-    if (min_wedge_rad > 0 && wedge_after(it, i) < min_wedge_rad) return false;
-    // The label e0 shows to the wedge of increasing angle, and the one e1 shows behind it.
-    if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1]) return false;
-  }
-  return true;
+  const int state = fan_order_state(pa, pb, fan, min_wedge_rad);
+  return min_wedge_rad > 0 ? state == 2 : state >= 1;
 }
 
 int fan_order_state(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fan, double min_wedge_rad) {
@@ -125,6 +117,7 @@ int fan_order_state(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry
   for (std::size_t i = 0; i < n; ++i) {
     const EdgeFanEntry& e0 = fan[it[i].i];
     const EdgeFanEntry& e1 = fan[it[(i + 1) % n].i];
+    // The label e0 shows to the wedge of increasing angle, and the one e1 shows behind it.
     if (e0.labels[e0.forward ? 1 : 0] != e1.labels[e1.forward ? 0 : 1]) return -1;
     if (wide && wedge_after(it, i) < min_wedge_rad) wide = false;
   }

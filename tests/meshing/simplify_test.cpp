@@ -491,9 +491,9 @@ TEST(Simplify, NestedShellsRatio10PercentWithinOneVoxel) {
   EXPECT_LE(after.triangles.size(), before.triangles.size() / 10 + 1);
 }
 
-// A one-voxel-thin spherical shell: its inner and outer surfaces are a voxel apart, so hard
-// simplification keeps running into the intersection guard.
-TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
+// A one-voxel-thin spherical shell (26^3 grid), smoothed, and options that simplify it hard: its
+// inner and outer surfaces are a voxel apart, so collapses keep running into each other.
+SurfaceMesh thin_shell() {
   const int n = 26;
   LabelVolume v = make_volume(n, n, n);
   const double c = (n - 1) / 2.0;
@@ -503,11 +503,21 @@ TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
         const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
         v.labels[v.index(i, j, k)] = (r > 10 && r < 11.2) ? 1 : 0;
       }
-  const SurfaceMesh before = extract(v, true);
+  return extract(v, true);
+}
+SimplifyOptions thin_shell_options() {
   SimplifyOptions o;
   o.target_ratio = 0.01;
   o.max_normal_change_deg = 170;
   o.min_angle_deg = 0;
+  return o;
+}
+
+// A one-voxel-thin spherical shell: its inner and outer surfaces are a voxel apart, so hard
+// simplification keeps running into the intersection guard.
+TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
+  const SurfaceMesh before = thin_shell();
+  SimplifyOptions o = thin_shell_options();
   SurfaceMesh checked = before;
   auto r = simplify_surface(checked, o);
   ASSERT_TRUE(r.ok());
@@ -525,20 +535,8 @@ TEST(Simplify, ThinShellNeedsTheIntersectionGuard) {
 // whole afterwards; on the thin shell that check finds crossings, those blocks run again with
 // the search and so do all the others, so the result is as free of them as in one piece.
 TEST(Simplify, ThinShellInBlocksIsSearchedAgainWhereTheBlockCheckFindsCrossings) {
-  const int n = 26;
-  LabelVolume v = make_volume(n, n, n);
-  const double c = (n - 1) / 2.0;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        const double r = std::sqrt((i - c) * (i - c) + (j - c) * (j - c) + (k - c) * (k - c));
-        v.labels[v.index(i, j, k)] = (r > 10 && r < 11.2) ? 1 : 0;
-      }
-  const SurfaceMesh before = extract(v, true);
-  SimplifyOptions o;
-  o.target_ratio = 0.01;
-  o.max_normal_change_deg = 170;
-  o.min_angle_deg = 0;
+  const SurfaceMesh before = thin_shell();
+  SimplifyOptions o = thin_shell_options();
   o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 4;
   SurfaceMesh mesh = before;
   auto r = simplify_surface(mesh, o);
