@@ -39,6 +39,18 @@ Vec3 grid_centre(const LabelVolume& v) {
           0.5 * (v.dims[2] - 1) * v.spacing[2]};
 }
 
+// The truth of a sphere (centre c, radius r) between a material inside and the background: the
+// distance of p from it and the normal from the first label into the second (outward when the
+// material comes first, material_first).
+bool sphere_truth(const Vec3& c, double r, bool material_first, const Vec3& p, double* distance, Vec3* normal) {
+  const Vec3 d = sub(p, c);
+  const double len = std::sqrt(dot(d, d));
+  if (len == 0) return false;
+  *distance = std::abs(len - r);
+  *normal = scaled(d, (material_first ? 1.0 : -1.0) / len);
+  return true;
+}
+
 // Label 1 where the signed distance eval(p) < 0; the truth is its zero set, the normal its gradient
 // (eval(p, &grad) returns the distance and, with grad, its unit gradient).
 template <class Eval>
@@ -54,6 +66,32 @@ void set_single_label_shape(AnalyticPhantom& ph, Eval eval) {
 }
 
 }  // namespace
+
+AnalyticPhantom make_touching_balls_phantom(int n, const Vec3& spacing) {
+  AnalyticPhantom ph;
+  ph.name = "touching_balls";
+  ph.volume = make_grid(n, spacing);
+  const Vec3 c = grid_centre(ph.volume);
+  const double r = 0.3 * n * spacing[0], h = 0.2 * n * spacing[0];
+  const Vec3 u = unit({1.0, 0.37, 0.23});
+  const std::array<Vec3, 2> centre{sub(c, scaled(u, h)), Vec3{c[0] + h * u[0], c[1] + h * u[1], c[2] + h * u[2]}};
+  // The union of the balls, split by the plane between them. Each ball's part beyond that plane
+  // lies inside the other ball, so label 1 is ball 1's side, label 2 ball 2's.
+  fill(ph.volume, [&](const Vec3& p) -> Label {
+    const Vec3 d0 = sub(p, centre[0]), d1 = sub(p, centre[1]);
+    if (dot(d0, d0) >= r * r && dot(d1, d1) >= r * r) return 0;
+    return dot(u, sub(p, c)) < 0 ? 1 : 2;
+  });
+  ph.truth = [=](Label a, Label b, const Vec3& p, double* distance, Vec3* normal) {
+    if (a == 0 || b == 0) {
+      return sphere_truth(centre[(a == 0 ? b : a) - 1], r, b == 0, p, distance, normal);
+    }
+    *distance = std::abs(dot(u, sub(p, c)));
+    *normal = a == 1 ? u : scaled(u, -1.0);  // from a into b
+    return true;
+  };
+  return ph;
+}
 
 AnalyticPhantom make_cut_ball_phantom(int n, const Vec3& spacing) {
   AnalyticPhantom ph;
@@ -76,14 +114,7 @@ AnalyticPhantom make_cut_ball_phantom(int n, const Vec3& spacing) {
     return l;
   });
   ph.truth = [=](Label a, Label b, const Vec3& p, double* distance, Vec3* normal) {
-    if (a == 0 || b == 0) {
-      const Vec3 d = sub(p, c);
-      const double len = std::sqrt(dot(d, d));
-      if (len == 0) return false;
-      *distance = std::abs(len - r);
-      *normal = scaled(d, (b == 0 ? 1.0 : -1.0) / len);  // outward from the material
-      return true;
-    }
+    if (a == 0 || b == 0) return sphere_truth(c, r, b == 0, p, distance, normal);
     const int bits = (a - 1) ^ (b - 1);
     if (bits != 1 && bits != 2 && bits != 4) return false;  // they meet along a line only
     const int i = bits == 1 ? 0 : bits == 2 ? 1 : 2;

@@ -5,7 +5,8 @@
 //   domain, interface          -> every neighbour
 //   domain-junction            -> domain-junction (and, for Laplacian/Taubin, domain) neighbours
 //   junction                   -> junction and domain-junction neighbours
-//   frozen                     -> never moves (26-connected contacts would grow spikes)
+//   frozen                     -> never moves (26-connected contacts would grow spikes); with
+//                                 SmoothOptions::contacts_follow_curves, as junction nodes
 // The constraint keeps junction curves on themselves and domain-junction curves on the outer
 // surface, so no ridges form where interfaces meet (Figure 7 of the paper).
 //
@@ -50,7 +51,8 @@ namespace labelmesh::core {
 
 namespace {
 
-bool admissible(NodeClass self, NodeClass other) {
+// contacts_follow_curves: frozen nodes take the junction rule (SmoothOptions).
+bool admissible(NodeClass self, NodeClass other, bool contacts_follow_curves) {
   switch (self) {
     case NodeClass::kDomain:
     case NodeClass::kInterface:
@@ -62,7 +64,8 @@ bool admissible(NodeClass self, NodeClass other) {
       return other == NodeClass::kJunction || other == NodeClass::kDomainJunction ||
              other == NodeClass::kFrozen;
     case NodeClass::kFrozen:
-      return false;
+      return contacts_follow_curves && (other == NodeClass::kJunction || other == NodeClass::kDomainJunction ||
+                                        other == NodeClass::kFrozen);
   }
   return false;
 }
@@ -88,7 +91,7 @@ Vec3 neighbour_mean(const std::vector<Vec3>& x, const Csr& nb, std::int32_t v) {
 }
 
 // Admissible neighbours of every vertex, compacted (CSR).
-Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(NodeClass, NodeClass)) {
+Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool contacts_follow_curves) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   Csr nb;
   nb.offsets.assign(static_cast<std::size_t>(n + 1), 0);
@@ -97,7 +100,7 @@ Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(N
     const NodeClass self = mesh.node_classes[v];
     for (std::int64_t e = all.offsets[v]; e < all.offsets[v + 1]; ++e) {
       const std::int32_t w = all.ids[e];
-      if (rule(self, mesh.node_classes[w])) nb.ids.push_back(w);
+      if (admissible(self, mesh.node_classes[w], contacts_follow_curves)) nb.ids.push_back(w);
     }
     nb.offsets[v + 1] = static_cast<std::int64_t>(nb.ids.size());
   }
@@ -106,16 +109,17 @@ Csr admissible_neighbors(const SurfaceMesh& mesh, const Csr& all, bool (*rule)(N
 
 // Neighbours for the windowed sinc: domain and interface nodes take every neighbour; junction
 // and domain-junction nodes take the neighbours they share a curve edge with (an edge of three or
-// more triangles, where interfaces meet) among the classes admissible() allows; frozen nodes none.
+// more triangles, where interfaces meet) among the classes admissible() allows; frozen nodes none,
+// or, with contacts_follow_curves, their curve neighbours as junction nodes.
 // Following only curve edges keeps a staircased junction curve a chain: the raw surface also has
 // junction-to-junction chords across a patch, and averaging over those squeezes the patch's first
 // row of triangles into slivers.
-Csr sinc_neighbors(const SurfaceMesh& mesh, const Csr& all, const Csr& tris) {
+Csr sinc_neighbors(const SurfaceMesh& mesh, const Csr& all, const Csr& tris, bool contacts_follow_curves) {
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   auto keep = [&](std::int64_t v, std::int32_t w) {
     const NodeClass self = mesh.node_classes[v];
-    if (!admissible(self, mesh.node_classes[w])) return false;
-    if (self != NodeClass::kJunction && self != NodeClass::kDomainJunction) return true;
+    if (!admissible(self, mesh.node_classes[w], contacts_follow_curves)) return false;
+    if (self == NodeClass::kDomain || self == NodeClass::kInterface) return true;
     int shared = 0;
     for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
       const auto& t = mesh.triangles[tris.ids[k]];
@@ -365,9 +369,9 @@ struct SincSetup {
   std::vector<Vec3> relax_next;
 };
 
-void sinc_setup(const SurfaceMesh& mesh, const Csr& all, const Csr& tris, SincSetup& s) {
+void sinc_setup(const SurfaceMesh& mesh, const Csr& all, const Csr& tris, bool contacts_follow_curves, SincSetup& s) {
   s.tris = &tris;
-  s.nb = sinc_neighbors(mesh, all, tris);
+  s.nb = sinc_neighbors(mesh, all, tris, contacts_follow_curves);
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   s.moving.clear();
   for (std::int64_t v = 0; v < n; ++v)
@@ -383,7 +387,7 @@ void finish_sinc(std::vector<Vec3>& points, const SurfaceMesh& mesh, const Csr& 
 
 void lambda_mu(SurfaceMesh& mesh, const Csr& all, const SmoothOptions& options,
                const ProgressCallback& progress) {
-  const Csr nb = admissible_neighbors(mesh, all, admissible);
+  const Csr nb = admissible_neighbors(mesh, all, options.contacts_follow_curves);
   const std::int64_t n = static_cast<std::int64_t>(mesh.points.size());
   std::vector<Vec3> next(mesh.points.size());
   auto step = [&](double factor) {
@@ -477,7 +481,7 @@ void blend_small_pieces_to_raw(SurfaceMesh& mesh, const std::vector<Vec3>& raw,
     const double wt = std::max(piece_w[pieces.piece_of_side[2 * t]], piece_w[pieces.piece_of_side[2 * t + 1]]);
     if (wt == 0) continue;
     for (std::int32_t v : mesh.triangles[t])
-      if (mesh.node_classes[v] != NodeClass::kFrozen) w[v] = std::max(w[v], wt);
+      if (o.contacts_follow_curves || mesh.node_classes[v] != NodeClass::kFrozen) w[v] = std::max(w[v], wt);
   }
   blend(mesh.points, raw, w);
 }
@@ -513,6 +517,10 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
   if (options.method == SmoothMethod::kNone || options.iterations <= 0) return Status::Ok();
   if (mesh.node_classes.size() != mesh.points.size()) {
     return InvalidArgument("smooth_surface: the mesh has no node classes");
+  }
+  for (const StartOffset& o : options.start_offsets) {
+    if (o.node < 0 || static_cast<std::size_t>(o.node) >= mesh.points.size())
+      return InvalidArgument("smooth_surface: a start offset names a node outside the mesh");
   }
   if (options.method == SmoothMethod::kWindowedSinc) {
     if (!(options.pass_band > 0 && options.pass_band < 2))
@@ -553,15 +561,21 @@ Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options, const Pro
     target = piece_volumes(mesh, pieces);
   }
   const Csr all = vertex_neighbors(mesh, tris);
+  // The filters start from the raw positions moved by start_offsets (after the volume targets
+  // and the raw copy were taken from the lattice positions).
+  for (const StartOffset& o : options.start_offsets) {
+    Vec3& p = mesh.points[static_cast<std::size_t>(o.node)];
+    for (int a = 0; a < 3; ++a) p[a] += o.offset[a];
+  }
   if (options.method == SmoothMethod::kWindowedSinc) {
     SincSetup setup;
-    sinc_setup(mesh, all, tris, setup);
+    sinc_setup(mesh, all, tris, options.contacts_follow_curves, setup);
     // The strong filter and, for the guard, the gentle one, from one Chebyshev sequence.
     std::vector<std::vector<double>> coefs{sinc_coefficients(std::max(options.iterations, 1), options.pass_band)};
     std::vector<std::vector<Vec3>*> outs{&mesh.points};
     std::vector<Vec3> gentle;
     if (guard) {
-      gentle = raw;
+      gentle = mesh.points;
       coefs.push_back(sinc_coefficients(std::max(options.guard_iterations, 1), options.guard_pass_band));
       outs.push_back(&gentle);
     }

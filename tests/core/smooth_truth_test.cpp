@@ -11,6 +11,7 @@
 
 #include "labelmesh/core/analytic_phantoms.h"
 #include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/junction_placement.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/side_components.h"
 #include "labelmesh/core/smooth.h"
@@ -20,16 +21,45 @@
 namespace labelmesh {
 namespace {
 
-// Smooths as the pipeline does (default options, the volume's voxel frame).
-SurfaceMesh smoothed(const LabelVolume& v) {
+// How the pipeline smooths: the library's defaults and the volume's voxel frame (a job with
+// tets: the paper's lattice start and fixed contacts); for a surface-only job the domain-junction
+// nodes placed (core/junction_placement.h); and, on request, the frozen nodes following their
+// curves too.
+enum class Job { kWithTets, kSurfaceOnly, kContactsFollow };
+
+SurfaceMesh smoothed(const LabelVolume& v, Job job = Job::kWithTets) {
   auto raw = core::extract_surface(v);
   EXPECT_TRUE(raw.ok()) << raw.status().message();
   SurfaceMesh m = *raw;
   core::SmoothOptions o;
   o.set_voxel_frame(v);
+  if (job != Job::kWithTets) o.start_offsets = core::domain_junction_offsets(m, v);
+  o.contacts_follow_curves = job == Job::kContactsFollow;
   const Status st = core::smooth_surface(m, o);
   EXPECT_TRUE(st.ok()) << st.message();
   return m;
+}
+
+// The triangles of m with a corner within `radius` voxels of a frozen node (same points).
+SurfaceMesh near_frozen(const SurfaceMesh& raw, const SurfaceMesh& m, double radius) {
+  std::vector<Vec3> frozen;
+  for (std::size_t i = 0; i < raw.points.size(); ++i)
+    if (raw.node_classes[i] == NodeClass::kFrozen) frozen.push_back(raw.points[i]);
+  SurfaceMesh out;
+  out.points = m.points;
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    bool close = false;
+    for (std::int32_t v : m.triangles[t])
+      for (const Vec3& f : frozen) {
+        const Vec3& p = raw.points[v];  // the raw neighbourhood, the same in both runs
+        close = close || (p[0] - f[0]) * (p[0] - f[0]) + (p[1] - f[1]) * (p[1] - f[1]) + (p[2] - f[2]) * (p[2] - f[2]) <
+                             radius * radius;
+      }
+    if (!close) continue;
+    out.triangles.push_back(m.triangles[t]);
+    out.labels.push_back(m.labels[t]);
+  }
+  return out;
 }
 
 
@@ -44,6 +74,31 @@ TEST(SmoothTruth, CutBallMeetsTheTruthGoals) {
   EXPECT_LT(e.rms_distance_voxels, 0.095);
   EXPECT_GT(e.measured, 100000);
   EXPECT_LT(core::worst_label_volume_error_percent(m, ph.volume), 0.01);
+}
+
+TEST(SmoothTruth, PlacedJunctionsAndContactsThatFollowTheirCurvesComeCloser) {
+  const auto ph = core::make_cut_ball_phantom(96);
+  auto raw = core::extract_surface(ph.volume);
+  ASSERT_TRUE(raw.ok());
+  const SurfaceMesh paper = smoothed(ph.volume, Job::kWithTets);
+  const SurfaceMesh placed = smoothed(ph.volume, Job::kSurfaceOnly);
+  const SurfaceMesh follow = smoothed(ph.volume, Job::kContactsFollow);
+  const auto e_paper = core::measure_truth_error(paper, ph);
+  const auto e_placed = core::measure_truth_error(placed, ph);
+  const auto e_follow = core::measure_truth_error(follow, ph);
+  // Measured at n = 96, mean / p95 deg, RMS voxel: the paper's lattice start 1.77 / 4.89 / 0.089;
+  // placed junctions (a surface-only job) 1.68 / 5.13 / 0.072; and contacts following too
+  // 1.17 / 2.65 / 0.048. Within two voxels of a contact (placed junctions, contacts fixed /
+  // following): 11.5 -> 5.3 deg.
+  EXPECT_LT(e_placed.rms_distance_voxels, 0.9 * e_paper.rms_distance_voxels);
+  EXPECT_LT(e_follow.rms_distance_voxels, 0.7 * e_paper.rms_distance_voxels);
+  EXPECT_LT(e_follow.mean_normal_deg, 0.8 * e_paper.mean_normal_deg);
+  EXPECT_LT(e_follow.p95_normal_deg, 0.8 * e_paper.p95_normal_deg);
+  // The dimples at the contacts: within two voxels of a frozen node.
+  const double at_fixed = core::measure_truth_error(near_frozen(*raw, placed, 2), ph).mean_normal_deg;
+  const double at_follow = core::measure_truth_error(near_frozen(*raw, follow, 2), ph).mean_normal_deg;
+  EXPECT_LT(at_follow, 0.6 * at_fixed) << at_fixed << " -> " << at_follow;
+  for (const SurfaceMesh* m : {&placed, &follow}) EXPECT_LT(core::worst_label_volume_error_percent(*m, ph.volume), 0.01);
 }
 
 TEST(SmoothTruth, AnisotropicCutBall) {
@@ -121,6 +176,9 @@ TEST(SmoothTruth, SmallStructuresKeepTheirVolume) {
     return static_cast<Label>(1 + (bi % 2) + 2 * (bj % 2) + 4 * (bk % 2) + 8 * ((bi / 2 + bj / 2 + bk / 2) % 2));
   });
   EXPECT_LT(core::worst_label_volume_error_percent(smoothed(lattice), lattice, 27), 1.0);
+  // As a surface-only run smooths, and with the contacts following their curves.
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(lattice, Job::kSurfaceOnly), lattice, 27), 1.0);
+  EXPECT_LT(core::worst_label_volume_error_percent(smoothed(lattice, Job::kContactsFollow), lattice, 27), 1.0);
   // Nested one-voxel shells (labels 1..4 from the outside in) and a one-voxel sheet: within 2%.
   const LabelVolume shells = make_volume(16, 16, 16, [](auto i, auto j, auto k) -> Label {
     const auto d = std::max({std::abs(i - 7.5), std::abs(j - 7.5), std::abs(k - 7.5)});

@@ -28,6 +28,13 @@ struct AnalyticPhantom {
 // slices: dims = ceil(n * spacing[0] / spacing[a])).
 AnalyticPhantom make_cut_ball_phantom(int n, const Vec3& spacing = {1, 1, 1});
 
+// Two overlapping balls (radius 0.3 * n voxels, centres 0.4 * n apart along an oblique axis),
+// labels 1 and 2, split by the plane between them: like two organs that touch. Where their
+// spheres meet, the outer boundary has a concave crease (the background's wedge is 96 degrees)
+// and the curve of labels 1, 2 and background is a Y, unlike the cut ball's T (a plane ending on
+// a smooth sphere).
+AnalyticPhantom make_touching_balls_phantom(int n, const Vec3& spacing = {1, 1, 1});
+
 // Three nested spheres (radii 0.42, 0.28 and 0.14 of n voxels): labels 1 (outer shell), 2, 3.
 AnalyticPhantom make_nested_spheres_phantom(int n, const Vec3& spacing = {1, 1, 1});
 

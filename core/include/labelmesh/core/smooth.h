@@ -3,12 +3,21 @@
 // and Golub 1996) under the same node-class constraints, which is the default.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "labelmesh/core/status.h"
 #include "labelmesh/core/types.h"
 
 namespace labelmesh::core {
 
 enum class SmoothMethod { kNone, kLaplacian, kTaubin, kWindowedSinc };
+
+// A displacement (mm) of one node's raw position (core/junction_placement.h).
+struct StartOffset {
+  std::int32_t node = 0;
+  Vec3 offset{0, 0, 0};
+};
 
 struct SmoothOptions {
   SmoothMethod method = SmoothMethod::kWindowedSinc;
@@ -53,13 +62,26 @@ struct SmoothOptions {
   // frozen nodes stay. Default on.
   bool preserve_volume = true;
   int volume_iterations = 8;  // Newton-like correction rounds (each re-measures the volumes)
+  // Frozen nodes (regions that touch only along a voxel edge or at a corner) move along the
+  // junction curves through them, as junction nodes do, instead of staying on the lattice (the
+  // paper). Each fixed contact leaves a dimple two voxels wide in the smoothed patches around it
+  // (on the cut-ball phantom, 12% of the simplified triangles lie within two voxels of one and
+  // carry most of its normal error). Moving them removes the dimple, but a contact edge then
+  // shrinks like a spur of its curve and squeezes the triangles on it, and TetGen fails on some
+  // of the flattened contacts: the pipeline leaves it off unless asked (--contacts-follow-curves).
+  bool contacts_follow_curves = false;
+  // Added to these nodes' raw positions before filtering (the pipeline passes
+  // core::domain_junction_offsets). The raw positions stay the reference of the feature guard's
+  // blend to raw and of the volume targets. Nodes must be distinct and in range.
+  std::vector<StartOffset> start_offsets;
 };
 
 // Moves the points of `mesh` (which must have node_classes) in place.
 // Node-class constraints (all methods): domain and interface nodes average all neighbours,
 // domain-junction nodes domain-junction (and, for Laplacian/Taubin, domain) neighbours, junction
 // nodes junction and domain-junction neighbours (windowed sinc: only those along curve edges, the
-// edges of three or more triangles); frozen nodes never move. The windowed sinc then re-spaces
+// edges of three or more triangles); frozen nodes never move (unless contacts_follow_curves).
+// The filters start from the raw positions plus start_offsets. The windowed sinc then re-spaces
 // curve vertices evenly along their curves and relaxes the surfaces tangentially, and applies the
 // feature guard. With preserve_volume, volumes are then corrected as described at SmoothOptions.
 Status smooth_surface(SurfaceMesh& mesh, const SmoothOptions& options,
