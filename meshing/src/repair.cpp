@@ -7,7 +7,7 @@
 //  2. the vertices to move back are those of the offending triangles plus `ring` rings of
 //     neighbours (one more ring per round for triangles that have offended for more than two
 //     rounds, so stubborn spots widen the undo);
-//  3. each such vertex, unless frozen, goes first_step (1/2 by default) of the way back to its reference
+//  3. each such vertex, unless frozen (and not move_frozen), goes first_step (1/2 by default) of the way back to its reference
 //     position the first time it is touched, twice as far each further time, and at last all
 //     the way: most folds need only a small step, and a full undo brings back the terraces.
 //     In round r a touched vertex goes at least r steps back, so that stubborn spots end at the
@@ -186,7 +186,7 @@ StatusOr<RepairReport> repair_self_intersections(SurfaceMesh& mesh,
       std::vector<std::int32_t> changed;
       for (std::int32_t v : reached) {
         budget[v] = -1;
-        if (have_classes && mesh.node_classes[v] == NodeClass::kFrozen) continue;
+        if (have_classes && !options.move_frozen && mesh.node_classes[v] == NodeClass::kFrozen) continue;
         if (level[v] >= steps) continue;
         if (start_of[v] < 0) {
           start_of[v] = static_cast<std::int32_t>(start.size());

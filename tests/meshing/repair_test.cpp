@@ -114,6 +114,23 @@ TEST(Repair, FrozenVerticesNeverMoveAndFailureSaysWhere) {
   EXPECT_EQ(mesh.points, pushed.points);
 }
 
+TEST(Repair, MoveFrozenUndoesFrozenVerticesToo) {
+  // As after a smoothing whose contacts followed their curves: the same crossing, every vertex
+  // frozen, but move_frozen lets them go back.
+  const SurfaceMesh raw = two_slabs();
+  SurfaceMesh mesh = raw;
+  push_patch(mesh);
+  mesh.node_classes.assign(mesh.points.size(), NodeClass::kFrozen);
+  ASSERT_FALSE(find_self_intersections(mesh).empty());
+  RepairOptions options;
+  options.max_rounds = 5;
+  options.move_frozen = true;
+  auto result = repair_self_intersections(mesh, raw.points, options);
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_GT(result->vertices_moved, 0);
+  EXPECT_TRUE(find_self_intersections(mesh).empty());
+}
+
 TEST(Repair, RejectsBadArguments) {
   SurfaceMesh mesh = two_slabs();
   std::vector<Vec3> short_reference(mesh.points.begin(), mesh.points.end() - 1);

@@ -27,6 +27,9 @@ struct RepairOptions {
   // 1/4 4.06 / 19.0 and 10, 338; 1/8 3.50 / 14.0 and 27, 396; 1/16 3.33 / 12.9 and 29, 424.
   // The pipeline picks 1/2 (this default) when tets follow and 1/16 for a surface-only run.
   double first_step = 0.5;
+  // Frozen vertices (node class kFrozen) are moved back like the others. Set it when the
+  // smoothing moved them (core::SmoothOptions::contacts_follow_curves); otherwise they stay.
+  bool move_frozen = false;
   // Worker threads for the intersection checks; 0 = all hardware threads. The result is
   // identical for any count.
   int threads = 0;
@@ -49,7 +52,7 @@ struct RepairReport {
 // as mesh.points), by first_step of the way the first time a vertex is touched, twice as far
 // each further time, then fully,
 // re-checking only the triangles around moved vertices, until none remain or max_rounds.
-// Frozen vertices (node class kFrozen) are never moved.
+// Frozen vertices (node class kFrozen) are never moved, unless options.move_frozen.
 // Errors: kInvalidArgument for a size mismatch or negative options; kValidationFailed, with the
 // count and the positions of the first remaining intersections, when intersections remain.
 // `known_pairs`, when given, must be every intersecting pair of `mesh` as it is now (as
