@@ -13,6 +13,7 @@
 
 #include "labelmesh/core/analytic_phantoms.h"
 #include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/junction_placement.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/smooth.h"
 #include "labelmesh/core/truth_error.h"
@@ -46,7 +47,7 @@ int main(int argc, char** argv) {
   const char* only = std::getenv("LM_ONLY");
   const core::AnalyticPhantom phantoms[] = {
       core::make_cut_ball_phantom(n), core::make_cut_ball_phantom(n, {0.6, 0.6, 1.3}),
-      core::make_nested_spheres_phantom(n), core::make_torus_phantom(n),
+      core::make_touching_balls_phantom(n), core::make_nested_spheres_phantom(n), core::make_torus_phantom(n),
       core::make_tube_phantom(n, 1.5)};
   for (const auto& ph : phantoms) {
     if (only && ph.name != only) continue;
@@ -61,6 +62,12 @@ int main(int argc, char** argv) {
     SurfaceMesh smoothed = *raw;
     core::SmoothOptions o = so;
     o.set_voxel_frame(ph.volume);
+    // As the pipeline smooths for a surface-only run (PipelineOptions::place_domain_junctions);
+    // LM_LATTICE_JUNCTIONS=1 turns that off, as a run with tets does, and LM_FOLLOW_CONTACTS=1
+    // lets the contacts follow their curves (--contacts-follow-curves on).
+    const bool place = !std::getenv("LM_LATTICE_JUNCTIONS");
+    if (place) o.start_offsets = core::domain_junction_offsets(*raw, ph.volume);
+    o.contacts_follow_curves = std::getenv("LM_FOLLOW_CONTACTS") != nullptr;
     const auto t0 = std::chrono::steady_clock::now();
     if (auto st = core::smooth_surface(smoothed, o); !st.ok()) {
       std::fprintf(stderr, "%s\n", st.message().c_str());
@@ -72,6 +79,10 @@ int main(int argc, char** argv) {
                 core::worst_label_volume_error_percent(smoothed, ph.volume));
     pipelines::PipelineOptions po;
     po.smooth = o;
+    po.smooth.start_offsets.clear();  // the pipeline computes its own
+    using R = pipelines::PipelineOptions::Refinement;
+    po.place_domain_junctions = place ? R::kOn : R::kOff;
+    po.contacts_follow_curves = o.contacts_follow_curves ? R::kOn : R::kOff;
     po.tets = false;
     if (argc > 5) po.repair_first_step = std::atof(argv[5]);
     auto res = pipelines::run_pipeline(ph.volume, {}, po);

@@ -78,6 +78,7 @@ struct CliSettings {
   int size = 96;
   bool quiet = false;
   std::string smooth_method = "sinc";
+  std::string place_domain_junctions = "auto", contacts_follow_curves = "off";
   bool no_tets = false;
   std::string formats = "vtp,vtu,msh";
   std::string space = "LPS";
@@ -112,6 +113,12 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
       ->capture_default_str();
   app->add_flag("--smooth-guard,!--no-smooth-guard", o.smooth.feature_guard, "Windowed sinc: keep structures as small as the terraces (thin tubes, lone voxels) by blending to a gentler filter where the strong one moves a vertex over 0.6-1 voxel (default: on)")
       ->capture_default_str();
+  app->add_option("--place-domain-junctions", s.place_domain_junctions,
+                  "Start the smoothing of the curves where two materials meet the background from sub-voxel positions (the material indicator's half crossing) rather than the voxel lattice, which lies inside the true boundary there: on, off, or auto (on for --no-tets)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "on", "off"}));
+  app->add_option("--contacts-follow-curves", s.contacts_follow_curves,
+                  "Where regions touch only along a voxel edge or at a corner, let those nodes move along the junction curves through them rather than stay on the voxel lattice (the paper): removes the dimples there, but squeezes triangles on the contacts: on, off, or auto (on for --no-tets)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "on", "off"}));
   app->add_option("--smooth-lambda", o.smooth.lambda, "Smoothing factor lambda, 0 < lambda < 1")->capture_default_str();
   app->add_option("--smooth-mu", o.smooth.mu, "Taubin factor mu, mu < -lambda")->capture_default_str();
   app->add_flag("--resolve-contacts,!--no-resolve-contacts", o.resolve_contacts,
@@ -356,6 +363,12 @@ int execute(const std::string& command, CLI::App* sub, Run& run, const std::stri
                     : s.smooth_method == "laplacian" ? core::SmoothMethod::kLaplacian
                     : s.smooth_method == "taubin"    ? core::SmoothMethod::kTaubin
                                                      : core::SmoothMethod::kWindowedSinc;
+  const auto refinement = [](const std::string& v) {
+    using R = pipelines::PipelineOptions::Refinement;
+    return v == "on" ? R::kOn : v == "off" ? R::kOff : R::kAuto;
+  };
+  o.place_domain_junctions = refinement(s.place_domain_junctions);
+  o.contacts_follow_curves = refinement(s.contacts_follow_curves);
   for (const auto& spec : s.max_volume_label) {
     const auto colon = spec.find(':');
     try {

@@ -22,6 +22,7 @@
 
 #include "agreement_json.h"
 #include "free_memory.h"
+#include "labelmesh/core/junction_placement.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/core/volume_correction.h"
@@ -440,8 +441,26 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   so.threads = options.threads;
   // The feature guard measures in voxels of this volume; vertices stay inside the image.
   so.set_voxel_frame(labels);
-  Status st = stages.run("smooth", [&](auto progress) { return core::smooth_surface(surface, so, progress); });
+  const auto applies = [&](PipelineOptions::Refinement r) {
+    return r == PipelineOptions::Refinement::kOn || (r == PipelineOptions::Refinement::kAuto && !options.tets);
+  };
+  so.contacts_follow_curves = applies(options.contacts_follow_curves);
+  report["surface"]["contacts_follow_curves"] = so.contacts_follow_curves;
+  const bool place = applies(options.place_domain_junctions) && smoothed_surface(so);
+  Status st = stages.run("smooth", [&](auto progress) {
+    if (place) so.start_offsets = core::domain_junction_offsets(surface, labels, options.threads);
+    return core::smooth_surface(surface, so, progress);
+  });
   if (!st.ok()) return fail(st);
+  if (place) {
+    double sum = 0;
+    for (const auto& o : so.start_offsets)
+      sum += std::sqrt(o.offset[0] * o.offset[0] + o.offset[1] * o.offset[1] + o.offset[2] * o.offset[2]);
+    const double mean = so.start_offsets.empty() ? 0.0 : sum / static_cast<double>(so.start_offsets.size());
+    report["surface"]["domain_junction_placement"] = {{"nodes_moved", so.start_offsets.size()},
+                                                      {"mean_offset_mm", mean},
+                                                      {"mean_offset_voxels", mean / min_spacing}};
+  }
   const auto smoothed_volume = core::enclosed_volume_per_label(surface);
 
   // 3. Validation and repair. The raw surface needs no self-intersection check (it lies on the
@@ -472,6 +491,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     meshing::RepairOptions ro = options.repair_options;
     ro.first_step = options.repair_first_step > 0 ? options.repair_first_step : options.tets ? 0.5 : 1.0 / 16;
     ro.threads = options.threads;
+    ro.move_frozen = so.contacts_follow_curves;
     auto repaired = stages.run("repair", [&](auto) {
       return meshing::repair_self_intersections(surface, raw_points, ro, &check.intersecting_pairs);
     });

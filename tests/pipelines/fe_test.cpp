@@ -210,6 +210,47 @@ TEST(FeQuality, RepairStepFollowsTheJob) {
   fs::remove_all(out);
 }
 
+// The refinements of the smoothing (PipelineOptions::place_domain_junctions: auto, on without
+// tets; contacts_follow_curves: off unless asked for), each of which can be set either way.
+TEST(FeQuality, SmoothingRefinementsFollowTheJob) {
+  const fs::path out = temp_dir("refinements");
+  ASSERT_EQ(cli("demo --size 48 -q -o " + (out / "tets").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 48 -q --no-tets -o " + (out / "surface").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 48 -q --no-tets --contacts-follow-curves off --place-domain-junctions off -o " +
+                (out / "paper").string())
+                .code,
+            0);
+  ASSERT_EQ(cli("demo --size 48 -q --contacts-follow-curves on --place-domain-junctions on -o " +
+                (out / "both").string())
+                .code,
+            0);
+  const json tets = read_json(out / "tets" / "report.json"), surface = read_json(out / "surface" / "report.json"),
+             paper = read_json(out / "paper" / "report.json"), both = read_json(out / "both" / "report.json");
+  EXPECT_EQ(tets["surface"]["contacts_follow_curves"], false);
+  EXPECT_EQ(surface["surface"]["contacts_follow_curves"], false);  // off unless asked for
+  EXPECT_EQ(paper["surface"]["contacts_follow_curves"], false);
+  EXPECT_EQ(both["surface"]["contacts_follow_curves"], true);
+  EXPECT_FALSE(tets["surface"].contains("domain_junction_placement"));
+  EXPECT_FALSE(paper["surface"].contains("domain_junction_placement"));
+  // The demo's segments and vessel end on the liver's surface: curves of two materials and the
+  // background, many of them placed (measured: 492 nodes, 0.21 voxel on average at 48^3).
+  for (const json* r : {&surface, &both}) {
+    ASSERT_TRUE((*r)["surface"].contains("domain_junction_placement"));
+    EXPECT_GT((*r)["surface"]["domain_junction_placement"]["nodes_moved"].get<int>(), 50);
+    EXPECT_GT((*r)["surface"]["domain_junction_placement"]["mean_offset_voxels"].get<double>(), 0.02);
+    EXPECT_LT((*r)["surface"]["domain_junction_placement"]["mean_offset_voxels"].get<double>(), 0.5);
+  }
+  // The placement gives a different surface than the paper's lattice start.
+  const auto bytes = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_NE(bytes(out / "surface" / "surface.vtp"), bytes(out / "paper" / "surface.vtp"));
+  EXPECT_NE(cli("demo --size 48 -q --contacts-follow-curves sometimes -o " + (out / "bad").string()).code, 0);
+  EXPECT_NE(cli("demo --size 48 -q --place-domain-junctions maybe -o " + (out / "bad2").string()).code, 0);
+  fs::remove_all(out);
+}
+
 TEST(FeQuality, SliverPassReducesBadTets) {
   const fs::path out = temp_dir("slivers");
   ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);

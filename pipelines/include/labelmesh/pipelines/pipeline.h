@@ -30,7 +30,25 @@ struct PipelineOptions {
   // (core::ContactResolutionOptions::keep_lone_voxels), so no structure is deleted. Off, more
   // contacts go, but one-voxel specks may vanish.
   bool contacts_keep_lone_voxels = true;
-  core::SmoothOptions smooth;        // constrained Taubin by default
+  core::SmoothOptions smooth;        // constrained windowed sinc by default
+  // Two refinements of the smoothing that take the surface closer to the true boundary (README,
+  // "Smoothing"); kAuto applies one without tets only.
+  // - place_domain_junctions (kAuto): the curves where two materials meet the background start
+  //   from the sub-voxel positions of core::domain_junction_offsets instead of the voxel lattice,
+  //   which lies 0.14 voxel inside the true boundary there on average. With tets it narrows the
+  //   wedges TetGen must fill: it left the demo at 40^3 a 7.6-degree wedge that no later stage
+  //   can open (28 degrees without it).
+  // - contacts_follow_curves (kOff): frozen nodes (regions that touch only along a voxel edge or
+  //   at a corner) move along the junction curves through them (core::SmoothOptions::
+  //   contacts_follow_curves; the repair may then move them back) instead of staying on the
+  //   lattice (the paper). A contact edge then shrinks like a spur of its curve, which removes
+  //   the dimple around it (cut ball, final surface: 3.38 -> 2.36 deg mean normal error) but
+  //   squeezes the triangles on it (demo triangles under 10 degrees 23 -> 272, itk_KmeansT1-
+  //   PrelimSeg 1,089 -> 37,589); with tets it failed TetGen on three of the eight files in
+  //   tests/data.
+  enum class Refinement { kAuto, kOn, kOff };
+  Refinement place_domain_junctions = Refinement::kAuto;
+  Refinement contacts_follow_curves = Refinement::kOff;
   // After smoothing, where four labels meet along a line, smoothing lays two junction curves onto
   // each other: weld their coincident vertices (meshing::weld_junction_curves), then remove caps
   // (meshing::remove_caps) whose apex lies on the opposite edge, both within this many voxels
