@@ -4,12 +4,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
+#include "box_grid.h"
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/distance.h"
 #include "labelmesh/meshing/validate.h"
 #include "patch_geometry.h"
+#include "simplify/geometry.h"
 
 namespace labelmesh::meshing {
 
@@ -20,6 +24,84 @@ using simplify_detail::dot;
 
 std::pair<Vec3, double> normal_of(const SurfaceMesh& m, const Triangle& t) {
   return normal_area(m.points[t[0]], m.points[t[1]], m.points[t[2]]);
+}
+
+// The far samples after a round that put `changed` back (from old_position), searched again only
+// where the round can have changed them; the lists hold the same samples a full search finds.
+// - Samples of `surface`: only those of the triangles around the changed vertices can have moved.
+// - Samples of `reference` (which does not move): a sample near an unchanged triangle stays near.
+//   So only those that were far, and those within the tolerance of a changed triangle as it was,
+//   can have changed: the samples of the reference triangles whose box meets such a triangle's
+//   box grown by the tolerance.
+void search_again(const SurfaceMesh& surface, const SurfaceMesh& reference, const core::Csr& tris,
+                  const std::vector<std::int32_t>& changed, const std::vector<Vec3>& old_position,
+                  const DeviationRestoreOptions& options, std::vector<FarSample>& to_surface,
+                  std::vector<FarSample>& to_reference) {
+  HausdorffOptions ho;
+  ho.threads = options.threads;
+  std::vector<std::int32_t> changed_tris;
+  for (std::int32_t v : changed)
+    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) changed_tris.push_back(tris.ids[k]);
+  std::sort(changed_tris.begin(), changed_tris.end());
+  changed_tris.erase(std::unique(changed_tris.begin(), changed_tris.end()), changed_tris.end());
+  // Surface samples: the unchanged triangles' entries stay, the changed triangles are searched.
+  std::vector<FarSample> kept;
+  for (const FarSample& f : to_reference)
+    if (!std::binary_search(changed_tris.begin(), changed_tris.end(), f.from_triangle)) kept.push_back(f);
+  for (const FarSample& f : samples_farther_than(surface, changed_tris, reference, options.tolerance, ho))
+    kept.push_back(f);
+  std::stable_sort(kept.begin(), kept.end(), [](const FarSample& x, const FarSample& y) { return x.distance > y.distance; });
+  to_reference = std::move(kept);
+  // Reference samples: the boxes of the changed triangles as they were, grown by the tolerance
+  // (rounded outwards to floats), in a box grid; the reference triangles whose box meets one.
+  auto old_point = [&](std::int32_t v) -> const Vec3& {
+    const auto it = std::lower_bound(changed.begin(), changed.end(), v);
+    return it != changed.end() && *it == v ? old_position[static_cast<std::size_t>(it - changed.begin())]
+                                           : surface.points[v];
+  };
+  auto float_box = [](Vec3 lo, Vec3 hi, double grow) {
+    detail::FloatBox b;
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = std::nextafter(static_cast<float>(lo[a] - grow), -std::numeric_limits<float>::infinity());
+      b.hi[a] = std::nextafter(static_cast<float>(hi[a] + grow), std::numeric_limits<float>::infinity());
+    }
+    return b;
+  };
+  auto triangle_box = [&](const Vec3& a, const Vec3& b, const Vec3& c, double grow) {
+    const simplify_detail::Box box = simplify_detail::tri_box(a, b, c);
+    return float_box(box.lo, box.hi, grow);
+  };
+  std::vector<detail::FloatBox> grown;
+  for (std::int32_t t : changed_tris) {
+    const Triangle& tr = surface.triangles[t];
+    grown.push_back(triangle_box(old_point(tr[0]), old_point(tr[1]), old_point(tr[2]), options.tolerance));
+  }
+  std::vector<std::uint8_t> candidate(reference.triangles.size(), 0);
+  for (const FarSample& f : to_surface) candidate[f.from_triangle] = 1;
+  if (!grown.empty()) {
+    const std::size_t n_grown = grown.size();
+    detail::BoxGrid grid(grown, options.threads);
+    const auto nt = static_cast<std::int64_t>(reference.triangles.size());
+    core::parallel_for_chunks(0, nt, 1 << 16, options.threads, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t) {
+        const Triangle& tr = reference.triangles[static_cast<std::size_t>(t)];
+        const detail::FloatBox box = triangle_box(reference.points[tr[0]], reference.points[tr[1]], reference.points[tr[2]], 0);
+        bool meets = false;
+        if (grid.usable()) {
+          grid.query_small(box, [&](std::int64_t) { meets = true; });
+          for (std::int64_t q = grid.positions() - grid.big_boxes(); q < grid.positions() && !meets; ++q)
+            meets = detail::boxes_overlap(box, grid.box_at(q));
+        } else {
+          for (std::size_t q = 0; q < n_grown && !meets; ++q) meets = detail::boxes_overlap(box, grown[q]);
+        }
+        if (meets) candidate[static_cast<std::size_t>(t)] = 1;
+      }
+    });
+  }
+  std::vector<std::int32_t> again;
+  for (std::size_t t = 0; t < candidate.size(); ++t)
+    if (candidate[t]) again.push_back(static_cast<std::int32_t>(t));
+  to_surface = samples_farther_than(reference, again, surface, options.tolerance, ho);
 }
 
 }  // namespace
@@ -106,8 +188,21 @@ StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const S
         }
       }
     }
-    for (std::int32_t v : restore) report.vertices_restored += back[v];
-    std::tie(to_surface, to_reference) = far_samples(&report.after_mm);
+    std::vector<std::int32_t> changed_vertices;
+    std::vector<Vec3> old_position;
+    for (std::size_t i = 0; i < restore.size(); ++i)
+      if (back[restore[i]]) {
+        changed_vertices.push_back(restore[i]);
+        old_position.push_back(moved[i]);
+      }
+    report.vertices_restored += static_cast<std::int64_t>(changed_vertices.size());
+    if (options.full_search_each_round) {
+      std::tie(to_surface, to_reference) = far_samples(&report.after_mm);
+    } else {
+      search_again(surface, reference, tris, changed_vertices, old_position, options, to_surface, to_reference);
+      report.after_mm = std::max(to_surface.empty() ? 0.0 : to_surface.front().distance,
+                                 to_reference.empty() ? 0.0 : to_reference.front().distance);
+    }
   }
   for (std::uint8_t r : refused) report.restores_refused += r;
   report.far_samples_after = static_cast<std::int64_t>(to_surface.size() + to_reference.size());

@@ -530,18 +530,25 @@ double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const Hausdorff
 
 }  // namespace
 
-std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const SurfaceMesh& to, double tolerance,
-                                            const HausdorffOptions& options) {
+namespace {
+
+// samples_farther_than over the triangles of `from` listed in `only`, or all of them when it is
+// null.
+std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<std::int32_t>* only,
+                                   const SurfaceMesh& to, double tolerance, const HausdorffOptions& options) {
   std::vector<FarSample> out;
-  if (from.triangles.empty() || !(tolerance >= 0)) return out;
+  const auto items = static_cast<std::int64_t>(only ? only->size() : from.triangles.size());
+  if (items == 0 || !(tolerance >= 0)) return out;
+  auto triangle_of = [&](std::int64_t i) { return only ? (*only)[static_cast<std::size_t>(i)] : static_cast<std::int32_t>(i); };
   DistanceGrid grid;
   if (!grid.build(to, options.threads)) {
-    for (std::size_t t = 0; t < from.triangles.size(); ++t)
-      out.push_back({from.points[from.triangles[t][0]], kInf, static_cast<std::int32_t>(t), -1});
+    for (std::int64_t i = 0; i < items; ++i) {
+      const std::int32_t t = triangle_of(i);
+      out.push_back({from.points[from.triangles[t][0]], kInf, t, -1});
+    }
     return out;
   }
   const double c2 = tolerance * tolerance;
-  const auto items = static_cast<std::int64_t>(from.triangles.size());
   const std::int64_t chunk = kChunk / 4;
   const std::int64_t chunks = (items + chunk - 1) / chunk;
   struct Scratch {
@@ -558,7 +565,8 @@ std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const Surfa
       std::vector<FarSample>& mine = found[static_cast<std::size_t>(ch)];
       const std::int64_t i_end = std::min(items, (ch + 1) * chunk);
       for (std::int64_t i = ch * chunk; i < i_end; ++i) {
-        const Triangle& tr = from.triangles[static_cast<std::size_t>(i)];
+        const std::int32_t t = triangle_of(i);
+        const Triangle& tr = from.triangles[static_cast<std::size_t>(t)];
         const Vec3 &a = from.points[tr[0]], &b = from.points[tr[1]], &c = from.points[tr[2]];
         if (covered_by_recent(grid, recent, a, b, c, c2)) continue;
         for (const Vec3& q : triangle_samples(a, b, c)) {
@@ -571,7 +579,7 @@ std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const Surfa
           std::int32_t nearest = -1;
           const double d2 = grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest);
           if (d2 <= c2) continue;  // any_within is exact; round-off only
-          mine.push_back({q, std::sqrt(d2), static_cast<std::int32_t>(i), nearest});
+          mine.push_back({q, std::sqrt(d2), t, nearest});
         }
       }
     }
@@ -579,6 +587,18 @@ std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const Surfa
   for (auto& f : found) out.insert(out.end(), f.begin(), f.end());
   std::stable_sort(out.begin(), out.end(), [](const FarSample& x, const FarSample& y) { return x.distance > y.distance; });
   return out;
+}
+
+}  // namespace
+
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const SurfaceMesh& to, double tolerance,
+                                            const HausdorffOptions& options) {
+  return far_samples(from, nullptr, to, tolerance, options);
+}
+
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const std::vector<std::int32_t>& only,
+                                            const SurfaceMesh& to, double tolerance, const HausdorffOptions& options) {
+  return far_samples(from, &only, to, tolerance, options);
 }
 
 HausdorffResult hausdorff_distance(const SurfaceMesh& a, const SurfaceMesh& b,

@@ -14,6 +14,9 @@ struct DeviationRestoreOptions {
   double tolerance = 0;  // mm, > 0
   int max_rounds = 4;
   int threads = 0;
+  // After a round, search both surfaces whole again, instead of only where the round changed
+  // them (the same far samples either way; for tests and measurements).
+  bool full_search_each_round = false;
 };
 
 struct DeviationRestoreReport {

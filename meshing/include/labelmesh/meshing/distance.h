@@ -42,5 +42,10 @@ struct FarSample {
 };
 std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const SurfaceMesh& to, double tolerance,
                                             const HausdorffOptions& options = {});
+// The same over the samples of the triangles of `from` listed in `only` (ascending ids): what the
+// call above lists for those triangles, in the same order.
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const std::vector<std::int32_t>& only,
+                                            const SurfaceMesh& to, double tolerance,
+                                            const HausdorffOptions& options = {});
 
 }  // namespace labelmesh::meshing
