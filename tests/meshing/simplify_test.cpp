@@ -569,6 +569,36 @@ TEST(Simplify, BlocksWithoutCloseSheetsSkipThePerCollapseSearch) {
   for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
 }
 
+// When no block had to search, the last run over the merged blocks goes without the search too
+// and is checked as a whole. On the thin shell at 35%, the blocks (which stop at 70%) pass their
+// checks but the last run's result crosses itself: it is run again with the search, and the
+// result is as free of crossings as in one piece. At 18% the last run's result passes: no
+// search ran anywhere (none refused a collapse), and the result is still free of crossings.
+TEST(Simplify, ThinShellsLastRunIsSearchedAgainWhereItsCheckFindsCrossings) {
+  const SurfaceMesh before = thin_shell();
+  for (const double ratio : {0.35, 0.18}) {
+    SCOPED_TRACE(ratio);
+    SimplifyOptions o = thin_shell_options();
+    o.target_ratio = ratio;
+    o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 4;
+    SurfaceMesh mesh = before;
+    auto r = simplify_surface(mesh, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_GE(r->blocks, 4);
+    EXPECT_EQ(r->blocks_searched_again, 0);
+    if (ratio > 0.3) {
+      EXPECT_EQ(r->last_run_searched_again, 1);
+      EXPECT_GT(r->rejected_intersection, 0);
+    } else {
+      EXPECT_EQ(r->last_run_searched_again, 0);
+      EXPECT_EQ(r->rejected_intersection, 0);
+    }
+    EXPECT_LE(mesh.triangles.size(), static_cast<std::size_t>(ratio * double(before.triangles.size())) + 1);
+    EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
+    for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
+  }
+}
+
 TEST(Simplify, EightLabelsMeetingInOnePointHard) {
   const SurfaceMesh before = extract(eight_octants(20), true);
   SimplifyOptions o;

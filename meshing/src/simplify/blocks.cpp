@@ -375,9 +375,33 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   o.target_ratio = 0;
   o.target_triangles = std::max<std::int64_t>(1, target);
   SimplifyReport last;
+  const ProgressCallback last_progress =
+      progress ? ProgressCallback([&](double f) { progress(0.8 + 0.2 * f); }) : ProgressCallback{};
   try {
-    Simplifier s(merged, o, &carry);
-    last = s.run(progress ? ProgressCallback([&](double f) { progress(0.8 + 0.2 * f); }) : ProgressCallback{});
+    if (o.check_self_intersections && optimistic && report.blocks_searched_again == 0) {
+      // No block had to search: the last run too goes without the per-collapse search, and its
+      // result is checked as a whole (the merged surface is free of crossings: each block's was,
+      // and blocks' new triangles cannot meet). A result that crosses itself is thrown away and
+      // the run repeated from its input with the search, as a block's would be.
+      const SurfaceMesh merged_in = merged;
+      const Carry carry_in = carry;
+      SimplifyOptions fast = o;
+      fast.check_self_intersections = false;
+      {
+        Simplifier s(merged, fast, &carry);
+        last = s.run(last_progress);
+      }
+      if (!find_self_intersections(merged, options.threads).empty()) {
+        merged = merged_in;
+        carry = carry_in;
+        Simplifier s(merged, o, &carry);
+        last = s.run(last_progress);
+        report.last_run_searched_again = 1;
+      }
+    } else {
+      Simplifier s(merged, o, &carry);
+      last = s.run(last_progress);
+    }
   } catch (const std::exception& e) {
     return InternalError(std::string("simplify_surface: ") + e.what());
   }

@@ -21,7 +21,9 @@
 // start, whether that pays: when either had to run again, the others search from the start.
 // Each block stops at its share of the target; one last run over the merged surface, with
 // every vertex's quadric carried over from its block (errors keep being measured against the
-// original planes), removes the seams' excess. The blocks run in parallel (core::parallel_for_chunks).
+// original planes), removes the seams' excess. When no block had to run again, the last run
+// too goes without the per-collapse search, is checked as a whole, and runs again from its
+// input with the search when the check finds a crossing (SimplifyReport::last_run_searched_again). The blocks run in parallel (core::parallel_for_chunks).
 #pragma once
 
 #include "labelmesh/core/status.h"

@@ -79,6 +79,9 @@ struct SimplifyReport {
   double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
   std::int64_t blocks = 1;             // slabs simplified on their own before the last run
   std::int64_t blocks_searched_again = 0;  // of which run again with the intersection search (see blocks.cpp)
+  // 1 when the last run over the merged blocks went without the per-collapse intersection search
+  // (as the blocks did), crossed, and was run again with it (see blocks.cpp).
+  std::int64_t last_run_searched_again = 0;
 };
 
 // Simplifies `mesh` in place. Guarantees, for a valid input (every region closed and consistently
