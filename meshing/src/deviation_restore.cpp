@@ -33,10 +33,11 @@ std::pair<Vec3, double> normal_of(const SurfaceMesh& m, const Triangle& t) {
 //   So only those that were far, and those within the tolerance of a changed triangle as it was,
 //   can have changed: the samples of the reference triangles whose box meets such a triangle's
 //   box grown by the tolerance.
-void search_again(const SurfaceMesh& surface, const SurfaceMesh& reference, const core::Csr& tris,
+void search_again(const SurfaceMesh& surface, const DistanceIndex& reference_index, const core::Csr& tris,
                   const std::vector<std::int32_t>& changed, const std::vector<Vec3>& old_position,
                   const DeviationRestoreOptions& options, std::vector<FarSample>& to_surface,
                   std::vector<FarSample>& to_reference) {
+  const SurfaceMesh& reference = reference_index.surface();
   HausdorffOptions ho;
   ho.threads = options.threads;
   std::vector<std::int32_t> changed_tris;
@@ -48,7 +49,7 @@ void search_again(const SurfaceMesh& surface, const SurfaceMesh& reference, cons
   std::vector<FarSample> kept;
   for (const FarSample& f : to_reference)
     if (!std::binary_search(changed_tris.begin(), changed_tris.end(), f.from_triangle)) kept.push_back(f);
-  for (const FarSample& f : samples_farther_than(surface, changed_tris, reference, options.tolerance, ho))
+  for (const FarSample& f : samples_farther_than(surface, changed_tris, reference_index, options.tolerance, ho))
     kept.push_back(f);
   std::stable_sort(kept.begin(), kept.end(), [](const FarSample& x, const FarSample& y) { return x.distance > y.distance; });
   to_reference = std::move(kept);
@@ -112,6 +113,16 @@ StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const S
   if (!(options.tolerance > 0)) return InvalidArgument("restore_far_moves: tolerance must be > 0");
   if (before.size() != surface.points.size())
     return InvalidArgument("restore_far_moves: one position per vertex is needed");
+  return restore_far_moves(surface, DistanceIndex(reference, options.threads), before, options);
+}
+
+StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const DistanceIndex& reference_index,
+                                                   const std::vector<Vec3>& before,
+                                                   const DeviationRestoreOptions& options) {
+  if (!(options.tolerance > 0)) return InvalidArgument("restore_far_moves: tolerance must be > 0");
+  if (before.size() != surface.points.size())
+    return InvalidArgument("restore_far_moves: one position per vertex is needed");
+  const SurfaceMesh& reference = reference_index.surface();
   DeviationRestoreReport report;
   HausdorffOptions ho;
   ho.threads = options.threads;
@@ -119,7 +130,7 @@ StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const S
   std::vector<std::uint8_t> refused(surface.points.size(), 0);
   auto far_samples = [&](double* largest) {
     std::vector<FarSample> a = samples_farther_than(reference, surface, options.tolerance, ho);
-    std::vector<FarSample> b = samples_farther_than(surface, reference, options.tolerance, ho);
+    std::vector<FarSample> b = samples_farther_than(surface, reference_index, options.tolerance, ho);
     *largest = std::max(a.empty() ? 0.0 : a.front().distance, b.empty() ? 0.0 : b.front().distance);
     return std::make_pair(std::move(a), std::move(b));
   };
@@ -199,7 +210,7 @@ StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const S
     if (options.full_search_each_round) {
       std::tie(to_surface, to_reference) = far_samples(&report.after_mm);
     } else {
-      search_again(surface, reference, tris, changed_vertices, old_position, options, to_surface, to_reference);
+      search_again(surface, reference_index, tris, changed_vertices, old_position, options, to_surface, to_reference);
       report.after_mm = std::max(to_surface.empty() ? 0.0 : to_surface.front().distance,
                                  to_reference.empty() ? 0.0 : to_reference.front().distance);
     }

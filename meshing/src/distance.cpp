@@ -390,9 +390,9 @@ bool covered_by_recent(const DistanceGrid& grid, const Recent& recent, const Vec
 
 // The largest distance (mm) and a sample of `from` where it is reached (*at; unchanged when there
 // is no sample).
-double one_sided(const SurfaceMesh& from, const SurfaceMesh& to, const HausdorffOptions& options, Vec3* at) {
-  DistanceGrid grid;
-  if (!grid.build(to, options.threads)) return from.triangles.empty() ? 0.0 : kInf;
+double one_sided(const SurfaceMesh& from, const DistanceGrid& grid, bool grid_ok, const HausdorffOptions& options,
+                 Vec3* at) {
+  if (!grid_ok) return from.triangles.empty() ? 0.0 : kInf;
   if (from.triangles.empty()) return 0.0;
   // Work items: triangles with sample_triangles (each stands for its corners, centroid and edge
   // mid-points), else the points the triangles use (only those are samples of the surface).
@@ -535,13 +535,13 @@ namespace {
 // samples_farther_than over the triangles of `from` listed in `only`, or all of them when it is
 // null.
 std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<std::int32_t>* only,
-                                   const SurfaceMesh& to, double tolerance, const HausdorffOptions& options) {
+                                   const DistanceGrid& grid, bool grid_ok, double tolerance,
+                                   const HausdorffOptions& options) {
   std::vector<FarSample> out;
   const auto items = static_cast<std::int64_t>(only ? only->size() : from.triangles.size());
   if (items == 0 || !(tolerance >= 0)) return out;
   auto triangle_of = [&](std::int64_t i) { return only ? (*only)[static_cast<std::size_t>(i)] : static_cast<std::int32_t>(i); };
-  DistanceGrid grid;
-  if (!grid.build(to, options.threads)) {
+  if (!grid_ok) {
     for (std::int64_t i = 0; i < items; ++i) {
       const std::int32_t t = triangle_of(i);
       out.push_back({from.points[from.triangles[t][0]], kInf, t, -1});
@@ -591,21 +591,53 @@ std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<st
 
 }  // namespace
 
+struct DistanceIndex::Impl {
+  DistanceGrid grid;
+  bool ok = false;  // false: the surface has no non-degenerate triangle
+};
+
+DistanceIndex::DistanceIndex(const SurfaceMesh& surface, int threads)
+    : surface_(&surface), impl_(std::make_unique<Impl>()) {
+  impl_->ok = impl_->grid.build(surface, threads);
+}
+
+DistanceIndex::~DistanceIndex() = default;
+
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const DistanceIndex& to, double tolerance,
+                                            const HausdorffOptions& options) {
+  return far_samples(from, nullptr, to.impl().grid, to.impl().ok, tolerance, options);
+}
+
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const std::vector<std::int32_t>& only,
+                                            const DistanceIndex& to, double tolerance, const HausdorffOptions& options) {
+  return far_samples(from, &only, to.impl().grid, to.impl().ok, tolerance, options);
+}
+
 std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const SurfaceMesh& to, double tolerance,
                                             const HausdorffOptions& options) {
-  return far_samples(from, nullptr, to, tolerance, options);
+  if (from.triangles.empty()) return {};
+  return samples_farther_than(from, DistanceIndex(to, options.threads), tolerance, options);
 }
 
 std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const std::vector<std::int32_t>& only,
                                             const SurfaceMesh& to, double tolerance, const HausdorffOptions& options) {
-  return far_samples(from, &only, to, tolerance, options);
+  if (only.empty()) return {};
+  return samples_farther_than(from, only, DistanceIndex(to, options.threads), tolerance, options);
+}
+
+double directed_hausdorff(const SurfaceMesh& from, const DistanceIndex& to, const HausdorffOptions& options,
+                          Vec3* at) {
+  Vec3 where{0, 0, 0};
+  const double d = one_sided(from, to.impl().grid, to.impl().ok, options, &where);
+  if (at) *at = where;
+  return d;
 }
 
 HausdorffResult hausdorff_distance(const SurfaceMesh& a, const SurfaceMesh& b,
                                    const HausdorffOptions& options) {
   HausdorffResult r;
-  r.a_to_b = one_sided(a, b, options, &r.a_to_b_at);
-  r.b_to_a = one_sided(b, a, options, &r.b_to_a_at);
+  r.a_to_b = directed_hausdorff(a, DistanceIndex(b, options.threads), options, &r.a_to_b_at);
+  r.b_to_a = directed_hausdorff(b, DistanceIndex(a, options.threads), options, &r.b_to_a_at);
   r.symmetric = std::max(r.a_to_b, r.b_to_a);
   return r;
 }

@@ -213,7 +213,7 @@ constexpr const char* kRawByConstruction =
 constexpr const char* kUnchangedSinceRepair =
     "not checked again: unchanged since the global check after smoothing but for repair, the junction zip, the edge flips and the relaxation, whose changes were re-checked locally";
 constexpr const char* kGuardedBySimplifier =
-    "not checked globally: every collapse (in the simplification's blocks: each block's result, as a whole), edge flip and "
+    "not checked globally: every collapse (in the simplification's blocks, and in its last run when no block needed the search: each run's result, as a whole), edge flip and "
     "relaxation move was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
 
@@ -528,6 +528,9 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   // when a later pass moves the surface. Its points and triangles only: the distances and the
   // restore read nothing else (the labels were 110 MB of the atlas phantom's 13.7 M triangles).
   std::optional<SurfaceMesh> smoothed_surface_copy;
+  // Its distance index, built by the first stage that measures against it (the restore) and
+  // reused by the Hausdorff figure, then freed (on the atlas phantom it indexes 25 M triangles).
+  std::optional<meshing::DistanceIndex> smoothed_index;
   if (options.simplify || options.patch_flips || options.patch_relaxation || options.open_wedge_deg > 0) {
     smoothed_surface_copy.emplace();
     smoothed_surface_copy->points = surface.points;
@@ -699,7 +702,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       dro.tolerance = options.restore_far_voxels * min_spacing;
       dro.threads = options.threads;
       auto restored = stages.run("restore", [&](auto) {
-        return meshing::restore_far_moves(surface, *smoothed_surface_copy, simplified_points, dro);
+        if (!smoothed_index) smoothed_index.emplace(*smoothed_surface_copy, options.threads);
+        return meshing::restore_far_moves(surface, *smoothed_index, simplified_points, dro);
       });
       if (!restored.ok()) return fail(restored.status());
       restore_json = {{"tolerance_mm", dro.tolerance},
@@ -855,7 +859,16 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       const auto h = stages.run("hausdorff", [&](auto) {
         meshing::HausdorffOptions ho;
         ho.threads = options.threads;
-        return meshing::hausdorff_distance(*smoothed_surface_copy, surface, ho);
+        // The final surface to the smoothed one with the index the restore built, freed before
+        // the other direction builds an index of the final surface (one index alive at a time).
+        meshing::HausdorffResult r;
+        if (!smoothed_index) smoothed_index.emplace(*smoothed_surface_copy, options.threads);
+        r.b_to_a = meshing::directed_hausdorff(surface, *smoothed_index, ho, &r.b_to_a_at);
+        smoothed_index.reset();
+        r.a_to_b = meshing::directed_hausdorff(*smoothed_surface_copy, meshing::DistanceIndex(surface, options.threads),
+                                               ho, &r.a_to_b_at);
+        r.symmetric = std::max(r.a_to_b, r.b_to_a);
+        return r;
       });
       hausdorff_json = {{"mm", h.symmetric},
                         {"voxels", h.symmetric / min_spacing},
@@ -935,7 +948,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     return Status::Ok();
   };
   if (Status st = finish_surface(); !st.ok()) return fail(st);
-  if (!options.tets) smoothed_surface_copy.reset();
+  if (!options.tets) {
+    smoothed_index.reset();
+    smoothed_surface_copy.reset();
+  }
 
   PipelineResult result;
   // 5. Tetrahedralisation.
@@ -966,6 +982,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       });
     }
     if (!tets.ok()) return fail(tets.status());
+    smoothed_index.reset();
     smoothed_surface_copy.reset();  // no fallback surface to measure any more
     result.tets = std::move(tets).value();
     json slivers = json::object();

@@ -242,5 +242,51 @@ TEST(Hausdorff, FarSamplesMatchBruteForceAndTheMaximumIsLocated) {
   EXPECT_NEAR(brute_distance(h.b_to_a_at, a), h.b_to_a, 1e-9);
 }
 
+
+// One index of a surface, built once, answers every query against it as the calls that build
+// their own do: far samples (all, and over chosen triangles) and the Hausdorff distance, after
+// the other surface changed between the queries (as the restore's rounds change theirs).
+TEST(Hausdorff, AnIndexBuiltOnceAnswersAsTheCallsThatBuildTheirOwn) {
+  const SurfaceMesh reference = testing::make_sphere({0, 0, 0}, 10, 4);
+  SurfaceMesh moving = testing::make_sphere({0, 0, 0}, 10, 2);
+  HausdorffOptions o;
+  o.threads = 2;
+  const DistanceIndex index(reference, 2);
+  EXPECT_EQ(&index.surface(), &reference);
+  auto same = [](const std::vector<FarSample>& x, const std::vector<FarSample>& y) {
+    if (x.size() != y.size()) return false;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (x[i].at != y[i].at || x[i].distance != y[i].distance || x[i].from_triangle != y[i].from_triangle ||
+          x[i].to_triangle != y[i].to_triangle)
+        return false;
+    return true;
+  };
+  std::vector<std::int32_t> some;
+  for (std::int32_t t = 0; t < static_cast<std::int32_t>(moving.triangles.size()); t += 3) some.push_back(t);
+  for (const double push : {0.6, 1.4}) {
+    SCOPED_TRACE(push);
+    Vec3& v = moving.points[moving.points.size() / 3];
+    const double len = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int i = 0; i < 3; ++i) v[i] *= (len + push) / len;
+    const std::vector<FarSample> built = samples_farther_than(moving, reference, 0.3, o);
+    ASSERT_FALSE(built.empty());
+    EXPECT_TRUE(same(samples_farther_than(moving, index, 0.3, o), built));
+    EXPECT_TRUE(same(samples_farther_than(moving, some, index, 0.3, o), samples_farther_than(moving, some, reference, 0.3, o)));
+    const HausdorffResult h = hausdorff_distance(reference, moving, o);
+    Vec3 at_to_reference{-1, -1, -1}, at_to_moving{-1, -1, -1};
+    EXPECT_EQ(directed_hausdorff(moving, index, o, &at_to_reference), h.b_to_a);
+    EXPECT_EQ(at_to_reference, h.b_to_a_at);
+    EXPECT_EQ(directed_hausdorff(reference, DistanceIndex(moving), o, &at_to_moving), h.a_to_b);
+    EXPECT_EQ(at_to_moving, h.a_to_b_at);
+    EXPECT_NEAR(h.b_to_a, brute_one_sided(moving, reference, true), 1e-9);
+  }
+  // An index of a surface without a proper triangle: everything is infinitely far from it.
+  const SurfaceMesh empty;
+  const DistanceIndex none(empty);
+  EXPECT_TRUE(std::isinf(directed_hausdorff(reference, none)));
+  EXPECT_EQ(directed_hausdorff(empty, none), 0.0);
+  EXPECT_TRUE(std::isinf(samples_farther_than(reference, none, 1.0).front().distance));
+}
+
 }  // namespace
 }  // namespace labelmesh::meshing

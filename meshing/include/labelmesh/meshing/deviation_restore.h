@@ -10,6 +10,8 @@
 
 namespace labelmesh::meshing {
 
+class DistanceIndex;  // labelmesh/meshing/distance.h
+
 struct DeviationRestoreOptions {
   double tolerance = 0;  // mm, > 0
   int max_rounds = 4;
@@ -36,6 +38,12 @@ struct DeviationRestoreReport {
 // predicates) or turn by more than 60 degrees stays where it was. Vertices that never moved are
 // never touched: what the simplification left is not changed here.
 StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const SurfaceMesh& reference,
+                                                   const std::vector<Vec3>& before,
+                                                   const DeviationRestoreOptions& options);
+
+// The same, measuring against an index of the reference (reference.surface()), which a caller
+// that measures against it again afterwards builds once (meshing/distance.h).
+StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const DistanceIndex& reference,
                                                    const std::vector<Vec3>& before,
                                                    const DeviationRestoreOptions& options);
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "labelmesh/core/types.h"
@@ -30,6 +31,35 @@ struct HausdorffResult {
 HausdorffResult hausdorff_distance(const SurfaceMesh& a, const SurfaceMesh& b,
                                    const HausdorffOptions& options = {});
 
+// A spatial index over the triangles of one surface, for measuring distances to it (the calls
+// below that take one). On a large surface, building it is a good part of a query's cost; a
+// caller that measures against the same surface several times builds it once (the pipeline:
+// the undo of far moves, round after round, and the Hausdorff figure, all against the smoothed
+// surface). It refers to `surface`, which must outlive it and stay unchanged. Built on `threads`
+// threads (0 = all); the index, and every result, is the same for any count.
+class DistanceIndex {
+ public:
+  explicit DistanceIndex(const SurfaceMesh& surface, int threads = 0);
+  ~DistanceIndex();
+  DistanceIndex(const DistanceIndex&) = delete;
+  DistanceIndex& operator=(const DistanceIndex&) = delete;
+  const SurfaceMesh& surface() const { return *surface_; }
+  struct Impl;
+  const Impl& impl() const { return *impl_; }
+
+ private:
+  const SurfaceMesh* surface_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One direction of hausdorff_distance: the largest distance (mm) from a sample of `from` to the
+// indexed surface (what hausdorff_distance(from, to.surface()) gives as a_to_b), and in *at such
+// a sample (a_to_b_at). A caller that holds an index of one surface measures that direction with
+// it, frees it, and measures the other direction with an index of the other surface, so that
+// only one index is alive at a time.
+double directed_hausdorff(const SurfaceMesh& from, const DistanceIndex& to, const HausdorffOptions& options = {},
+                          Vec3* at = nullptr);
+
 // The samples of `from` (as hausdorff_distance takes them with sample_triangles: vertices,
 // centroids and edge mid-points) farther than `tolerance` (mm) from the surface `to`, farthest
 // first (ties in triangle order; the same for any thread count). A sample shared by triangles
@@ -46,6 +76,13 @@ std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const Surfa
 // call above lists for those triangles, in the same order.
 std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const std::vector<std::int32_t>& only,
                                             const SurfaceMesh& to, double tolerance,
+                                            const HausdorffOptions& options = {});
+// The two calls above, measuring against an index of `to` (options.threads is used for the
+// queries only).
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const DistanceIndex& to, double tolerance,
+                                            const HausdorffOptions& options = {});
+std::vector<FarSample> samples_farther_than(const SurfaceMesh& from, const std::vector<std::int32_t>& only,
+                                            const DistanceIndex& to, double tolerance,
                                             const HausdorffOptions& options = {});
 
 }  // namespace labelmesh::meshing
