@@ -92,6 +92,20 @@ bool test_hook(const char* name) {
   return on;
 }
 
+// Whether TetGen runs in this process instead of a forked child (sanitizer builds; see
+// run_tetgen).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kTetgenInProcess = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kTetgenInProcess = true;
+#else
+constexpr bool kTetgenInProcess = false;
+#endif
+#else
+constexpr bool kTetgenInProcess = false;
+#endif
+
 // TetGen 1.5 (Debian's build keeps its asserts) aborts the whole process on some degenerate
 // inputs (e.g. "insphere_s: Assertion `oriB != 0.0' failed", seen on a real label image), which
 // would end a run without an error message or report. So the stages run in a forked child that
@@ -101,6 +115,24 @@ void run_tetgen(tetgenbehavior& b, tetgenio& in, tetgenio& out) {
   // Test hook (tests/tetra/tetrahedralize_test.cpp, tests/pipelines/fe_test.cpp): every child
   // dies as TetGen's failed asserts make it die (see test_hook).
   const bool test_abort = test_hook("LABELMESH_TEST_TETGEN_ABORTS");
+  if (kTetgenInProcess) {
+    // AddressSanitizer's allocator (GCC 12) takes no locks around fork: a child forked while
+    // another thread (a TBB worker finishing a task) held one of them waits for it for good.
+    // Seen in CI, in the sanitizer stage: TetrahedralizeVoxels.HollowShellCavityNotMeshed's
+    // child hung in tetgenmesh's destructor, in the allocator's size-class lock, until the
+    // test's timeout. So sanitizer builds run TetGen in this process (one run at a time: the
+    // parts are serial there, see tetrahedralize.cpp). A failed TetGen assert then ends the
+    // process; the test hook's abort is reported as a child killed by a signal would be.
+    if (test_abort) throw kTetgenAborted;
+    try {
+      run_stages(b, in, out);
+    } catch (int code) {
+      throw code == 0 ? 2 : code;
+    } catch (const std::bad_alloc&) {
+      throw 1;
+    }
+    return;
+  }
   int fds[2];
   if (::pipe(fds) != 0) throw 2;
   std::fflush(nullptr);

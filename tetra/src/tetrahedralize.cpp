@@ -577,7 +577,8 @@ StatusOr<TetMesh> tetrahedralize(const SurfaceMesh& surface, const Tetrahedraliz
   // Each part on its own, at the same time (TetGen runs in a child process per part). Under
   // AddressSanitizer one after another: its allocator is not fork-safe while other threads
   // allocate (a child forked then hangs in its first malloc; glibc's malloc locks its arenas
-  // around fork). The parts and the result do not depend on this.
+  // around fork), so TetGen runs in this process there (tetgen_driver.cpp), and its global
+  // state allows one run at a time. The parts and the result do not depend on this.
   int threads = options.threads;
 #if defined(__SANITIZE_ADDRESS__)
   threads = 1;
