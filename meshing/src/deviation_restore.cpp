@@ -105,23 +105,28 @@ void search_again(const SurfaceMesh& surface, const DistanceIndex& reference_ind
   to_surface = samples_farther_than(reference, again, surface, options.tolerance, ho);
 }
 
+Status check_arguments(const SurfaceMesh& surface, const std::vector<Vec3>& before,
+                       const DeviationRestoreOptions& options) {
+  if (!(options.tolerance > 0)) return InvalidArgument("restore_far_moves: tolerance must be > 0");
+  if (before.size() != surface.points.size())
+    return InvalidArgument("restore_far_moves: one position per vertex is needed");
+  return Status::Ok();
+}
+
 }  // namespace
 
 StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const SurfaceMesh& reference,
                                                    const std::vector<Vec3>& before,
                                                    const DeviationRestoreOptions& options) {
-  if (!(options.tolerance > 0)) return InvalidArgument("restore_far_moves: tolerance must be > 0");
-  if (before.size() != surface.points.size())
-    return InvalidArgument("restore_far_moves: one position per vertex is needed");
+  // Checked before the index is built, which is the costly part on a large reference.
+  if (Status st = check_arguments(surface, before, options); !st.ok()) return st;
   return restore_far_moves(surface, DistanceIndex(reference, options.threads), before, options);
 }
 
 StatusOr<DeviationRestoreReport> restore_far_moves(SurfaceMesh& surface, const DistanceIndex& reference_index,
                                                    const std::vector<Vec3>& before,
                                                    const DeviationRestoreOptions& options) {
-  if (!(options.tolerance > 0)) return InvalidArgument("restore_far_moves: tolerance must be > 0");
-  if (before.size() != surface.points.size())
-    return InvalidArgument("restore_far_moves: one position per vertex is needed");
+  if (Status st = check_arguments(surface, before, options); !st.ok()) return st;
   const SurfaceMesh& reference = reference_index.surface();
   DeviationRestoreReport report;
   HausdorffOptions ho;
