@@ -373,7 +373,8 @@ StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options
     return InvalidInput(path +
                         ": not an image format we can read (NIfTI, NRRD, MetaImage, DICOM), "
                         "or a corrupt header");
-  if (std::string(io->GetNameOfClass()) == "NiftiImageIO")
+  const bool nifti = std::string(io->GetNameOfClass()) == "NiftiImageIO";
+  if (nifti)
     if (auto h = detail::parse_nifti_header(header.data(), header.size(), /*require_magic=*/false))
       LABELMESH_RETURN_IF_ERROR(detail::check_nifti_finite(path, *h));
   io->SetFileName(path);
@@ -391,7 +392,7 @@ StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options
     region.SetSize(d, io->GetDimensions(d));
   }
   // NIfTI: the frame by our rule (nifti_header.cpp), not ITK's qform-first one.
-  if (std::string(io->GetNameOfClass()) == "NiftiImageIO" && n >= 3) {
+  if (nifti && n >= 3) {
     if (auto h = detail::parse_nifti_header(header.data(), header.size())) {
       LABELMESH_ASSIGN_OR_RETURN(auto frame, detail::choose_nifti_frame(path, *h, options.nifti_transform,
                                                                         raw.nifti));
@@ -408,6 +409,13 @@ StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options
   raw.components = io->GetNumberOfComponents();
   raw.component_type = io->GetComponentType();
   copy_dictionary(io->GetMetaDataDictionary(), raw);
+  // Refused before ITK reads the voxels, as to_label_image would refuse it after: ITK 5.2's
+  // NiftiImageIO reads a multi-component image with a scale (scl_slope) as float components and
+  // copies that many bytes out of the buffer of the stored ones (a heap overflow; found by
+  // fuzz_nifti on an RGB24 header). Only a .seg.nrrd's layers may be components.
+  if (raw.components > 1 && (nifti || !detail::has_segment_metadata(raw.dict)))
+    return InvalidInput(path + ": " + std::to_string(raw.components) +
+                        "-component pixels; a label image needs one component per voxel");
   io->SetIORegion(region);
   const std::size_t bytes = io->GetImageSizeInBytes();
   // A single file cannot hold more voxel bytes than deflate's largest ratio (1032:1) allows;

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -74,6 +76,29 @@ const FuzzCase kCases[] = {
     "\x03\x01\x02\x00\x01\x02\x03\x01\x00\x03\x01\x02\x03\x00\x02\x03\x01\x02\x00\x01\x02\x03"
     "\x01\x00\x03\x01\x02\x03\x00\x02\x03\x01",
          416),
+     StatusCode::kInvalidInput},
+    // An RGB24 image (big-endian, 1 voxel) with scl_slope -25443 and the magic "n+2" in a
+    // 348-byte header: ITK 5.2 took it for float components and copied 12 bytes out of a 4-byte
+    // buffer (a heap overflow in NiftiImageIO::Read; found by the CI fuzz run).
+    {"nifti-crash-2771e33d31d3", ".nii",
+     std::string(
+    "\x5c\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x03\x00\x04\x00\x04\x00\x04\x00\x01\x00\x01"
+    "\x00\x01\x00\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x02\x00\x08"
+    "\x00\x00\x00\x00\x00\x80\xbf\x00\x00\x00@\x00\x00\x00@\x00\x00\x00@\x00\x00\x80\x3f\x00"
+    "\x00\x80\x3f\x00\x00\x80\xaf\xaf\xaf\xaf\xaf\xaf\xaf\xaf\xaf\xaf\xaf\xaf\xc6\xc6\xc6\xc6"
+    "\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6"
+    "\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6"
+    "\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6"
+    "\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6"
+    "\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\xc6\x00\x00\x00\x00.mhd\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x03\x00\x04\x00\x04\x00"
+    "\x04\x00\x01\x00\x01\x00\x01\x00\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00"
+    "\x00\x00\x02\x00\x08\x00\x00\x00\x00\x00\x80\xbf\x00\x00\x00@\x00\x00\x00@\x00\x00\x00"
+    "@\x00\x00\x80\x3f\x00\x00\x80\x3f\x00\x00\x3f\x00\x00\x80\x3f\x00\x00\x80\xaf\xaf\xaf"
+    "\xaf\xaf\xaf\xaf\xaf\xaf\xaf\x00\x00@\x00\x00\x90\xc2\x00\x00\x00\x00\x00\xff\xff\xff"
+    "\xf7\x00\x00\x00\x00\x00\x00\x00n+2\x00\x00\x00\x00\x00\x00\x02\x03\x09\x02\x01",
+         358),
      StatusCode::kInvalidInput},
     {"metaimage-crash-ff30e54c75b4", ".mha",
      std::string(
@@ -188,6 +213,34 @@ TEST(FuzzRegression, NiftiWithACorruptSizeFieldAndANanSformGivesACleanError) {
   ASSERT_EQ(bytes.size(), 416u);
   bytes[3] = '\x01';
   expect_clean_error(".nii", bytes, StatusCode::kInvalidInput, "sform");
+}
+
+// A well-formed NIfTI-1 RGB24 image of 4x4x4 voxels, little-endian, scaled by `slope`.
+std::string rgb_nifti(float slope) {
+  std::string b(352 + 4 * 4 * 4 * 3, '\0');
+  const auto put16 = [&](std::size_t at, std::int16_t v) { std::memcpy(&b[at], &v, 2); };
+  const auto put32 = [&](std::size_t at, std::int32_t v) { std::memcpy(&b[at], &v, 4); };
+  const auto putf = [&](std::size_t at, float v) { std::memcpy(&b[at], &v, 4); };
+  put32(0, 348);
+  const std::int16_t dim[8] = {3, 4, 4, 4, 1, 1, 1, 1};
+  for (int d = 0; d < 8; ++d) put16(40 + 2 * d, dim[d]);
+  put16(70, 128);  // DT_RGB24
+  put16(72, 24);
+  for (int d = 0; d < 8; ++d) putf(76 + 4 * d, 1.0f);
+  putf(108, 352);  // vox_offset
+  putf(112, slope);
+  std::memcpy(&b[344], "n+1", 4);
+  for (std::size_t i = 352; i < b.size(); ++i) b[i] = static_cast<char>(i % 3);
+  return b;
+}
+
+// Whatever the scale, an RGB NIfTI is refused before ITK reads its voxels: with a scale ITK 5.2
+// reads them as float components out of a buffer of bytes (nifti-crash-2771e33d31d3 above).
+TEST(FuzzRegression, NiftiWithComponentsIsRefusedBeforeItsVoxelsAreRead) {
+  for (const float slope : {0.0f, 1.0f, 2.5f}) {
+    SCOPED_TRACE(slope);
+    expect_clean_error(".nii", rgb_nifti(slope), StatusCode::kInvalidInput, "3-component pixels");
+  }
 }
 
 // metaimage-crash-fe1c6f8b30ae and -b38bc54da469: an empty ElementDataFile, which ITK's MetaIO
