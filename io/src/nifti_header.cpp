@@ -118,7 +118,7 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
   double q[6];  // quatern_b, c, d, qoffset_x, y, z
   if (size >= 348 &&
       (require_magic ? std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0
-                     : size_field_is(348) || (odd_magic(344) && !size_field_is(540)))) {
+                     : size_field_is(348) || (odd_magic(344) && (!size_field_is(540) || size < 540)))) {
     if (!byte_order(348, 40, false)) return std::nullopt;
     h.version = 1;
     for (int d = 0; d < 8; ++d) {

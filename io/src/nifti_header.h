@@ -34,7 +34,9 @@ struct NiftiHeader {
 // With `require_magic` false it is as lenient as nifti_io: the layout by the size field (348:
 // NIfTI-1, 540: NIfTI-2) or else any "n+"/"ni" magic with a digit where either version keeps
 // it, and the byte order by dim[0], so that a header ITK reads in spite of an odd magic (e.g.
-// "n+2" in a 348-byte header) or a corrupt size field is parsed as ITK parses it.
+// "n+2" in a 348-byte header), a corrupt size field, or a size field of 540 in a stream too short
+// for a NIfTI-2 header (nifti_io then reads its first 348 bytes as NIfTI-1) is parsed as ITK
+// parses it.
 std::optional<NiftiHeader> parse_nifti_header(const unsigned char* bytes, std::size_t size,
                                               bool require_magic = true);
 
