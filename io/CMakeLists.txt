@@ -14,7 +14,9 @@ add_library(labelmesh_io ${LABELMESH_IO_SOURCES})
 add_library(labelmesh::io ALIAS labelmesh_io)
 target_include_directories(labelmesh_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                         PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(labelmesh_io PUBLIC labelmesh_core PRIVATE ${ITK_LIBRARIES} ZLIB::ZLIB PNG::PNG)
+# ITKniftiio: ITK's bundled nifti_io, for the header check before ITK reads a NIfTI file
+# (src/nifti_itk_check.cpp); a dependency of ITKIONIFTI that ITK_LIBRARIES does not list.
+target_link_libraries(labelmesh_io PUBLIC labelmesh_core PRIVATE ${ITK_LIBRARIES} ITKniftiio ZLIB::ZLIB PNG::PNG)
 
 # The io tests build their fixtures with ITK writers (every pixel type, a DICOM series) and zlib
 # (gzip-encoded .seg.nrrd). This interface target carries those dependencies to io_tests only;

@@ -10,8 +10,9 @@
 // qform_code > 0, else pixdim only. The user can force either with ReadOptions::nifti_transform.
 //
 // The header layouts are the NIfTI-1 (nifti1.h, 348 bytes) and NIfTI-2 (nifti2.h, 540 bytes)
-// standards; niftilib is not a Debian development package we could link, and ITK's bundled copy is
-// not part of its public API, so the dozen fields needed are decoded here by hand.
+// standards, decoded here by hand (the dozen fields needed, NIfTI-2 included, which ITK 5.2's
+// bundled NIfTI-1 nifti_io does not read). The check before ITK reads a file goes through that
+// bundled nifti_io instead (nifti_itk_check.cpp), so that it sees the header exactly as ITK will.
 // The quaternion -> matrix formula is nifti1_io.c's nifti_quatern_to_mat44. NIfTI is RAS; our
 // volumes are LPS like ITK's: x and y rows of the affine are negated.
 #include "nifti_header.h"
@@ -83,43 +84,17 @@ std::string matrix_text(const Affine& m) {
 
 }  // namespace
 
-std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_t size,
-                                              bool require_magic) {
+std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_t size) {
   NiftiHeader h;
-  const auto size_field_is = [&](std::int32_t n) {
-    return size >= 4 && (get<std::int32_t>(b, 0, false) == n || get<std::int32_t>(b, 0, true) == n);
-  };
-  // nifti_io's own leniency: any "n+"/"ni" magic with a version digit, and the byte order
-  // taken from dim[0] (1..7), falling back to the size field (its need_nhdr_swap).
-  const auto odd_magic = [&](std::size_t at) {
-    return size >= at + 3 && b[at] == 'n' && (b[at + 1] == '+' || b[at + 1] == 'i') &&
-           b[at + 2] >= '1' && b[at + 2] <= '9';
-  };
-  const auto swap_by_dim0 = [&](std::size_t at, bool wide, std::int32_t hdr, bool& swap) {
-    const auto d0 = [&](bool sw) {
-      return wide ? get<std::int64_t>(b, at, sw) : static_cast<std::int64_t>(get<std::int16_t>(b, at, sw));
-    };
-    if (d0(false) != 0) {
-      if (d0(false) >= 1 && d0(false) <= 7) return swap = false, true;
-      if (d0(true) >= 1 && d0(true) <= 7) return swap = true, true;
-      return false;
-    }
-    if (get<std::int32_t>(b, 0, false) == hdr) return swap = false, true;
-    if (get<std::int32_t>(b, 0, true) == hdr) return swap = true, true;
-    return false;
-  };
-  // The byte order: by the size field (strict), or as nifti_io finds it (lenient).
+  // The byte order by the size field.
   bool swap = false;
-  const auto byte_order = [&](std::int32_t hdr, std::size_t dim0_at, bool wide) {
-    if (!require_magic) return swap_by_dim0(dim0_at, wide, hdr, swap);
+  const auto byte_order = [&](std::int32_t hdr) {
     swap = get<std::int32_t>(b, 0, false) != hdr;
     return !swap || get<std::int32_t>(b, 0, true) == hdr;
   };
   double q[6];  // quatern_b, c, d, qoffset_x, y, z
-  if (size >= 348 &&
-      (require_magic ? std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0
-                     : size_field_is(348) || (odd_magic(344) && (!size_field_is(540) || size < 540)))) {
-    if (!byte_order(348, 40, false)) return std::nullopt;
+  if (size >= 348 && (std::memcmp(b + 344, "n+1", 4) == 0 || std::memcmp(b + 344, "ni1", 4) == 0)) {
+    if (!byte_order(348)) return std::nullopt;
     h.version = 1;
     for (int d = 0; d < 8; ++d) {
       h.dim[d] = get<std::int16_t>(b, 40 + 2 * d, swap);
@@ -132,10 +107,8 @@ std::optional<NiftiHeader> parse_nifti_header(const unsigned char* b, std::size_
     for (int i = 0; i < 6; ++i) q[i] = get<float>(b, 256 + 4 * i, swap);
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) h.sform[r * 4 + c] = get<float>(b, 280 + 16 * r + 4 * c, swap);
-  } else if (size >= 540 &&
-             (require_magic ? std::memcmp(b + 4, "n+2", 3) == 0 || std::memcmp(b + 4, "ni2", 3) == 0
-                            : size_field_is(540) || odd_magic(4))) {
-    if (!byte_order(540, 16, true)) return std::nullopt;
+  } else if (size >= 540 && (std::memcmp(b + 4, "n+2", 3) == 0 || std::memcmp(b + 4, "ni2", 3) == 0)) {
+    if (!byte_order(540)) return std::nullopt;
     h.version = 2;
     for (int d = 0; d < 8; ++d) {
       h.dim[d] = get<std::int64_t>(b, 16 + 8 * d, swap);

@@ -29,21 +29,21 @@ struct NiftiHeader {
   bool sform_finite = true;  // srow_x/y/z all finite
 };
 
-// Parses a NIfTI-1 ("n+1"/"ni1") or NIfTI-2 ("n+2"/"ni2") header of either byte order from its
-// first `size` bytes. nullopt when the bytes are no NIfTI header (wrong size field or magic).
-// With `require_magic` false it is as lenient as nifti_io: the layout by the size field (348:
-// NIfTI-1, 540: NIfTI-2) or else any "n+"/"ni" magic with a digit where either version keeps
-// it, and the byte order by dim[0], so that a header ITK reads in spite of an odd magic (e.g.
-// "n+2" in a 348-byte header), a corrupt size field, or a size field of 540 in a stream too short
-// for a NIfTI-2 header (nifti_io then reads its first 348 bytes as NIfTI-1) is parsed as ITK
-// parses it.
-std::optional<NiftiHeader> parse_nifti_header(const unsigned char* bytes, std::size_t size,
-                                              bool require_magic = true);
+// Parses a NIfTI-1 ("n+1"/"ni1") or NIfTI-2 ("n+2"/"ni2") header of either byte order (by its
+// size field) from its first `size` bytes. nullopt when the bytes are no NIfTI header (wrong size
+// field or magic). Used for the frame; the check before ITK reads a file is
+// check_nifti_as_itk_reads, on nifti_io's own reading of the header.
+std::optional<NiftiHeader> parse_nifti_header(const unsigned char* bytes, std::size_t size);
 
 // An error naming `path` when a transform the header declares (its code > 0), or the voxel sizes,
 // hold a NaN, an infinity or a magnitude over 1e18. Checked before ITK reads the header: ITK 5.2's NiftiImageIO aborts
 // the process (vnl_svd's assert_finite) on such a matrix; found by fuzz_nifti.
 Status check_nifti_finite(const std::string& path, const NiftiHeader& h);
+
+// check_nifti_finite on the header as ITK's bundled nifti_io reads it (the fields ITK will use,
+// whatever layout, byte order and magic nifti_io settles on); Ok when nifti_io cannot read it.
+// Called before ITK reads a NIfTI header (nifti_itk_check.cpp).
+Status check_nifti_as_itk_reads(const std::string& path);
 
 // The physical frame of the first three axes, in ITK's LPS frame.
 struct NiftiFrame {

@@ -374,9 +374,7 @@ StatusOr<RawImage> read_file(const std::string& path, const ReadOptions& options
                         ": not an image format we can read (NIfTI, NRRD, MetaImage, DICOM), "
                         "or a corrupt header");
   const bool nifti = std::string(io->GetNameOfClass()) == "NiftiImageIO";
-  if (nifti)
-    if (auto h = detail::parse_nifti_header(header.data(), header.size(), /*require_magic=*/false))
-      LABELMESH_RETURN_IF_ERROR(detail::check_nifti_finite(path, *h));
+  if (nifti) LABELMESH_RETURN_IF_ERROR(detail::check_nifti_as_itk_reads(path));
   io->SetFileName(path);
   io->ReadImageInformation();
   RawImage raw;
