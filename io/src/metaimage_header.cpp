@@ -18,6 +18,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -240,18 +241,78 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
   std::error_code ec;
   std::string data_path = path;
   std::uint64_t offset = 0;
-  if (data_file == "LOCAL") {
-    if (header.data_offset < 0) return result;
-    offset = static_cast<std::uint64_t>(header.data_offset);
-  } else if (data_file.find_first_of("% ") == std::string::npos && data_file != "LIST") {
-    const fs::path data = fs::path(path).parent_path() / data_file;
-    if (!fs::exists(data, ec))
-      return IoError(path + ": data file '" + data.string() + "' is missing");
+  // MetaIO's order: LOCAL (any of its three spellings), a LIST, a file pattern (a '%'), else one
+  // file name, spaces and all. The named files must exist and hold the voxels before a buffer is
+  // allocated for them: a header naming a missing file ("LOCset = 1 2 3", found by
+  // fuzz_metaimage) with a huge DimSize made read_label_image ask for 64 GiB first.
+  const auto data_at = [&](const std::string& name) { return fs::path(path).parent_path() / name; };
+  const auto regular = [&](const fs::path& data) -> Status {
+    if (!fs::exists(data, ec)) return IoError(path + ": data file '" + data.string() + "' is missing");
     if (!fs::is_regular_file(data, ec))
       return IoError(path + ": data file '" + data.string() + "' is not a regular file");
-    data_path = data.string();
-  } else {
+    return Status::Ok();
+  };
+  if (data_file == "LOCAL" || data_file == "Local" || data_file == "local") {
+    if (header.data_offset < 0) return result;
+    offset = static_cast<std::uint64_t>(header.data_offset);
+  } else if (data_file.rfind("LIST", 0) == 0 || data_file.find('%') != std::string::npos) {
+    // The files, in order: a pattern's (its format checked above: one %0Nd field, N < 100, words
+    // under 80 characters), or a LIST's, one name per line after the header, as many as the
+    // axes beyond the files' own ("LIST ND": N axes per file, NDims - 1 without it) hold.
+    std::vector<fs::path> files;
+    std::istringstream in(data_file);
+    std::string word;
+    in >> word;
+    if (word == "LIST") {
+      std::vector<std::uint64_t> dims;
+      {
+        std::istringstream is(keys["DimSize"]);
+        for (std::uint64_t d; is >> d;) dims.push_back(d);
+      }
+      std::size_t per_file = dims.empty() ? 0 : dims.size() - 1;
+      if (in >> word) per_file = std::stoul(word);  // "ND", 1 <= N <= NDims (checked above)
+      std::uint64_t count = 1;  // saturating: the names run out long before
+      for (std::size_t d = per_file; d < dims.size(); ++d)
+        count = dims[d] != 0 && count > std::numeric_limits<std::uint64_t>::max() / dims[d]
+                    ? std::numeric_limits<std::uint64_t>::max()
+                    : count * dims[d];
+      if (header.data_offset < 0)
+        return IoError(path + ": ElementDataFile LIST is not followed by the files' names");
+      std::ifstream names(path, std::ios::binary);
+      names.seekg(static_cast<std::streamoff>(header.data_offset));
+      for (std::string line; files.size() < count && std::getline(names, line);) {
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+        const auto start = line.find_first_not_of(" \t");
+        if (start != std::string::npos) files.push_back(data_at(line.substr(start)));
+      }
+      if (files.size() < count)
+        return IoError(path + ": ElementDataFile LIST names " + std::to_string(files.size()) + " files where DimSize needs " +
+                       std::to_string(count));
+    } else {
+      long long first = 0, last = 0, step = 1;
+      in >> first >> last;
+      if (!(in >> step)) step = 1;
+      for (long long i = first; i <= last; i += step) {
+        char name[256];
+        std::snprintf(name, sizeof name, word.c_str(), static_cast<int>(i));
+        files.push_back(data_at(name));
+      }
+    }
+    std::uint64_t total = 0;
+    for (const fs::path& data : files) {
+      LABELMESH_RETURN_IF_ERROR(regular(data));
+      total += static_cast<std::uint64_t>(fs::file_size(data, ec));
+    }
+    // Deflate's largest ratio is 1032:1.
+    if (is_compressed ? static_cast<double>(expected) > 1032.0 * static_cast<double>(total) + 65536.0
+                      : total < expected)
+      return IoError(path + ": the files its ElementDataFile names hold " + std::to_string(total) +
+                     " bytes, too few for " + std::to_string(expected) + " bytes of voxels");
     return result;
+  } else {
+    const fs::path data = data_at(data_file);
+    LABELMESH_RETURN_IF_ERROR(regular(data));
+    data_path = data.string();
   }
   const auto file_size = static_cast<std::uint64_t>(fs::file_size(data_path, ec));
   if (ec) return result;

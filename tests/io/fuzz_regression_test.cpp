@@ -363,6 +363,38 @@ TEST(FuzzRegression, MetaImageFilePatternsAreCheckedAndGoodOnesRead) {
   }
 }
 
+// The files a detached MetaImage header names must exist, and hold the voxels, before a buffer is
+// allocated for them (metaimage-crash-bea0b12c0ff6: ElementDataFile "LOCset = 1 2 3", a name with
+// spaces and no file, and DimSize 33333333333334 4 4, asked for 64 GiB first).
+TEST(FuzzRegression, MetaImageDataFilesAreFoundBeforeTheirVoxelsAreAllocated) {
+  const std::string head = "ObjectType = Image\nNDims = 3\nBinaryData = True\nElementType = MET_UCHAR\n";
+  expect_clean_error(".mhd", head + "DimSize = 33333333333334 4 4\nElementDataFile = LOCset = 1 2 3\n",
+                     StatusCode::kIoError, "is missing");
+  testing::TempDir dir;
+  for (int k = 1; k <= 3; ++k) testing::write_bytes(dir.file("s0" + std::to_string(k) + ".raw"), std::string(4, '\1'));
+  const std::string missing = dir.file("missing.mhd"), short_slices = dir.file("short.mhd"), spaced = dir.file("spaced.mhd");
+  testing::write_bytes(missing, head + "DimSize = 2 2 4\nElementDataFile = s%02d.raw 1 4 1\n");
+  testing::write_bytes(short_slices, head + "DimSize = 2 2 3000000\nElementDataFile = s%02d.raw 1 3 1\n");
+  testing::write_bytes(dir.file("a b.raw"), std::string(8, '\1'));
+  testing::write_bytes(spaced, head + "DimSize = 2 2 2\nElementDataFile = a b.raw\n");
+  const std::string list_missing = dir.file("list_missing.mhd"), list_short = dir.file("list_short.mhd");
+  testing::write_bytes(list_missing, head + "DimSize = 2 2 3\nElementDataFile = LIST\ns01.raw\n  s09.raw\ns03.raw\n");
+  testing::write_bytes(list_short, head + "DimSize = 40000 40000 40\nElementDataFile = LIST 2D\ns01.raw\ns02.raw\n");
+  for (const auto& [path, mention] : {std::pair{missing, "s04.raw' is missing"}, std::pair{short_slices, "too few"},
+                                      std::pair{list_missing, "s09.raw' is missing"},
+                                      std::pair{list_short, "names 2 files where DimSize needs 40"}}) {
+    SCOPED_TRACE(path);
+    auto img = read_label_image(path);
+    ASSERT_FALSE(img.ok());
+    EXPECT_EQ(img.status().code(), StatusCode::kIoError);
+    EXPECT_EQ(img.status().message().rfind(path + ": ", 0), 0u) << img.status().message();
+    EXPECT_NE(img.status().message().find(mention), std::string::npos) << img.status().message();
+  }
+  auto img = read_label_image(spaced);  // one file whose name has a space, as MetaIO reads it
+  ASSERT_TRUE(img.ok()) << img.status().message();
+  EXPECT_EQ(img->volume.at(1, 1, 1), 1);
+}
+
 TEST(FuzzRegression, FoundInputsGiveACleanError) {
   testing::TempDir dir;
   for (const auto& c : kCases) {
