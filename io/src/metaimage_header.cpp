@@ -260,16 +260,17 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     // under 80 characters), or a LIST's, one name per line after the header, as many as the
     // axes beyond the files' own ("LIST ND": N axes per file, NDims - 1 without it) hold.
     std::vector<fs::path> files;
+    std::vector<std::uint64_t> dims;
+    {
+      std::istringstream is(keys["DimSize"]);
+      for (std::uint64_t d; is >> d;) dims.push_back(d);
+    }
+    if (dims.empty()) return result;  // let ITK report it
     std::istringstream in(data_file);
     std::string word;
     in >> word;
     if (word == "LIST") {
-      std::vector<std::uint64_t> dims;
-      {
-        std::istringstream is(keys["DimSize"]);
-        for (std::uint64_t d; is >> d;) dims.push_back(d);
-      }
-      std::size_t per_file = dims.empty() ? 0 : dims.size() - 1;
+      std::size_t per_file = dims.size() - 1;
       if (in >> word) per_file = std::stoul(word);  // "ND", 1 <= N <= NDims (checked above)
       std::uint64_t count = 1;  // saturating: the names run out long before
       for (std::size_t d = per_file; d < dims.size(); ++d)
@@ -278,21 +279,25 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
                     : count * dims[d];
       if (header.data_offset < 0)
         return IoError(path + ": ElementDataFile LIST is not followed by the files' names");
+      // As MetaIO reads them: the next lines, trailing blanks and unprintables cut, a last line
+      // without its newline not read.
       std::ifstream names(path, std::ios::binary);
       names.seekg(static_cast<std::streamoff>(header.data_offset));
-      for (std::string line; files.size() < count && std::getline(names, line);) {
-        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-        const auto start = line.find_first_not_of(" \t");
-        if (start != std::string::npos) files.push_back(data_at(line.substr(start)));
+      for (std::string line; files.size() < count && std::getline(names, line) && !names.eof();) {
+        while (!line.empty() && (std::isspace(static_cast<unsigned char>(line.back())) ||
+                                 !std::isprint(static_cast<unsigned char>(line.back()))))
+          line.pop_back();
+        files.push_back(data_at(line));
       }
       if (files.size() < count)
         return IoError(path + ": ElementDataFile LIST names " + std::to_string(files.size()) + " files where DimSize needs " +
                        std::to_string(count));
     } else {
+      // FIRST LAST [STEP], at most as many files as the last axis has slices (MetaIO's cap).
       long long first = 0, last = 0, step = 1;
       in >> first >> last;
       if (!(in >> step)) step = 1;
-      for (long long i = first; i <= last; i += step) {
+      for (long long i = first; i <= last && files.size() < dims.back(); i += step) {
         char name[256];
         std::snprintf(name, sizeof name, word.c_str(), static_cast<int>(i));
         files.push_back(data_at(name));
@@ -311,6 +316,17 @@ StatusOr<MetaImageData> check_metaimage(const std::string& path) {
     return result;
   } else {
     const fs::path data = data_at(data_file);
+    if (!fs::exists(data, ec)) {
+      // MetaIO then tries NAME.gz and NAME.Z, read as compressed: bounded by deflate's ratio.
+      for (const char* ext : {".gz", ".Z"}) {
+        const fs::path packed = data_at(data_file + ext);
+        if (!fs::is_regular_file(packed, ec)) continue;
+        if (static_cast<double>(expected) > 1032.0 * static_cast<double>(fs::file_size(packed, ec)) + 65536.0)
+          return IoError(path + ": data file '" + packed.string() + "' is too small for " +
+                         std::to_string(expected) + " bytes of voxels");
+        return result;
+      }
+    }
     LABELMESH_RETURN_IF_ERROR(regular(data));
     data_path = data.string();
   }
