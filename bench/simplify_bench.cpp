@@ -1,7 +1,8 @@
 // Benchmarks of meshing::simplify_surface on the liver phantom's surface (core::extract_surface,
 // optionally core::smooth_surface), simplified to 10 %. Arguments: phantom size, smoothed (0/1),
-// self-intersection check (0/1). Size 320 gives a raw surface of about 2 million triangles.
-// Counters: input triangles, output triangles, and input triangles per second.
+// self-intersection check (0/1), the blocks' second pass (0/1; SimplifyOptions::second_pass).
+// Size 320 gives a raw surface of about 2 million triangles. Counters: input triangles, output
+// triangles, input triangles per second, and the symmetric Hausdorff distance to the input (mm).
 // BM_HausdorffLiver: meshing::hausdorff_distance between that surface and its 10 % simplification
 // (arguments: phantom size, threads; 0 = hardware concurrency).
 #include <benchmark/benchmark.h>
@@ -36,7 +37,9 @@ void BM_SimplifyLiver(benchmark::State& state) {
   labelmesh::meshing::SimplifyOptions options;
   options.target_ratio = 0.1;
   options.check_self_intersections = state.range(2) != 0;
+  options.second_pass = state.range(3) != 0;
   std::int64_t after = 0;
+  SurfaceMesh result;
   for (auto _ : state) {
     state.PauseTiming();
     SurfaceMesh mesh = input;
@@ -48,7 +51,11 @@ void BM_SimplifyLiver(benchmark::State& state) {
     }
     after = report->triangles_after;
     benchmark::DoNotOptimize(mesh.points.data());
+    state.PauseTiming();
+    result = std::move(mesh);
+    state.ResumeTiming();
   }
+  state.counters["hausdorff"] = labelmesh::meshing::hausdorff_distance(input, result).symmetric;
   const double n = static_cast<double>(input.triangles.size());
   state.counters["tris_in"] = n;
   state.counters["tris_out"] = static_cast<double>(after);
@@ -75,13 +82,14 @@ void BM_HausdorffLiver(benchmark::State& state) {
 }
 
 BENCHMARK(BM_SimplifyLiver)
-    ->ArgsProduct({{64, 128}, {0, 1}, {1}})
+    ->ArgsProduct({{64, 128}, {0, 1}, {1}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK(BM_SimplifyLiver)
-    ->Args({320, 0, 1})
-    ->Args({320, 1, 1})
-    ->Args({320, 0, 0})
+    ->Args({320, 0, 1, 1})
+    ->Args({320, 1, 1, 1})
+    ->Args({320, 1, 1, 0})
+    ->Args({320, 0, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 BENCHMARK(BM_HausdorffLiver)

@@ -588,6 +588,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"rejected_by_deviation", simplified->rejected_deviation},
         {"blocks", simplified->blocks},
         {"blocks_searched_again", simplified->blocks_searched_again},
+        {"blocks_second_pass", simplified->blocks_second_pass},
+        {"second_pass_searched_again", simplified->second_pass_searched_again},
         {"last_run_searched_again", simplified->last_run_searched_again},
         {"min_angle_deg", simplified->min_angle_deg_after},
         {"worst_volume_change_percent", worst},

@@ -549,8 +549,8 @@ TEST(Simplify, ThinShellInBlocksIsSearchedAgainWhereTheBlockCheckFindsCrossings)
 }
 
 // Where no sheets are close (the liver phantom's segments touch, with no gaps), the probe blocks
-// pass their check, so every block runs without the per-collapse search; the result is still
-// free of crossings.
+// pass their check, so every block, of both passes, and the last run go without the per-collapse
+// search; the result is still free of crossings.
 TEST(Simplify, BlocksWithoutCloseSheetsSkipThePerCollapseSearch) {
   const SurfaceMesh before = extract(core::make_liver_phantom(48), true);
   SimplifyOptions o;  // the pipeline's bounds, in voxels of 200 / 48 mm
@@ -559,43 +559,59 @@ TEST(Simplify, BlocksWithoutCloseSheetsSkipThePerCollapseSearch) {
   o.max_error = 0.5 * voxel;
   o.max_deviation = 0.35 * voxel;
   o.min_angle_deg = 20;
-  o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 6;
+  o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 8;
   SurfaceMesh mesh = before;
   auto r = simplify_surface(mesh, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_GE(r->blocks, 6);
+  EXPECT_GE(r->blocks, 8);
+  EXPECT_GE(r->blocks_second_pass, 2);
   EXPECT_EQ(r->blocks_searched_again, 0);
+  EXPECT_EQ(r->last_run_searched_again, 0);
+  EXPECT_EQ(r->rejected_intersection, 0);
   EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
   for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
 }
 
-// When no block had to search, the last run over the merged blocks goes without the search too
-// and is checked as a whole. On the thin shell at 35%, the blocks (which stop at 70%) pass their
-// checks but the last run's result crosses itself: it is run again with the search, and the
-// result is as free of crossings as in one piece. At 18% the last run's result passes: no
-// search ran anywhere (none refused a collapse), and the result is still free of crossings.
-TEST(Simplify, ThinShellsLastRunIsSearchedAgainWhereItsCheckFindsCrossings) {
+// When no block had to search, the runs after the first pass (the second pass' blocks, the last
+// run) go without the search too, and each is checked as a whole. On the thin shell at 35%, the
+// first pass' blocks (which stop at 70%) pass their checks:
+// - without the second pass, the last run's result crosses itself: it is run again with the
+//   search; at 18% it passes, and no search ran anywhere (none refused a collapse);
+// - with it, a second pass' block crosses itself and runs again with the search, and so does the
+//   last run from the start.
+// Every result is as free of crossings as in one piece.
+TEST(Simplify, ThinShellsLaterRunsAreSearchedAgainWhereTheirChecksFindCrossings) {
   const SurfaceMesh before = thin_shell();
-  for (const double ratio : {0.35, 0.18}) {
-    SCOPED_TRACE(ratio);
-    SimplifyOptions o = thin_shell_options();
-    o.target_ratio = ratio;
-    o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 4;
-    SurfaceMesh mesh = before;
-    auto r = simplify_surface(mesh, o);
-    ASSERT_TRUE(r.ok()) << r.status().message();
-    EXPECT_GE(r->blocks, 4);
-    EXPECT_EQ(r->blocks_searched_again, 0);
-    if (ratio > 0.3) {
-      EXPECT_EQ(r->last_run_searched_again, 1);
-      EXPECT_GT(r->rejected_intersection, 0);
-    } else {
-      EXPECT_EQ(r->last_run_searched_again, 0);
-      EXPECT_EQ(r->rejected_intersection, 0);
+  for (const bool second_pass : {false, true}) {
+    for (const double ratio : {0.35, 0.18}) {
+      if (second_pass && ratio < 0.3) continue;
+      SCOPED_TRACE(testing::Message() << "ratio " << ratio << ", second pass " << second_pass);
+      SimplifyOptions o = thin_shell_options();
+      o.target_ratio = ratio;
+      o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 4;
+      o.second_pass = second_pass;
+      SurfaceMesh mesh = before;
+      auto r = simplify_surface(mesh, o);
+      ASSERT_TRUE(r.ok()) << r.status().message();
+      EXPECT_GE(r->blocks, 4);
+      EXPECT_EQ(r->blocks_searched_again - r->second_pass_searched_again, 0);  // the first pass
+      if (second_pass) {
+        EXPECT_GE(r->blocks_second_pass, 2);
+        EXPECT_GE(r->second_pass_searched_again, 1);
+        EXPECT_EQ(r->last_run_searched_again, 0);
+        EXPECT_GT(r->rejected_intersection, 0);
+      } else if (ratio > 0.3) {
+        EXPECT_EQ(r->blocks_second_pass, 0);
+        EXPECT_EQ(r->last_run_searched_again, 1);
+        EXPECT_GT(r->rejected_intersection, 0);
+      } else {
+        EXPECT_EQ(r->last_run_searched_again, 0);
+        EXPECT_EQ(r->rejected_intersection, 0);
+      }
+      EXPECT_LE(mesh.triangles.size(), static_cast<std::size_t>(ratio * double(before.triangles.size())) + 1);
+      EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
+      for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
     }
-    EXPECT_LE(mesh.triangles.size(), static_cast<std::size_t>(ratio * double(before.triangles.size())) + 1);
-    EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
-    for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
   }
 }
 
@@ -703,6 +719,7 @@ TEST(SimplifyBlocks, LiverPhantomInSlabsKeepsEveryGuarantee) {
   auto rb = simplify_surface(blocked, o);
   ASSERT_TRUE(rb.ok()) << rb.status().message();
   EXPECT_GE(rb->blocks, 8);
+  EXPECT_GE(rb->blocks_second_pass, 2);  // the second pass, cut between the first's slabs, too
   const SurfaceMesh checked = simplify_and_check(before, o, tol);
   EXPECT_EQ(checked.triangles, blocked.triangles);
   // The target is met as in one piece (the last run sees the whole surface; a collapse removes up
@@ -746,6 +763,7 @@ TEST(SimplifyBlocks, SameResultForAnyThreadCount) {
     auto r = simplify_surface(m, o);
     ASSERT_TRUE(r.ok()) << r.status().message();
     EXPECT_GT(r->blocks, 1);
+    EXPECT_GE(r->blocks_second_pass, 2);
     out.push_back(std::move(m));
   }
   for (std::size_t i = 1; i < out.size(); ++i) {

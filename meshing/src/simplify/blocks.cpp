@@ -1,6 +1,8 @@
 // Block-wise simplification: the surface is cut into slabs along its longest axis, each slab is
-// simplified on its own (in parallel), and one last run over the merged surface finishes the
-// seams. See blocks.h for why the slabs cannot interfere.
+// simplified on its own (in parallel); a second pass of blocks, cut in the middle of the first
+// pass' slabs, simplifies the merged surface further where the first pass' seams now lie inside
+// a block; and one last run over the whole surface finishes. See blocks.h for why the slabs
+// cannot interfere.
 #include "blocks.h"
 
 #include <algorithm>
@@ -28,6 +30,9 @@ namespace {
 //   liver phantom 64, 9 slabs     -        1.51 mm  0.59 mm  0.47 mm  0.48 mm
 //   liver 320 (2.07 M), 9 slabs   10.5 s   11.8 s   12.3 s   15.3 s   24.4 s
 constexpr double kBlockSlack = 2.0;
+// The second pass keeps this share of the target (of the first pass' 2.0), and the last run
+// orders the rest over the whole surface. See blocks.h for the figures.
+constexpr double kSecondSlack = 1.25;
 
 struct BlockResult {
   SurfaceMesh mesh;  // simplified sub-mesh (local ids)
@@ -36,48 +41,64 @@ struct BlockResult {
   std::string error;
 };
 
-}  // namespace
+// One pass of blocks over `mesh`.
+struct PassInput {
+  const SurfaceMesh* mesh = nullptr;
+  // Per point of *mesh: quadrics, weights, the original points it stands for and their bound
+  // (the _in fields, as a run takes them); null for the first pass (fresh quadrics, every point
+  // its own original).
+  const Carry* carry = nullptr;
+  const std::vector<Vec3>* originals = nullptr;  // the surface before any block ran
+  int axis = 0;
+  std::vector<double> cuts;  // slab j = [cuts[j-1], cuts[j]), with -inf and +inf at the ends
+  double ratio = 1;          // the share of a block's own triangles it keeps
+  bool optimistic = false;   // blocks may first run without the per-collapse search
+  bool probe = false;        // two probe blocks decide that first
+  double progress_from = 0, progress_to = 1;
+};
 
-StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOptions& options,
-                                            const ProgressCallback& progress) {
+// The merged surface of a pass, compacted, with what the next run takes in `carry`.
+struct PassOutput {
+  SurfaceMesh merged;
+  Carry carry;
+  SimplifyReport report;  // collapses, rejections, blocks_searched_again; blocks = slabs
+};
+
+// Cuts along `axis` at quantiles of the triangle centroids, `blocks` slabs.
+std::vector<double> quantile_cuts(const SurfaceMesh& mesh, int axis, std::int64_t blocks) {
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  std::vector<double> c(static_cast<std::size_t>(nt)), cuts;
+  for (std::int64_t t = 0; t < nt; ++t) {
+    const Triangle& tr = mesh.triangles[t];
+    c[t] = (mesh.points[tr[0]][axis] + mesh.points[tr[1]][axis] + mesh.points[tr[2]][axis]) / 3.0;
+  }
+  for (std::int64_t j = 1; j < blocks; ++j) {
+    auto q = c.begin() + static_cast<std::ptrdiff_t>(j * nt / blocks);
+    std::nth_element(c.begin(), q, c.end());
+    cuts.push_back(*q);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  return cuts;
+}
+
+StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& options,
+                              const ProgressCallback& progress) {
+  const SurfaceMesh& mesh = *in.mesh;
+  const Carry* cin = in.carry;
+  const std::vector<double>& cuts = in.cuts;
+  const int axis = in.axis;
   const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
   const auto np = static_cast<std::int64_t>(mesh.points.size());
-  const std::int64_t blocks = (nt + options.block_triangles - 1) / options.block_triangles;
-
-  // The final target, as Simplifier::run computes it.
-  std::int64_t target = 0;
-  if (options.target_triangles > 0) target = options.target_triangles;
-  if (options.target_ratio > 0) {
-    const auto by_ratio = static_cast<std::int64_t>(std::floor(options.target_ratio * double(nt)));
-    target = options.target_triangles > 0 ? std::min(target, by_ratio) : by_ratio;
-  }
-
-  // Slabs along the longest axis, cut at quantiles of the triangle centroids.
-  Vec3 lo = mesh.points.empty() ? Vec3{0, 0, 0} : mesh.points[0], hi = lo;
-  for (const Vec3& p : mesh.points) {
-    for (int i = 0; i < 3; ++i) {
-      lo[i] = std::min(lo[i], p[i]);
-      hi[i] = std::max(hi[i], p[i]);
-    }
-  }
-  int axis = 0;
-  for (int i = 1; i < 3; ++i)
-    if (hi[i] - lo[i] > hi[axis] - lo[axis]) axis = i;
-  auto centroid = [&](const Triangle& t) {
-    return (mesh.points[t[0]][axis] + mesh.points[t[1]][axis] + mesh.points[t[2]][axis]) / 3.0;
+  const bool deviation = options.max_deviation > 0;
+  if (cin && (cin->quadrics_in.size() != static_cast<std::size_t>(np) ||
+              (deviation && cin->originals_offsets_in.size() != static_cast<std::size_t>(np) + 1)))
+    return InternalError("simplify_surface: a second pass of blocks without its carried quadrics");
+  // The original points a point stands for on input: its carried list, or itself.
+  const auto originals_in = [&](std::int32_t g) -> std::int64_t {
+    return cin ? cin->originals_offsets_in[g + 1] - cin->originals_offsets_in[g] : 1;
   };
-  std::vector<double> cuts;  // slab j = [cuts[j-1], cuts[j]), with -inf and +inf at the ends
-  {
-    std::vector<double> c(static_cast<std::size_t>(nt));
-    for (std::int64_t t = 0; t < nt; ++t) c[t] = centroid(mesh.triangles[t]);
-    for (std::int64_t j = 1; j < blocks; ++j) {
-      auto q = c.begin() + static_cast<std::ptrdiff_t>(j * nt / blocks);
-      std::nth_element(c.begin(), q, c.end());
-      cuts.push_back(*q);
-    }
-    std::sort(cuts.begin(), cuts.end());
-    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
-  }
+
   const auto slabs = static_cast<std::int64_t>(cuts.size()) + 1;
   auto slab_of = [&](double x) {
     return static_cast<std::int32_t>(std::upper_bound(cuts.begin(), cuts.end(), x) - cuts.begin());
@@ -133,11 +154,12 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   // run again, the surface has close sheets that collapses cross (organs a voxel or two apart,
   // specks), and the other blocks go straight to the search. Decided by the blocks' results
   // only, so the same for any thread count.
-  std::vector<std::int64_t> probes{slabs / 3, (2 * slabs) / 3};
+  std::vector<std::int64_t> probes;
+  if (in.probe) probes = {slabs / 3, (2 * slabs) / 3};
   probes.erase(std::unique(probes.begin(), probes.end()), probes.end());
   std::vector<std::uint8_t> is_probe(static_cast<std::size_t>(slabs), 0);
   for (std::int64_t j : probes) is_probe[static_cast<std::size_t>(j)] = 1;
-  bool optimistic = options.check_self_intersections;
+  bool optimistic = options.check_self_intersections && in.optimistic;
   auto run_block = [&](std::int64_t j) {
     BlockResult& out = results[static_cast<std::size_t>(j)];
     const double x0 = j == 0 ? -HUGE_VAL : cuts[j - 1];
@@ -166,6 +188,30 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     }
     for (const std::int32_t g : carry.point_ids) local[g] = -1;
     if (sub.triangles.empty()) return;
+    // A second pass' block takes each point's carried quadric and original points.
+    if (cin) {
+      const std::size_t n = carry.point_ids.size();
+      carry.quadrics_in.resize(n);
+      carry.weights_in.resize(n);
+      for (std::size_t v = 0; v < n; ++v) {
+        carry.quadrics_in[v] = cin->quadrics_in[carry.point_ids[v]];
+        carry.weights_in[v] = cin->weights_in[carry.point_ids[v]];
+      }
+      if (deviation) {
+        auto& off = carry.originals_offsets_in;
+        off.assign(n + 1, 0);
+        carry.deviation_in.resize(n);
+        for (std::size_t v = 0; v < n; ++v) {
+          const std::int32_t g = carry.point_ids[v];
+          off[v + 1] = off[v] + originals_in(g);
+          carry.deviation_in[v] = cin->deviation_in[g];
+        }
+        carry.originals_in.reserve(static_cast<std::size_t>(off.back()));
+        for (const std::int32_t g : carry.point_ids)
+          carry.originals_in.insert(carry.originals_in.end(), cin->originals_in.begin() + cin->originals_offsets_in[g],
+                                    cin->originals_in.begin() + cin->originals_offsets_in[g + 1]);
+      }
+    }
     // Pinned (frozen for this run): outside the slab, or next to a vertex outside it.
     sub.node_classes.resize(sub.points.size());
     for (std::size_t v = 0; v < sub.points.size(); ++v) {
@@ -191,14 +237,14 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
         ++own_frozen;
       }
     }
-    const double ratio = std::min(1.0, kBlockSlack * double(target) / double(std::max<std::int64_t>(1, nt)));
+    const double ratio = in.ratio;
     SimplifyOptions o = options;
     o.block_triangles = 0;
     o.target_ratio = 0;
     o.target_triangles = std::max<std::int64_t>(
         1, elsewhere + static_cast<std::int64_t>(std::floor(ratio * double(own) + (1 - ratio) * double(own_frozen))));
     carry.axis = axis;
-    carry.original_points = &mesh.points;
+    carry.original_points = in.originals;
     carry.slab_lo = x0;
     carry.slab_hi = x1;
     try {
@@ -233,7 +279,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     }
     if (progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);
-      progress(0.8 * double(++done) / double(slabs));
+      progress(in.progress_from + (in.progress_to - in.progress_from) * double(++done) / double(slabs));
     }
   };
   core::parallel_for_chunks(0, static_cast<std::int64_t>(probes.size()), 1, options.threads,
@@ -252,7 +298,8 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   // Merge. A slab's own points (and quadrics) come from its block; every other point is pinned
   // there and unchanged. A triangle is taken from the block whose slab holds its centroid: new
   // triangles have every corner in their slab, unchanged ones are in each block they reach into.
-  SurfaceMesh merged;
+  PassOutput result;
+  SurfaceMesh& merged = result.merged;
   merged.points = mesh.points;
   for (std::int64_t j = 0; j < slabs; ++j) {
     const BlockResult& r = results[static_cast<std::size_t>(j)];
@@ -261,9 +308,8 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
       if (slab[g] == j) merged.points[g] = r.mesh.points[v];
     }
   }
-  SimplifyReport report;
-  report.triangles_before = nt;
-  report.points_before = np;
+  SimplifyReport& report = result.report;
+  report.blocks = slabs;
   for (std::int64_t j = 0; j < slabs; ++j) {
     const BlockResult& r = results[static_cast<std::size_t>(j)];
     for (std::size_t t = 0; t < r.mesh.triangles.size(); ++t) {
@@ -282,14 +328,14 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     report.blocks_searched_again += r.report.blocks_searched_again;
     report.max_collapse_error = std::max(report.max_collapse_error, r.report.max_collapse_error);
   }
-  // The last run gets only the points the merged triangles use (about twice the target's share,
+  // The next run gets only the points the merged triangles use (about twice the target's share,
   // so a fifth of them at the default ratio), numbered in the same order, with their carried
   // quadrics. Its per-point arrays, the 80-byte quadrics above all, were sized for every original
   // point, and that run was the peak of the whole pipeline's memory. With this compaction (and
   // each slab's result freed once merged) the peak went 887 -> 573 MB on the half-size atlas
   // phantom (1 thread) and 4.15 -> 3.12 GB on the atlas phantom.
-  Carry carry;
-  carry.original_points = &mesh.points;  // unchanged until the end: the runs work on copies
+  Carry& carry = result.carry;
+  carry.original_points = in.originals;  // unchanged until the end: the runs work on copies
   {
     std::vector<std::int32_t> remap(static_cast<std::size_t>(np), -1);
     for (const Triangle& t : merged.triangles)
@@ -309,9 +355,8 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     carry.weights_in.resize(static_cast<std::size_t>(kept), 0.0);
     std::vector<std::uint8_t> have_quadric(static_cast<std::size_t>(kept), 0);
     // The deviation guard's original points: a slab's own points bring their lists; a point a
-    // block had pinned (another slab's) is at the head of its list there, and brings what that
-    // block attached to it behind it.
-    const bool deviation = options.max_deviation > 0;
+    // block had pinned (another slab's) starts its list there with the originals it came in
+    // with (itself, in the first pass), and brings what that block attached to it behind them.
     std::vector<std::int64_t> fill;
     if (deviation) {
       auto& off = carry.originals_offsets_in;
@@ -324,7 +369,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
           const std::int32_t to = remap[g];
           if (to < 0) continue;
           const std::int64_t n = c.originals_offsets_out[v + 1] - c.originals_offsets_out[v];
-          off[static_cast<std::size_t>(to) + 1] += slab[g] == j ? n : std::max<std::int64_t>(0, n - 1);
+          off[static_cast<std::size_t>(to) + 1] += slab[g] == j ? n : std::max<std::int64_t>(0, n - originals_in(g));
           carry.deviation_in[static_cast<std::size_t>(to)] =
               std::max(carry.deviation_in[static_cast<std::size_t>(to)], c.deviation_out[v]);
         }
@@ -341,7 +386,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
           const std::int32_t g = c.point_ids[v];
           const std::int32_t to = remap[g];
           if (to < 0) continue;
-          const std::int64_t b = c.originals_offsets_out[v] + (slab[g] == j ? 0 : 1);
+          const std::int64_t b = c.originals_offsets_out[v] + (slab[g] == j ? 0 : originals_in(g));
           for (std::int64_t i = b; i < c.originals_offsets_out[v + 1]; ++i)
             carry.originals_in[static_cast<std::size_t>(fill[static_cast<std::size_t>(to)]++)] =
                 c.originals_out[static_cast<std::size_t>(i)];
@@ -367,7 +412,100 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     merged.points = std::move(points);
     merged.node_classes = std::move(classes);
   }
-  results.clear();
+  return result;
+}
+
+void add_counts(SimplifyReport& to, const SimplifyReport& from) {
+  to.collapses += from.collapses;
+  to.rejected_topology += from.rejected_topology;
+  to.rejected_geometry += from.rejected_geometry;
+  to.rejected_intersection += from.rejected_intersection;
+  to.rejected_deviation += from.rejected_deviation;
+  to.blocks_searched_again += from.blocks_searched_again;
+  to.max_collapse_error = std::max(to.max_collapse_error, from.max_collapse_error);
+}
+
+}  // namespace
+
+StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOptions& options,
+                                            const ProgressCallback& progress) {
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  const auto np = static_cast<std::int64_t>(mesh.points.size());
+  const std::int64_t blocks = (nt + options.block_triangles - 1) / options.block_triangles;
+
+  // The final target, as Simplifier::run computes it.
+  std::int64_t target = 0;
+  if (options.target_triangles > 0) target = options.target_triangles;
+  if (options.target_ratio > 0) {
+    const auto by_ratio = static_cast<std::int64_t>(std::floor(options.target_ratio * double(nt)));
+    target = options.target_triangles > 0 ? std::min(target, by_ratio) : by_ratio;
+  }
+
+  // Slabs along the longest axis, cut at quantiles of the triangle centroids.
+  Vec3 lo = mesh.points.empty() ? Vec3{0, 0, 0} : mesh.points[0], hi = lo;
+  for (const Vec3& p : mesh.points) {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::min(lo[i], p[i]);
+      hi[i] = std::max(hi[i], p[i]);
+    }
+  }
+  int axis = 0;
+  for (int i = 1; i < 3; ++i)
+    if (hi[i] - lo[i] > hi[axis] - lo[axis]) axis = i;
+
+  PassInput first;
+  first.mesh = &mesh;
+  first.originals = &mesh.points;  // unchanged until the end: the runs work on copies
+  first.axis = axis;
+  first.cuts = quantile_cuts(mesh, axis, blocks);
+  first.ratio = std::min(1.0, kBlockSlack * double(target) / double(std::max<std::int64_t>(1, nt)));
+  first.optimistic = options.check_self_intersections;
+  first.probe = true;
+  first.progress_from = 0;
+  first.progress_to = 0.65;
+  auto pass = run_pass(first, options, progress);
+  if (!pass.ok()) return pass.status();
+  SimplifyReport report;
+  report.triangles_before = nt;
+  report.points_before = np;
+  report.blocks = pass->report.blocks;
+  add_counts(report, pass->report);
+  // The first pass searched nowhere: the later runs go without the search too (checked whole).
+  const bool optimistic = options.check_self_intersections && report.blocks_searched_again == 0;
+
+  // The second pass, where the merged surface still makes two blocks or more: its cuts lie in
+  // the middle of the first pass' slabs, so the first pass' seams (pinned there) are inside its
+  // blocks. Each block keeps kSecondSlack of its share; the last run orders the rest.
+  const auto merged_nt = static_cast<std::int64_t>(pass->merged.triangles.size());
+  const std::int64_t blocks2 = (merged_nt + options.block_triangles - 1) / options.block_triangles;
+  if (options.second_pass && blocks2 >= 2 && kSecondSlack * double(target) < double(merged_nt)) {
+    std::vector<double> cuts = quantile_cuts(pass->merged, axis, blocks2);
+    const std::vector<double>& c1 = first.cuts;
+    for (double& x : cuts) {
+      const auto k = std::upper_bound(c1.begin(), c1.end(), x) - c1.begin();
+      if (k > 0 && k < static_cast<std::ptrdiff_t>(c1.size())) x = (c1[k - 1] + c1[k]) / 2;
+    }
+    std::sort(cuts.begin(), cuts.end());
+    cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+    PassInput second;
+    second.mesh = &pass->merged;
+    second.carry = &pass->carry;
+    second.originals = &mesh.points;
+    second.axis = axis;
+    second.cuts = std::move(cuts);
+    second.ratio = std::min(1.0, kSecondSlack * double(target) / double(merged_nt));
+    second.optimistic = optimistic;
+    second.progress_from = 0.65;
+    second.progress_to = 0.8;
+    auto pass2 = run_pass(second, options, progress);
+    if (!pass2.ok()) return pass2.status();
+    add_counts(report, pass2->report);
+    report.blocks_second_pass = pass2->report.blocks;
+    report.second_pass_searched_again = pass2->report.blocks_searched_again;
+    pass = std::move(pass2);
+  }
+  SurfaceMesh merged = std::move(pass->merged);
+  Carry carry = std::move(pass->carry);
 
   // The seams: one run over the merged surface, measuring against the original planes.
   SimplifyOptions o = options;
@@ -405,16 +543,10 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   } catch (const std::exception& e) {
     return InternalError(std::string("simplify_surface: ") + e.what());
   }
-  report.collapses += last.collapses;
-  report.rejected_topology += last.rejected_topology;
-  report.rejected_geometry += last.rejected_geometry;
-  report.rejected_intersection += last.rejected_intersection;
-  report.rejected_deviation += last.rejected_deviation;
-  report.max_collapse_error = std::max(report.max_collapse_error, last.max_collapse_error);
+  add_counts(report, last);
   report.triangles_after = last.triangles_after;
   report.points_after = last.points_after;
   report.min_angle_deg_after = last.min_angle_deg_after;
-  report.blocks = slabs;
   mesh = std::move(merged);
   return report;
 }

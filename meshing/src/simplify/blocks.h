@@ -19,11 +19,23 @@
 // crossing it could make is between its own triangles); a result that crosses itself is thrown
 // away and the block runs again with the search. Two probe blocks decide, before the others
 // start, whether that pays: when either had to run again, the others search from the start.
-// Each block stops at its share of the target; one last run over the merged surface, with
-// every vertex's quadric carried over from its block (errors keep being measured against the
-// original planes), removes the seams' excess. When no block had to run again, the last run
-// too goes without the per-collapse search, is checked as a whole, and runs again from its
-// input with the search when the check finds a crossing (SimplifyReport::last_run_searched_again). The blocks run in parallel (core::parallel_for_chunks).
+// Each block of the first pass stops at twice its share of the target. A second pass of blocks
+// (SimplifyOptions::second_pass; when the merged surface still makes two blocks or more) cuts
+// the merged surface in the middle of the first pass' slabs, so that the first pass' seams,
+// pinned there, now lie inside a block; each of its blocks starts from the quadrics and
+// original points its vertices carry and stops at 1.25 times its share. One last run over the
+// merged surface, with every vertex's quadric carried over from its block (errors keep being
+// measured against the original planes), removes the rest in the order of its errors over the
+// whole surface. Until a block had to run again, every later run (the second pass' blocks, the
+// last run) too goes without the per-collapse search, is checked as a whole, and runs again
+// from its input with the search when the check finds a crossing
+// (SimplifyReport::second_pass_searched_again, last_run_searched_again). The blocks run in
+// parallel (core::parallel_for_chunks); the last run, on one thread, used to take 20 of the
+// atlas phantom's 49.5 s of simplification, at about three times a block's cost per collapse.
+// Atlas phantom (13.7 M -> 1.37 M triangles, 2 threads, one run each): 55 + 15 blocks, 49.5 ->
+// 41.4 s, Hausdorff distance to the smoothed surface 0.376 mm both; liver 320 smoothed (2.07 M,
+// bench/simplify_bench.cpp, median of 3): 9 + 2 blocks, 9.02 -> 8.46 s, Hausdorff to the input
+// 0.0169 mm both.
 #pragma once
 
 #include "labelmesh/core/status.h"

@@ -53,10 +53,14 @@ struct SimplifyOptions {
   bool check_self_intersections = true;
   // Surfaces of more triangles than this are simplified block by block: cut into slabs along the
   // longest axis, each simplified on its own in parallel with the vertices next to its cuts
-  // fixed, then one last run over the whole surface finishes the seams (meshing/src/simplify/
-  // blocks.h). Every guarantee below holds as in one piece, and the result does not depend on
+  // fixed, then a second pass of blocks cut between the first's and one last run over the whole
+  // surface finish the seams (meshing/src/simplify/blocks.h). Every guarantee below holds as in one piece, and the result does not depend on
   // the thread count. 0 = always in one piece.
   std::int64_t block_triangles = 250'000;
+  // With blocks: a second pass of blocks, cut in the middle of the first pass' slabs, before the
+  // last run (when the merged surface still makes two blocks). Off: the last run alone finishes
+  // the seams, as before the second pass existed (for comparison and tests).
+  bool second_pass = true;
   // Worker threads for the blocks; 0 = the current TBB arena's concurrency.
   int threads = 0;
   // Sizing mode (sizing.h). When sizing.enabled(), target_triangles and target_ratio are not
@@ -79,6 +83,8 @@ struct SimplifyReport {
   double max_collapse_error = 0;       // largest error (mm, as max_error) of a collapse made
   std::int64_t blocks = 1;             // slabs simplified on their own before the last run
   std::int64_t blocks_searched_again = 0;  // of which run again with the intersection search (see blocks.cpp)
+  std::int64_t blocks_second_pass = 0;     // blocks of the second pass, cut between the first's (0: none)
+  std::int64_t second_pass_searched_again = 0;  // of blocks_searched_again, the second pass' blocks
   // 1 when the last run over the merged blocks went without the per-collapse intersection search
   // (as the blocks did), crossed, and was run again with it (see blocks.cpp).
   std::int64_t last_run_searched_again = 0;
