@@ -15,6 +15,7 @@
 
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/validate.h"
+#include "../slabs.h"
 #include "simplifier.h"
 
 namespace labelmesh::meshing::simplify_detail {
@@ -64,24 +65,6 @@ struct PassOutput {
   SimplifyReport report;  // collapses, rejections, blocks_searched_again; blocks = slabs
 };
 
-// Cuts along `axis` at quantiles of the triangle centroids, `blocks` slabs.
-std::vector<double> quantile_cuts(const SurfaceMesh& mesh, int axis, std::int64_t blocks) {
-  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
-  std::vector<double> c(static_cast<std::size_t>(nt)), cuts;
-  for (std::int64_t t = 0; t < nt; ++t) {
-    const Triangle& tr = mesh.triangles[t];
-    c[t] = (mesh.points[tr[0]][axis] + mesh.points[tr[1]][axis] + mesh.points[tr[2]][axis]) / 3.0;
-  }
-  for (std::int64_t j = 1; j < blocks; ++j) {
-    auto q = c.begin() + static_cast<std::ptrdiff_t>(j * nt / blocks);
-    std::nth_element(c.begin(), q, c.end());
-    cuts.push_back(*q);
-  }
-  std::sort(cuts.begin(), cuts.end());
-  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
-  return cuts;
-}
-
 StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& options,
                               const ProgressCallback& progress) {
   const SurfaceMesh& mesh = *in.mesh;
@@ -99,49 +82,10 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
     return cin ? cin->originals_offsets_in[g + 1] - cin->originals_offsets_in[g] : 1;
   };
 
-  const auto slabs = static_cast<std::int64_t>(cuts.size()) + 1;
-  auto slab_of = [&](double x) {
-    return static_cast<std::int32_t>(std::upper_bound(cuts.begin(), cuts.end(), x) - cuts.begin());
-  };
-  std::vector<std::int32_t> slab(static_cast<std::size_t>(np));
-  for (std::int64_t v = 0; v < np; ++v) slab[v] = slab_of(mesh.points[v][axis]);
-  // A vertex of a triangle whose corners lie in different slabs is pinned in every block: it is
-  // next to another slab's vertex, which that block may move.
-  std::vector<std::uint8_t> crossing(static_cast<std::size_t>(np), 0);
-  for (const Triangle& t : mesh.triangles) {
-    if (slab[t[0]] != slab[t[1]] || slab[t[0]] != slab[t[2]]) {
-      for (std::int32_t v : t) crossing[v] = 1;
-    }
-  }
-
-  // Triangles by the slabs they reach into (closed ranges), in id order: a block reads its own
-  // list instead of scanning the whole surface.
-  std::vector<std::int64_t> bucket_begin(static_cast<std::size_t>(slabs) + 1, 0);
-  std::vector<std::int32_t> bucket;
-  {
-    auto range = [&](const Triangle& tr) {
-      double a = mesh.points[tr[0]][axis], b = a;
-      for (int c = 1; c < 3; ++c) {
-        a = std::min(a, mesh.points[tr[c]][axis]);
-        b = std::max(b, mesh.points[tr[c]][axis]);
-      }
-      // Slab j = [cuts[j-1], cuts[j]] (closed) overlaps [a, b] for j_lo <= j <= j_hi.
-      const auto j_lo = std::lower_bound(cuts.begin(), cuts.end(), a) - cuts.begin();
-      const auto j_hi = std::upper_bound(cuts.begin(), cuts.end(), b) - cuts.begin();
-      return std::pair<std::int64_t, std::int64_t>{j_lo, j_hi};
-    };
-    for (const Triangle& tr : mesh.triangles) {
-      const auto [j0, j1] = range(tr);
-      for (std::int64_t j = j0; j <= j1; ++j) ++bucket_begin[static_cast<std::size_t>(j) + 1];
-    }
-    for (std::int64_t j = 0; j < slabs; ++j) bucket_begin[j + 1] += bucket_begin[j];
-    bucket.resize(static_cast<std::size_t>(bucket_begin[slabs]));
-    std::vector<std::int64_t> fill(bucket_begin.begin(), bucket_begin.end() - 1);
-    for (std::int64_t t = 0; t < nt; ++t) {
-      const auto [j0, j1] = range(mesh.triangles[t]);
-      for (std::int64_t j = j0; j <= j1; ++j) bucket[fill[j]++] = static_cast<std::int32_t>(t);
-    }
-  }
+  const detail::Slabs sl = detail::make_slabs(mesh, axis, cuts);
+  const std::int64_t slabs = sl.count();
+  const std::vector<std::int32_t>& slab = sl.slab;
+  auto slab_of = [&](double x) { return sl.slab_of(x); };
   // Global -> block point ids, one array per worker, reset after each block (not allocated per
   // block: 55 slabs of a 6.8 M-point atlas surface would zero-fill 1.5 GB).
   tbb::enumerable_thread_specific<std::vector<std::int32_t>> local_ids;
@@ -170,23 +114,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
     if (local.size() != static_cast<std::size_t>(np)) local.assign(static_cast<std::size_t>(np), -1);
     SurfaceMesh& sub = out.mesh;
     Carry& carry = out.carry;
-    for (std::int64_t k = bucket_begin[j]; k < bucket_begin[j + 1]; ++k) {
-      const std::int32_t t = bucket[k];
-      const Triangle& tr = mesh.triangles[t];
-      Triangle lt;
-      for (int c = 0; c < 3; ++c) {
-        std::int32_t& id = local[tr[c]];
-        if (id < 0) {
-          id = static_cast<std::int32_t>(sub.points.size());
-          sub.points.push_back(mesh.points[tr[c]]);
-          carry.point_ids.push_back(tr[c]);
-        }
-        lt[c] = id;
-      }
-      sub.triangles.push_back(lt);
-      sub.labels.push_back(mesh.labels[t]);
-    }
-    for (const std::int32_t g : carry.point_ids) local[g] = -1;
+    detail::extract_block(mesh, sl, j, local, sub, carry.point_ids);
     if (sub.triangles.empty()) return;
     // A second pass' block takes each point's carried quadric and original points.
     if (cin) {
@@ -216,7 +144,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
     sub.node_classes.resize(sub.points.size());
     for (std::size_t v = 0; v < sub.points.size(); ++v) {
       const std::int32_t g = carry.point_ids[v];
-      const bool pinned = slab[g] != j || crossing[g];
+      const bool pinned = !sl.free_in(g, j);
       sub.node_classes[v] = pinned ? NodeClass::kFrozen
                                    : (mesh.node_classes.empty() ? NodeClass::kInterface : mesh.node_classes[g]);
     }
@@ -442,22 +370,13 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   }
 
   // Slabs along the longest axis, cut at quantiles of the triangle centroids.
-  Vec3 lo = mesh.points.empty() ? Vec3{0, 0, 0} : mesh.points[0], hi = lo;
-  for (const Vec3& p : mesh.points) {
-    for (int i = 0; i < 3; ++i) {
-      lo[i] = std::min(lo[i], p[i]);
-      hi[i] = std::max(hi[i], p[i]);
-    }
-  }
-  int axis = 0;
-  for (int i = 1; i < 3; ++i)
-    if (hi[i] - lo[i] > hi[axis] - lo[axis]) axis = i;
+  const int axis = detail::longest_axis(mesh);
 
   PassInput first;
   first.mesh = &mesh;
   first.originals = &mesh.points;  // unchanged until the end: the runs work on copies
   first.axis = axis;
-  first.cuts = quantile_cuts(mesh, axis, blocks);
+  first.cuts = detail::quantile_cuts(mesh, axis, blocks);
   first.ratio = std::min(1.0, kBlockSlack * double(target) / double(std::max<std::int64_t>(1, nt)));
   first.optimistic = options.check_self_intersections;
   first.probe = true;
@@ -479,7 +398,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   const auto merged_nt = static_cast<std::int64_t>(pass->merged.triangles.size());
   const std::int64_t blocks2 = (merged_nt + options.block_triangles - 1) / options.block_triangles;
   if (options.second_pass && blocks2 >= 2 && kSecondSlack * double(target) < double(merged_nt)) {
-    std::vector<double> cuts = quantile_cuts(pass->merged, axis, blocks2);
+    std::vector<double> cuts = detail::quantile_cuts(pass->merged, axis, blocks2);
     const std::vector<double>& c1 = first.cuts;
     for (double& x : cuts) {
       const auto k = std::upper_bound(c1.begin(), c1.end(), x) - c1.begin();
