@@ -11,6 +11,7 @@
 
 #include "labelmesh/meshing/validate.h"
 #include "patch_geometry.h"
+#include "slabs.h"
 
 namespace labelmesh::meshing {
 namespace {
@@ -32,18 +33,26 @@ struct Flip {
   double volume;
 };
 
+double surface_min_angle_deg(const SurfaceMesh& m) {
+  double best = kPi;
+  for (const Triangle& t : m.triangles) best = std::min(best, min_angle(m, t));
+  return m.triangles.empty() ? 0 : best * 180 / kPi;
+}
+
 class Flipper {
  public:
-  Flipper(SurfaceMesh& mesh, const PatchFlipOptions& o)
-      : m_(mesh), o_(o), stars_(mesh), guard_(mesh, stars_, o.min_wedge_deg * kPi / 180),
+  // `seeds`: when given, round 0 considers only these triangles (not every one).
+  Flipper(SurfaceMesh& mesh, const PatchFlipOptions& o, std::vector<std::uint8_t> seeds = {})
+      : m_(mesh), o_(o), seeds_(std::move(seeds)), stars_(mesh), guard_(mesh, stars_, o.min_wedge_deg * kPi / 180),
         cos_fold_(std::cos(o.max_fold_deg * kPi / 180)), gain_(o.min_gain_deg * kPi / 180) {}
 
   PatchFlipReport run() {
     PatchFlipReport report;
-    report.min_angle_deg_before = surface_min_angle_deg();
+    report.min_angle_deg_before = surface_min_angle_deg(m_);
     const auto n = static_cast<std::int32_t>(m_.triangles.size());
     std::vector<std::uint8_t> touched(m_.triangles.size(), 0);
-    std::vector<std::uint8_t> active(m_.triangles.size(), 1);  // round 0: every triangle
+    std::vector<std::uint8_t> active = seeds_;  // round 0: every triangle, or the seeds
+    if (active.size() != m_.triangles.size()) active.assign(m_.triangles.size(), 1);
     for (int round = 0; round < o_.max_rounds; ++round) {
       // Worst triangles first; a triangle is in at most one flip per round (so each flip can be
       // undone on its own). After the first round only triangles next to a flip can change.
@@ -78,7 +87,7 @@ class Flipper {
           for (std::int32_t t : scratch_) active[t] = 1;
         }
     }
-    report.min_angle_deg_after = surface_min_angle_deg();
+    report.min_angle_deg_after = surface_min_angle_deg(m_);
     return report;
   }
 
@@ -89,11 +98,6 @@ class Flipper {
     return !m_.node_classes.empty() && m_.node_classes[v] == NodeClass::kFrozen;
   }
 
-  double surface_min_angle_deg() const {
-    double best = kPi;
-    for (const Triangle& t : m_.triangles) best = std::min(best, min_angle(m_, t));
-    return m_.triangles.empty() ? 0 : best * 180 / kPi;
-  }
 
   void edge_fan(std::int32_t a, std::int32_t b, std::vector<std::int32_t>& out) { guard_.edge_triangles(a, b, out); }
   int wedge_state(std::int32_t a, std::int32_t b) { return guard_.state(a, b); }
@@ -195,12 +199,61 @@ class Flipper {
 
   SurfaceMesh& m_;
   const PatchFlipOptions& o_;
+  std::vector<std::uint8_t> seeds_;
   detail::LiveStars stars_;
   detail::WedgeGuard guard_;
   double cos_fold_, gain_;
   std::set<std::pair<std::int32_t, std::int32_t>> refused_;
   std::vector<std::int32_t> scratch_, scratch2_, fan_ids_;
 };
+
+// In slabs (slabs.h), in parallel: each block flips the edges whose four vertices are free in
+// its slab (a flip touching a frozen vertex is refused), so every triangle it changes has all its
+// corners in the slab, cannot meet another block's, and is no other block's to change; every
+// fan the wedge guard reads and every triangle a new one could cross lie in the block. Then one
+// run over the whole surface starts from the triangles with a pinned corner. The cut depends on
+// the surface only, so the result does not depend on the thread count.
+PatchFlipReport flip_in_blocks(SurfaceMesh& mesh, const PatchFlipOptions& options) {
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  const int axis = detail::longest_axis(mesh);
+  const detail::Slabs sl = detail::make_slabs(
+      mesh, axis, detail::quantile_cuts(mesh, axis, (nt + options.block_triangles - 1) / options.block_triangles));
+  PatchFlipReport report;
+  std::vector<PatchFlipReport> reports(static_cast<std::size_t>(sl.count()));
+  PatchFlipOptions o = options;
+  o.block_triangles = 0;
+  o.threads = 1;
+  std::vector<Triangle> flipped = mesh.triangles;  // apart from the mesh, which blocks still read
+  detail::for_each_block(mesh, sl, options.threads, [&](std::int64_t j, SurfaceMesh& sub, const std::vector<std::int32_t>& ids) {
+    reports[static_cast<std::size_t>(j)] = Flipper(sub, o).run();
+    // The block's triangles are its bucket's, in order; the ones with every corner free here are
+    // this block's alone.
+    for (std::int64_t k = 0; k < static_cast<std::int64_t>(sub.triangles.size()); ++k) {
+      const std::int32_t t = sl.bucket[static_cast<std::size_t>(sl.bucket_begin[j] + k)];
+      const Triangle& before = mesh.triangles[t];
+      if (!(sl.free_in(before[0], j) && sl.free_in(before[1], j) && sl.free_in(before[2], j))) continue;
+      for (int c = 0; c < 3; ++c) flipped[t][c] = ids[sub.triangles[k][c]];
+    }
+  });
+  mesh.triangles = std::move(flipped);
+  for (const PatchFlipReport& r : reports) {
+    report.flips += r.flips;
+    report.flips_undone += r.flips_undone;
+    report.rounds = std::max(report.rounds, r.rounds);
+    report.volume_moved_mm3 += r.volume_moved_mm3;
+  }
+  // The seams: the triangles with a pinned corner, and from them whatever their flips change.
+  std::vector<std::uint8_t> seeds(mesh.triangles.size(), 0);
+  for (std::size_t t = 0; t < seeds.size(); ++t)
+    for (std::int32_t v : mesh.triangles[t]) seeds[t] |= sl.crossing[v];
+  const PatchFlipReport seams = Flipper(mesh, options, std::move(seeds)).run();
+  report.flips += seams.flips;
+  report.flips_undone += seams.flips_undone;
+  report.rounds = std::max(report.rounds, seams.rounds);
+  report.volume_moved_mm3 += seams.volume_moved_mm3;
+  report.min_angle_deg_after = seams.min_angle_deg_after;
+  return report;
+}
 
 }  // namespace
 
@@ -211,6 +264,12 @@ StatusOr<PatchFlipReport> flip_patch_edges(SurfaceMesh& mesh, const PatchFlipOpt
   for (const Triangle& t : mesh.triangles)
     for (std::int32_t v : t)
       if (v < 0 || v >= n) return InvalidArgument("flip_patch_edges: a triangle references a missing vertex");
+  if (options.block_triangles > 0 && static_cast<std::int64_t>(mesh.triangles.size()) > options.block_triangles) {
+    const double before = surface_min_angle_deg(mesh);
+    PatchFlipReport report = flip_in_blocks(mesh, options);
+    report.min_angle_deg_before = before;
+    return report;
+  }
   return Flipper(mesh, options).run();
 }
 

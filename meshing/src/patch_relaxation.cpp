@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "move_undo.h"
 #include "patch_geometry.h"
+#include "slabs.h"
 #include "triangle_distance.h"
 
 namespace labelmesh::meshing {
@@ -17,16 +19,33 @@ using simplify_detail::dot;
 using simplify_detail::kPi;
 using simplify_detail::sub;
 
+double surface_min_angle_deg(const SurfaceMesh& m) {
+  double best = kPi;
+  for (const Triangle& t : m.triangles) best = std::min(best, detail::min_angle(m, t));
+  return m.triangles.empty() ? 0 : best * 180 / kPi;
+}
+
 class Relaxer {
  public:
-  Relaxer(SurfaceMesh& mesh, const PatchRelaxOptions& o)
-      : m_(mesh), o_(o), stars_(mesh), guard_(mesh, stars_, o.min_wedge_deg * kPi / 180),
-        reference_(mesh.points), cos_turn_(std::cos(o.max_normal_turn_deg * kPi / 180)),
+  // `seeds`: when given, round 0 considers only these vertices (not every one). `reference`: the
+  // surface as it was when the pass began (moves are projected back onto it), when that is not
+  // the mesh as it is now.
+  Relaxer(SurfaceMesh& mesh, const PatchRelaxOptions& o, std::vector<std::uint8_t> seeds = {},
+          const std::vector<Vec3>* reference = nullptr)
+      : m_(mesh), o_(o), seeds_(std::move(seeds)), stars_(mesh), guard_(mesh, stars_, o.min_wedge_deg * kPi / 180),
+        reference_(reference ? *reference : mesh.points), cos_turn_(std::cos(o.max_normal_turn_deg * kPi / 180)),
         cos_fold_(std::cos(o.max_star_fold_deg * kPi / 180)), gain_(o.min_gain_deg * kPi / 180) {}
+
+  // A block's slab along `axis`, [lo, hi): no vertex is moved outside it (relax_in_blocks).
+  void keep_in_slab(int axis, double lo, double hi) {
+    slab_axis_ = axis;
+    slab_lo_ = lo;
+    slab_hi_ = hi;
+  }
 
   PatchRelaxReport run() {
     PatchRelaxReport report;
-    report.min_angle_deg_before = surface_min_angle_deg();
+    report.min_angle_deg_before = surface_min_angle_deg(m_);
     const auto n = static_cast<std::int32_t>(m_.points.size());
     std::vector<std::uint8_t> eligible(m_.points.size(), 0), blocked(m_.points.size(), 0);
     std::vector<std::uint8_t> locked(m_.points.size(), 0);
@@ -35,7 +54,8 @@ class Relaxer {
       eligible[v] = detail::is_patch_interior(m_, stars_, v, star_);
       if (!eligible[v] && o_.relax_curves) eligible[v] = curve_neighbours(v, curve_[v]);
     }
-    std::vector<std::uint8_t> active(m_.points.size(), 1);  // round 0: every vertex
+    std::vector<std::uint8_t> active = seeds_;  // round 0: every vertex, or the seeds
+    if (active.size() != m_.points.size()) active.assign(m_.points.size(), 1);
     for (int round = 0; round < o_.max_rounds; ++round) {
       // After the first round only the vertices next to a move can gain.
       std::vector<std::pair<double, std::int32_t>> order;
@@ -72,7 +92,7 @@ class Relaxer {
       const Vec3 d = sub(m_.points[v], reference_[v]);
       report.max_move_mm = std::max(report.max_move_mm, std::sqrt(dot(d, d)));
     }
-    report.min_angle_deg_after = surface_min_angle_deg();
+    report.min_angle_deg_after = surface_min_angle_deg(m_);
     return report;
   }
 
@@ -81,11 +101,6 @@ class Relaxer {
   // Star triangles with a smaller angle are left out of the fold test.
   static constexpr double kFoldShape = 20.0 * kPi / 180;
 
-  double surface_min_angle_deg() const {
-    double best = kPi;
-    for (const Triangle& t : m_.triangles) best = std::min(best, detail::min_angle(m_, t));
-    return m_.triangles.empty() ? 0 : best * 180 / kPi;
-  }
 
   // One acos per star: the smallest angle has the largest cosine.
   double star_min_angle(const std::vector<std::int32_t>& star) const {
@@ -166,10 +181,15 @@ class Relaxer {
     states_.clear();
     for (const auto& [a, b] : sides_) states_.push_back(guard_.state(a, b));
     const double before = star_min_angle(star);
+    if (!in_slab(projected)) return false;
     m_.points[v] = projected;
     const bool ok = star_min_angle(star) > before + gain_ && star_passes_guards(star);
     if (!ok) m_.points[v] = p;
     return ok;
+  }
+
+  bool in_slab(const Vec3& p) const {
+    return slab_axis_ < 0 || (p[slab_axis_] >= slab_lo_ && p[slab_axis_] < slab_hi_);
   }
 
   static Vec3 closest_on_segment(const Vec3& x, const Vec3& a, const Vec3& b) {
@@ -248,7 +268,7 @@ class Relaxer {
         const Vec3 target{p[0] + fraction * step[0], p[1] + fraction * step[1], p[2] + fraction * step[2]};
         m_.points[v] = project_onto_reference(target, star);
         const double angle = star_min_angle(star);
-        if (angle > before + gain_) candidates_.push_back({angle, m_.points[v]});
+        if (angle > before + gain_ && in_slab(m_.points[v])) candidates_.push_back({angle, m_.points[v]});
       }
     }
     m_.points[v] = p;
@@ -299,6 +319,9 @@ class Relaxer {
 
   SurfaceMesh& m_;
   const PatchRelaxOptions& o_;
+  std::vector<std::uint8_t> seeds_;
+  int slab_axis_ = -1;
+  double slab_lo_ = 0, slab_hi_ = 0;
   detail::LiveStars stars_;
   detail::WedgeGuard guard_;
   const std::vector<Vec3> reference_;
@@ -311,6 +334,57 @@ class Relaxer {
   std::vector<int> states_;
 };
 
+// In slabs (slabs.h), in parallel: each block relaxes the vertices of its slab that no other
+// slab's vertex neighbours, with the rest of its triangles frozen, and keeps them in the slab
+// (half-open along the axis). So every triangle a block changes has all its corners in its slab
+// and cannot meet another block's; the star of a vertex it moves, the fans on its far edges (the
+// wedge guard's) and every triangle a moved star could cross all lie in the block, and no other
+// block moves a vertex of them: a vertex next to another slab's is pinned in every block. Then
+// one run over the whole surface starts from the pinned vertices.
+// The cut depends on the surface only, so the result does not depend on the thread count.
+PatchRelaxReport relax_in_blocks(SurfaceMesh& mesh, const PatchRelaxOptions& options) {
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  const int axis = detail::longest_axis(mesh);
+  const detail::Slabs sl = detail::make_slabs(
+      mesh, axis, detail::quantile_cuts(mesh, axis, (nt + options.block_triangles - 1) / options.block_triangles));
+  const std::vector<Vec3> start = mesh.points;
+  PatchRelaxReport report;
+  report.min_angle_deg_before = surface_min_angle_deg(mesh);
+  std::vector<PatchRelaxReport> reports(static_cast<std::size_t>(sl.count()));
+  PatchRelaxOptions o = options;
+  o.block_triangles = 0;
+  o.threads = 1;
+  // Written apart from the mesh, which other blocks still read: a vertex free in one block may
+  // be another's (pinned) corner where it lies on their cut.
+  std::vector<Vec3> relaxed = start;
+  detail::for_each_block(mesh, sl, options.threads, [&](std::int64_t j, SurfaceMesh& sub, const std::vector<std::int32_t>& ids) {
+    Relaxer relaxer(sub, o);
+    relaxer.keep_in_slab(axis, j == 0 ? -HUGE_VAL : sl.cuts[j - 1], j + 1 == sl.count() ? HUGE_VAL : sl.cuts[j]);
+    reports[static_cast<std::size_t>(j)] = relaxer.run();
+    // Each free vertex is one slab's: no two blocks write the same point.
+    for (std::size_t v = 0; v < ids.size(); ++v)
+      if (sl.free_in(ids[v], j)) relaxed[ids[v]] = sub.points[v];
+  });
+  mesh.points = std::move(relaxed);
+  for (const PatchRelaxReport& r : reports) {
+    report.moves += r.moves;
+    report.moves_undone += r.moves_undone;
+    report.rounds = std::max(report.rounds, r.rounds);
+  }
+  // The seams: the pinned vertices, and from them whatever their moves free; moves are projected
+  // onto the surface as it was before the blocks.
+  const PatchRelaxReport seams = Relaxer(mesh, options, sl.crossing, &start).run();
+  report.moves += seams.moves;
+  report.moves_undone += seams.moves_undone;
+  report.rounds = std::max(report.rounds, seams.rounds);
+  for (std::size_t v = 0; v < start.size(); ++v) {
+    const Vec3 d = sub(mesh.points[v], start[v]);
+    report.max_move_mm = std::max(report.max_move_mm, std::sqrt(dot(d, d)));
+  }
+  report.min_angle_deg_after = surface_min_angle_deg(mesh);
+  return report;
+}
+
 }  // namespace
 
 StatusOr<PatchRelaxReport> relax_patch_vertices(SurfaceMesh& mesh, const PatchRelaxOptions& options) {
@@ -322,6 +396,8 @@ StatusOr<PatchRelaxReport> relax_patch_vertices(SurfaceMesh& mesh, const PatchRe
   for (const Triangle& t : mesh.triangles)
     for (std::int32_t v : t)
       if (v < 0 || v >= n) return InvalidArgument("relax_patch_vertices: a triangle references a missing vertex");
+  if (options.block_triangles > 0 && static_cast<std::int64_t>(mesh.triangles.size()) > options.block_triangles)
+    return relax_in_blocks(mesh, options);
   return Relaxer(mesh, options).run();
 }
 

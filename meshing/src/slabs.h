@@ -12,6 +12,9 @@
 #include <cstdint>
 #include <vector>
 
+#include <tbb/enumerable_thread_specific.h>
+
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/core/types.h"
 
 namespace labelmesh::meshing::detail {
@@ -51,5 +54,28 @@ Slabs make_slabs(const SurfaceMesh& mesh, int axis, std::vector<double> cuts);
 // of a large surface would zero-fill gigabytes).
 void extract_block(const SurfaceMesh& mesh, const Slabs& slabs, std::int64_t j, std::vector<std::int32_t>& local,
                    SurfaceMesh& sub, std::vector<std::int32_t>& point_ids);
+
+// Calls body(j, sub, ids) for every slab j's block, in parallel on `threads` threads
+// (core::parallel_for_chunks): `sub` is the block (extract_block), with node_classes kFrozen for
+// every vertex that is not free in j and the mesh's class (kInterface without classes) for the
+// others; ids[v] is local point v's id in `mesh`. Blocks without triangles are skipped.
+template <class Body>
+void for_each_block(const SurfaceMesh& mesh, const Slabs& slabs, int threads, Body&& body) {
+  tbb::enumerable_thread_specific<std::vector<std::int32_t>> scratch;
+  core::parallel_for_chunks(0, slabs.count(), 1, threads, [&](std::int64_t j, std::int64_t, std::int64_t) {
+    std::vector<std::int32_t>& local = scratch.local();
+    if (local.size() != mesh.points.size()) local.assign(mesh.points.size(), -1);
+    SurfaceMesh sub;
+    std::vector<std::int32_t> ids;
+    extract_block(mesh, slabs, j, local, sub, ids);
+    if (sub.triangles.empty()) return;
+    sub.node_classes.resize(sub.points.size());
+    for (std::size_t v = 0; v < ids.size(); ++v)
+      sub.node_classes[v] = !slabs.free_in(ids[v], j) ? NodeClass::kFrozen
+                            : mesh.node_classes.empty() ? NodeClass::kInterface
+                                                        : mesh.node_classes[ids[v]];
+    body(j, sub, ids);
+  });
+}
 
 }  // namespace labelmesh::meshing::detail

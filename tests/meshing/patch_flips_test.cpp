@@ -126,46 +126,68 @@ SurfaceMesh simplified_cut_ball() {
   return *raw;
 }
 
+// In one piece and in slabs (block_triangles a fifth of the surface: 5 blocks and the seams'
+// run), with 1 and 2 threads: the same guarantees, and in slabs about as many thin triangles left
+// as in one piece.
 TEST(PatchFlips, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
-  SurfaceMesh m = simplified_cut_ball();
-  ASSERT_TRUE(find_self_intersections(m).empty());
-  const SurfaceMesh before = m;
-  PatchFlipOptions o;
-  o.max_deviation = 0.1;
-  auto r = flip_patch_edges(m, o);
-  ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_GT(r->flips, 50) << "the simplified surface has pairs worth flipping";
-  // Nothing but the diagonals inside patches changed.
-  EXPECT_EQ(m.points, before.points);
-  EXPECT_EQ(m.node_classes, before.node_classes);
-  EXPECT_EQ(core::triangles_per_label_pair(m), core::triangles_per_label_pair(before));
-  std::set<std::pair<std::int32_t, std::int32_t>> junction_before, junction_after;
-  for (const auto& [e, n] : edge_counts(before))
-    if (n >= 3) junction_before.insert(e);
-  for (const auto& [e, n] : edge_counts(m)) {
-    if (!junction_before.count(e)) EXPECT_LE(n, 2) << "a flip made a non-manifold edge";
-    if (n >= 3) junction_after.insert(e);
-  }
-  EXPECT_EQ(junction_after, junction_before);
-  for (const auto& [l, open] : core::open_edges_per_label(m)) EXPECT_EQ(open, 0) << "label " << l;
-  EXPECT_TRUE(find_self_intersections(m).empty());
-  EXPECT_TRUE(find_wedge_violations(m).empty());
-  EXPECT_TRUE(find_degenerate_triangles(m).empty());
-  // Per-label volume: each flip sweeps a tetrahedron at most 0.1 mm high.
-  const auto v0 = core::enclosed_volume_per_label(before), v1 = core::enclosed_volume_per_label(m);
-  for (const auto& [l, v] : v0) EXPECT_NEAR(v1.at(l), v, 0.002 * v) << "label " << l;
-  // Better triangles: fewer small angles, and the worst no worse.
+  const SurfaceMesh before = simplified_cut_ball();
+  ASSERT_TRUE(find_self_intersections(before).empty());
   const auto small = [](const SurfaceMesh& s, double deg) {
     int n = 0;
     for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
     return n;
   };
-  EXPECT_LT(small(m, 20), small(before, 20) * 85 / 100) << small(m, 20) << " vs " << small(before, 20);
-  EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
-  // Flipping again finds (almost) nothing more: the rounds ran to the end.
-  auto again = flip_patch_edges(m, o);
-  ASSERT_TRUE(again.ok());
-  EXPECT_LE(again->flips, r->flips / 50);
+  int small_in_one_piece = 0;
+  std::vector<Triangle> in_slabs;
+  for (const auto& [blocks, threads] : {std::pair{0, 2}, std::pair{5, 2}, std::pair{5, 1}}) {
+    SCOPED_TRACE(testing::Message() << blocks << " blocks, " << threads << " threads");
+    SurfaceMesh m = before;
+    PatchFlipOptions o;
+    o.max_deviation = 0.1;
+    o.block_triangles = blocks ? static_cast<std::int64_t>(before.triangles.size()) / blocks : 0;
+    o.threads = threads;
+    auto r = flip_patch_edges(m, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_GT(r->flips, 50) << "the simplified surface has pairs worth flipping";
+    // Nothing but the diagonals inside patches changed.
+    EXPECT_EQ(m.points, before.points);
+    EXPECT_EQ(m.node_classes, before.node_classes);
+    EXPECT_EQ(core::triangles_per_label_pair(m), core::triangles_per_label_pair(before));
+    std::set<std::pair<std::int32_t, std::int32_t>> junction_before, junction_after;
+    for (const auto& [e, n] : edge_counts(before))
+      if (n >= 3) junction_before.insert(e);
+    for (const auto& [e, n] : edge_counts(m)) {
+      if (!junction_before.count(e)) EXPECT_LE(n, 2) << "a flip made a non-manifold edge";
+      if (n >= 3) junction_after.insert(e);
+    }
+    EXPECT_EQ(junction_after, junction_before);
+    for (const auto& [l, open] : core::open_edges_per_label(m)) EXPECT_EQ(open, 0) << "label " << l;
+    EXPECT_TRUE(find_self_intersections(m).empty());
+    EXPECT_TRUE(find_wedge_violations(m).empty());
+    EXPECT_TRUE(find_degenerate_triangles(m).empty());
+    // Per-label volume: each flip sweeps a tetrahedron at most 0.1 mm high.
+    const auto v0 = core::enclosed_volume_per_label(before), v1 = core::enclosed_volume_per_label(m);
+    for (const auto& [l, v] : v0) EXPECT_NEAR(v1.at(l), v, 0.002 * v) << "label " << l;
+    // Better triangles: fewer small angles, and the worst no worse.
+    EXPECT_LT(small(m, 20), small(before, 20) * 85 / 100) << small(m, 20) << " vs " << small(before, 20);
+    EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
+    // Flipping again finds (almost) nothing more: the rounds ran to the end.
+    SurfaceMesh again_mesh = m;
+    auto again = flip_patch_edges(again_mesh, o);
+    ASSERT_TRUE(again.ok());
+    EXPECT_LE(again->flips, r->flips / 50);
+    if (blocks == 0) {
+      small_in_one_piece = small(m, 25);
+    } else {
+      std::printf("triangles under 25 degrees: %d in one piece, %d in %d slabs\n", small_in_one_piece, small(m, 25), blocks);
+      EXPECT_LE(small(m, 25), small_in_one_piece * 11 / 10 + 5);
+      if (in_slabs.empty()) {
+        in_slabs = m.triangles;
+      } else {
+        EXPECT_EQ(m.triangles, in_slabs);  // the result does not depend on the thread count
+      }
+    }
+  }
 }
 
 // A 2 mm cube of label 1 whose top face is a fan around an off-centre vertex 8 at (0.3, 0.4, 2).
@@ -291,51 +313,75 @@ TEST(PatchRelaxation, SlidesAJunctionVertexAlongItsCurve) {
   EXPECT_EQ(off.points, before.points);
 }
 
+// In one piece and in slabs (block_triangles a fifth of the surface: 5 blocks and the seams'
+// run), with 1 and 2 threads: the same guarantees, and in slabs about as many thin triangles
+// left as in one piece.
 TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
-  SurfaceMesh m = simplified_cut_ball();
+  SurfaceMesh flipped = simplified_cut_ball();
   PatchFlipOptions fo;
   fo.max_deviation = 0.1;
-  ASSERT_TRUE(flip_patch_edges(m, fo).ok());
-  const SurfaceMesh before = m;
-  auto r = relax_patch_vertices(m, PatchRelaxOptions{});
-  ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_GT(r->moves, 100);
-  EXPECT_EQ(m.triangles, before.triangles);
-  EXPECT_EQ(m.labels, before.labels);
-  // Frozen vertices stay; junction and domain-junction vertices (on curves where three or more
-  // labels meet) stay on their curve as it was: on a segment from where they were to one of
-  // their neighbours.
-  const core::Csr vt = core::vertex_triangles(before);
-  int curve_moves = 0;
-  for (std::size_t v = 0; v < m.points.size(); ++v) {
-    const NodeClass c = before.node_classes[v];
-    if (c == NodeClass::kFrozen) EXPECT_EQ(m.points[v], before.points[v]) << v;
-    if ((c != NodeClass::kJunction && c != NodeClass::kDomainJunction) || m.points[v] == before.points[v]) continue;
-    ++curve_moves;
-    double nearest = 1e300;
-    for (std::int64_t k = vt.offsets[v]; k < vt.offsets[v + 1]; ++k)
-      for (std::int32_t w : before.triangles[vt.ids[k]])
-        if (w != static_cast<std::int32_t>(v))
-          nearest = std::min(nearest, segment_distance(m.points[v], before.points[v], before.points[w]));
-    EXPECT_LT(nearest, 1e-9) << v;
-  }
-  EXPECT_GT(curve_moves, 10);
-  EXPECT_TRUE(find_self_intersections(m).empty());
-  EXPECT_TRUE(find_wedge_violations(m).empty());
-  EXPECT_TRUE(find_degenerate_triangles(m).empty());
-  // On the surface it began on (vertices are projected onto it; the triangles between them
-  // are chords): within a quarter voxel, and volumes within 0.5%.
-  const auto h = hausdorff_distance(before, m);
-  EXPECT_LT(h.symmetric, 0.25) << h.symmetric;
-  const auto v0 = core::enclosed_volume_per_label(before), v1 = core::enclosed_volume_per_label(m);
-  for (const auto& [l, v] : v0) EXPECT_NEAR(v1.at(l), v, 0.005 * v) << "label " << l;
+  ASSERT_TRUE(flip_patch_edges(flipped, fo).ok());
+  const SurfaceMesh before = flipped;
   const auto small = [](const SurfaceMesh& s, double deg) {
     int n = 0;
     for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
     return n;
   };
-  EXPECT_LT(small(m, 20), small(before, 20) * 3 / 4) << small(m, 20) << " vs " << small(before, 20);
-  EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
+  int small_in_one_piece = 0;
+  std::vector<Vec3> in_slabs;
+  for (const auto& [blocks, threads] : {std::pair{0, 2}, std::pair{5, 2}, std::pair{5, 1}}) {
+    SCOPED_TRACE(testing::Message() << blocks << " blocks, " << threads << " threads");
+    SurfaceMesh m = before;
+    PatchRelaxOptions ro;
+    ro.block_triangles = blocks ? static_cast<std::int64_t>(before.triangles.size()) / blocks : 0;
+    ro.threads = threads;
+    auto r = relax_patch_vertices(m, ro);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_GT(r->moves, 100);
+    EXPECT_EQ(m.triangles, before.triangles);
+    EXPECT_EQ(m.labels, before.labels);
+    // Frozen vertices stay; junction and domain-junction vertices (on curves where three or more
+    // labels meet) stay on their curve as it was: on a segment from where they were to one of
+    // their neighbours.
+    const core::Csr vt = core::vertex_triangles(before);
+    int curve_moves = 0;
+    for (std::size_t v = 0; v < m.points.size(); ++v) {
+      const NodeClass c = before.node_classes[v];
+      if (c == NodeClass::kFrozen) EXPECT_EQ(m.points[v], before.points[v]) << v;
+      if ((c != NodeClass::kJunction && c != NodeClass::kDomainJunction) || m.points[v] == before.points[v]) continue;
+      ++curve_moves;
+      double nearest = 1e300;
+      for (std::int64_t k = vt.offsets[v]; k < vt.offsets[v + 1]; ++k)
+        for (std::int32_t w : before.triangles[vt.ids[k]])
+          if (w != static_cast<std::int32_t>(v))
+            nearest = std::min(nearest, segment_distance(m.points[v], before.points[v], before.points[w]));
+      EXPECT_LT(nearest, 1e-9) << v;
+    }
+    EXPECT_GT(curve_moves, 10);
+    EXPECT_TRUE(find_self_intersections(m).empty());
+    EXPECT_TRUE(find_wedge_violations(m).empty());
+    EXPECT_TRUE(find_degenerate_triangles(m).empty());
+    // On the surface it began on (vertices are projected onto it; the triangles between them
+    // are chords): within a quarter voxel, and volumes within 0.5%.
+    const auto h = hausdorff_distance(before, m);
+    EXPECT_LT(h.symmetric, 0.25) << h.symmetric;
+    const auto v0 = core::enclosed_volume_per_label(before), v1 = core::enclosed_volume_per_label(m);
+    for (const auto& [l, v] : v0) EXPECT_NEAR(v1.at(l), v, 0.005 * v) << "label " << l;
+    EXPECT_LT(small(m, 20), small(before, 20) * 3 / 4) << small(m, 20) << " vs " << small(before, 20);
+    EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
+    if (blocks == 0) {
+      small_in_one_piece = small(m, 25);
+    } else {
+      std::printf("triangles under 25 degrees: %d in one piece, %d in %d slabs\n", small_in_one_piece, small(m, 25), blocks);
+      EXPECT_LE(small(m, 25), small_in_one_piece * 11 / 10 + 5);
+      // The result does not depend on the thread count.
+      if (in_slabs.empty()) {
+        in_slabs = m.points;
+      } else {
+        EXPECT_EQ(m.points, in_slabs);
+      }
+    }
+  }
 }
 
 // The angle-based target beside the centroid: on the same phantom it leaves fewer thin

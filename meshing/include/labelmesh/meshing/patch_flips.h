@@ -29,7 +29,11 @@ struct PatchFlipOptions {
   // in label order; one at least this wide (degrees) before a flip must stay so.
   double min_wedge_deg = 10;
   int max_rounds = 10;
-  int threads = 0;  // for the intersection re-check; 0 = all cores
+  // Surfaces of more triangles than this are flipped in slabs, in parallel, with the vertices
+  // next to the cuts pinned, then once more over the whole surface from the triangles at the
+  // cuts (patch_flips.cpp). 0 = always in one piece.
+  std::int64_t block_triangles = 250'000;
+  int threads = 0;  // for the blocks and the intersection re-check; 0 = all cores
 };
 
 struct PatchFlipReport {

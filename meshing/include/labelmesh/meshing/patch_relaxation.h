@@ -44,7 +44,11 @@ struct PatchRelaxOptions {
   // it was, where that raises their star's smallest angle.
   bool relax_curves = true;
   int max_rounds = 5;
-  int threads = 0;  // for the intersection re-check; 0 = all cores
+  // Surfaces of more triangles than this are relaxed in slabs, in parallel, with the vertices
+  // next to the cuts pinned, then once more over the whole surface from those vertices
+  // (patch_relaxation.cpp). 0 = always in one piece.
+  std::int64_t block_triangles = 250'000;
+  int threads = 0;  // for the blocks and the intersection re-check; 0 = all cores
 };
 
 struct PatchRelaxReport {
