@@ -907,7 +907,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       json vols = json::array();
       for (const auto& [l, n] : voxels) {
         if (l == 0) continue;
-        auto get = [&](const std::map<Label, double>& m) { return m.count(l) ? m.at(l) : 0.0; };
+        const Label label = l;  // a structured binding cannot be captured before C++20 (clang 14)
+        auto get = [&](const std::map<Label, double>& m) { return m.count(label) ? m.at(label) : 0.0; };
         const double vv = n * voxel_volume;
         vols.push_back({{"label", l},
                         {"name", label_name(table, l)},
