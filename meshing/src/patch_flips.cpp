@@ -33,12 +33,6 @@ struct Flip {
   double volume;
 };
 
-double surface_min_angle_deg(const SurfaceMesh& m) {
-  double best = kPi;
-  for (const Triangle& t : m.triangles) best = std::min(best, min_angle(m, t));
-  return m.triangles.empty() ? 0 : best * 180 / kPi;
-}
-
 class Flipper {
  public:
   // `seeds`: when given, round 0 considers only these triangles (not every one).
@@ -48,7 +42,7 @@ class Flipper {
 
   PatchFlipReport run() {
     PatchFlipReport report;
-    report.min_angle_deg_before = surface_min_angle_deg(m_);
+    report.min_angle_deg_before = detail::surface_min_angle_deg(m_);
     const auto n = static_cast<std::int32_t>(m_.triangles.size());
     std::vector<std::uint8_t> touched(m_.triangles.size(), 0);
     std::vector<std::uint8_t> active = seeds_;  // round 0: every triangle, or the seeds
@@ -87,7 +81,7 @@ class Flipper {
           for (std::int32_t t : scratch_) active[t] = 1;
         }
     }
-    report.min_angle_deg_after = surface_min_angle_deg(m_);
+    report.min_angle_deg_after = detail::surface_min_angle_deg(m_);
     return report;
   }
 
@@ -214,10 +208,7 @@ class Flipper {
 // run over the whole surface starts from the triangles with a pinned corner. The cut depends on
 // the surface only, so the result does not depend on the thread count.
 PatchFlipReport flip_in_blocks(SurfaceMesh& mesh, const PatchFlipOptions& options) {
-  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
-  const int axis = detail::longest_axis(mesh);
-  const detail::Slabs sl = detail::make_slabs(
-      mesh, axis, detail::quantile_cuts(mesh, axis, (nt + options.block_triangles - 1) / options.block_triangles));
+  const detail::Slabs sl = detail::slabs_of(mesh, options.block_triangles);
   PatchFlipReport report;
   std::vector<PatchFlipReport> reports(static_cast<std::size_t>(sl.count()));
   PatchFlipOptions o = options;
@@ -265,7 +256,7 @@ StatusOr<PatchFlipReport> flip_patch_edges(SurfaceMesh& mesh, const PatchFlipOpt
     for (std::int32_t v : t)
       if (v < 0 || v >= n) return InvalidArgument("flip_patch_edges: a triangle references a missing vertex");
   if (options.block_triangles > 0 && static_cast<std::int64_t>(mesh.triangles.size()) > options.block_triangles) {
-    const double before = surface_min_angle_deg(mesh);
+    const double before = detail::surface_min_angle_deg(mesh);
     PatchFlipReport report = flip_in_blocks(mesh, options);
     report.min_angle_deg_before = before;
     return report;

@@ -24,6 +24,13 @@ inline double min_angle(const SurfaceMesh& m, const Triangle& t) {
   return min_angle(m.points[t[0]], m.points[t[1]], m.points[t[2]]);
 }
 
+// Smallest triangle angle of the whole surface, degrees (0 without triangles).
+inline double surface_min_angle_deg(const SurfaceMesh& m) {
+  double best = simplify_detail::kPi;
+  for (const Triangle& t : m.triangles) best = std::min(best, min_angle(m, t));
+  return m.triangles.empty() ? 0 : best * 180 / simplify_detail::kPi;
+}
+
 // Unit normal and area of triangle (p, q, r); a zero normal for a degenerate one.
 inline std::pair<Vec3, double> normal_area(const Vec3& p, const Vec3& q, const Vec3& r) {
   using simplify_detail::cross;

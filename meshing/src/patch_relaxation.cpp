@@ -19,12 +19,6 @@ using simplify_detail::dot;
 using simplify_detail::kPi;
 using simplify_detail::sub;
 
-double surface_min_angle_deg(const SurfaceMesh& m) {
-  double best = kPi;
-  for (const Triangle& t : m.triangles) best = std::min(best, detail::min_angle(m, t));
-  return m.triangles.empty() ? 0 : best * 180 / kPi;
-}
-
 class Relaxer {
  public:
   // `seeds`: when given, round 0 considers only these vertices (not every one). `reference`: the
@@ -45,7 +39,7 @@ class Relaxer {
 
   PatchRelaxReport run() {
     PatchRelaxReport report;
-    report.min_angle_deg_before = surface_min_angle_deg(m_);
+    report.min_angle_deg_before = detail::surface_min_angle_deg(m_);
     const auto n = static_cast<std::int32_t>(m_.points.size());
     std::vector<std::uint8_t> eligible(m_.points.size(), 0), blocked(m_.points.size(), 0);
     std::vector<std::uint8_t> locked(m_.points.size(), 0);
@@ -92,7 +86,7 @@ class Relaxer {
       const Vec3 d = sub(m_.points[v], reference_[v]);
       report.max_move_mm = std::max(report.max_move_mm, std::sqrt(dot(d, d)));
     }
-    report.min_angle_deg_after = surface_min_angle_deg(m_);
+    report.min_angle_deg_after = detail::surface_min_angle_deg(m_);
     return report;
   }
 
@@ -343,13 +337,11 @@ class Relaxer {
 // one run over the whole surface starts from the pinned vertices.
 // The cut depends on the surface only, so the result does not depend on the thread count.
 PatchRelaxReport relax_in_blocks(SurfaceMesh& mesh, const PatchRelaxOptions& options) {
-  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
-  const int axis = detail::longest_axis(mesh);
-  const detail::Slabs sl = detail::make_slabs(
-      mesh, axis, detail::quantile_cuts(mesh, axis, (nt + options.block_triangles - 1) / options.block_triangles));
+  const detail::Slabs sl = detail::slabs_of(mesh, options.block_triangles);
+  const int axis = sl.axis;
   const std::vector<Vec3> start = mesh.points;
   PatchRelaxReport report;
-  report.min_angle_deg_before = surface_min_angle_deg(mesh);
+  report.min_angle_deg_before = detail::surface_min_angle_deg(mesh);
   std::vector<PatchRelaxReport> reports(static_cast<std::size_t>(sl.count()));
   PatchRelaxOptions o = options;
   o.block_triangles = 0;
@@ -381,7 +373,7 @@ PatchRelaxReport relax_in_blocks(SurfaceMesh& mesh, const PatchRelaxOptions& opt
     const Vec3 d = sub(mesh.points[v], start[v]);
     report.max_move_mm = std::max(report.max_move_mm, std::sqrt(dot(d, d)));
   }
-  report.min_angle_deg_after = surface_min_angle_deg(mesh);
+  report.min_angle_deg_after = seams.min_angle_deg_after;  // the seams' run measured the whole surface
   return report;
 }
 

@@ -83,6 +83,12 @@ Slabs make_slabs(const SurfaceMesh& mesh, int axis, std::vector<double> cuts) {
   return s;
 }
 
+Slabs slabs_of(const SurfaceMesh& mesh, std::int64_t block_triangles) {
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  const int axis = longest_axis(mesh);
+  return make_slabs(mesh, axis, quantile_cuts(mesh, axis, (nt + block_triangles - 1) / block_triangles));
+}
+
 void extract_block(const SurfaceMesh& mesh, const Slabs& slabs, std::int64_t j, std::vector<std::int32_t>& local,
                    SurfaceMesh& sub, std::vector<std::int32_t>& point_ids) {
   for (std::int64_t k = slabs.bucket_begin[j]; k < slabs.bucket_begin[j + 1]; ++k) {

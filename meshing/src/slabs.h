@@ -48,6 +48,9 @@ struct Slabs {
 
 Slabs make_slabs(const SurfaceMesh& mesh, int axis, std::vector<double> cuts);
 
+// Slabs of about `block_triangles` triangles each along the longest axis, cut at quantiles.
+Slabs slabs_of(const SurfaceMesh& mesh, std::int64_t block_triangles);
+
 // Slab j's block of `mesh`: its triangles (local point ids), labels, points, and per local point
 // its id in `mesh` (point_ids). `local` is a scratch array of mesh.points.size() entries, all -1
 // (reset before return), kept by the caller across blocks (one per worker: a fresh one per block

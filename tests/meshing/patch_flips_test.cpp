@@ -126,17 +126,38 @@ SurfaceMesh simplified_cut_ball() {
   return *raw;
 }
 
+// Triangles with an angle under `deg` degrees.
+int small(const SurfaceMesh& s, double deg) {
+  int n = 0;
+  for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
+  return n;
+}
+
+// For the runs in one piece and in slabs below: the first run (in one piece) sets the count of
+// triangles under 25 degrees; each run in slabs leaves about as many, and all runs in slabs give
+// the same `result`, whatever their thread count.
+template <class T>
+void compare_with_one_piece(const SurfaceMesh& m, int blocks, const T& result, int& small_in_one_piece,
+                            T& in_slabs) {
+  if (blocks == 0) {
+    small_in_one_piece = small(m, 25);
+    return;
+  }
+  std::printf("triangles under 25 degrees: %d in one piece, %d in %d slabs\n", small_in_one_piece, small(m, 25), blocks);
+  EXPECT_LE(small(m, 25), small_in_one_piece * 11 / 10 + 5);
+  if (in_slabs.empty()) {
+    in_slabs = result;
+  } else {
+    EXPECT_EQ(result, in_slabs);
+  }
+}
+
 // In one piece and in slabs (block_triangles a fifth of the surface: 5 blocks and the seams'
 // run), with 1 and 2 threads: the same guarantees, and in slabs about as many thin triangles left
 // as in one piece.
 TEST(PatchFlips, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
   const SurfaceMesh before = simplified_cut_ball();
   ASSERT_TRUE(find_self_intersections(before).empty());
-  const auto small = [](const SurfaceMesh& s, double deg) {
-    int n = 0;
-    for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
-    return n;
-  };
   int small_in_one_piece = 0;
   std::vector<Triangle> in_slabs;
   for (const auto& [blocks, threads] : {std::pair{0, 2}, std::pair{5, 2}, std::pair{5, 1}}) {
@@ -176,17 +197,7 @@ TEST(PatchFlips, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
     auto again = flip_patch_edges(again_mesh, o);
     ASSERT_TRUE(again.ok());
     EXPECT_LE(again->flips, r->flips / 50);
-    if (blocks == 0) {
-      small_in_one_piece = small(m, 25);
-    } else {
-      std::printf("triangles under 25 degrees: %d in one piece, %d in %d slabs\n", small_in_one_piece, small(m, 25), blocks);
-      EXPECT_LE(small(m, 25), small_in_one_piece * 11 / 10 + 5);
-      if (in_slabs.empty()) {
-        in_slabs = m.triangles;
-      } else {
-        EXPECT_EQ(m.triangles, in_slabs);  // the result does not depend on the thread count
-      }
-    }
+    compare_with_one_piece(m, blocks, m.triangles, small_in_one_piece, in_slabs);
   }
 }
 
@@ -322,11 +333,6 @@ TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
   fo.max_deviation = 0.1;
   ASSERT_TRUE(flip_patch_edges(flipped, fo).ok());
   const SurfaceMesh before = flipped;
-  const auto small = [](const SurfaceMesh& s, double deg) {
-    int n = 0;
-    for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
-    return n;
-  };
   int small_in_one_piece = 0;
   std::vector<Vec3> in_slabs;
   for (const auto& [blocks, threads] : {std::pair{0, 2}, std::pair{5, 2}, std::pair{5, 1}}) {
@@ -369,18 +375,7 @@ TEST(PatchRelaxation, KeepsEveryGuaranteeOfASimplifiedPhantomSurface) {
     for (const auto& [l, v] : v0) EXPECT_NEAR(v1.at(l), v, 0.005 * v) << "label " << l;
     EXPECT_LT(small(m, 20), small(before, 20) * 3 / 4) << small(m, 20) << " vs " << small(before, 20);
     EXPECT_GE(r->min_angle_deg_after, r->min_angle_deg_before - 1e-9);
-    if (blocks == 0) {
-      small_in_one_piece = small(m, 25);
-    } else {
-      std::printf("triangles under 25 degrees: %d in one piece, %d in %d slabs\n", small_in_one_piece, small(m, 25), blocks);
-      EXPECT_LE(small(m, 25), small_in_one_piece * 11 / 10 + 5);
-      // The result does not depend on the thread count.
-      if (in_slabs.empty()) {
-        in_slabs = m.points;
-      } else {
-        EXPECT_EQ(m.points, in_slabs);
-      }
-    }
+    compare_with_one_piece(m, blocks, m.points, small_in_one_piece, in_slabs);
   }
 }
 
@@ -392,11 +387,6 @@ TEST(PatchRelaxation, AngleBasedTargetLeavesFewerThinTrianglesThanTheCentroidAlo
   PatchFlipOptions fo;
   fo.max_deviation = 0.1;
   ASSERT_TRUE(flip_patch_edges(start, fo).ok());
-  const auto small = [](const SurfaceMesh& s, double deg) {
-    int n = 0;
-    for (const Triangle& t : s.triangles) n += min_angle_deg(s, t) < deg;
-    return n;
-  };
   SurfaceMesh centroid = start, both = start;
   PatchRelaxOptions o;
   o.angle_based = false;

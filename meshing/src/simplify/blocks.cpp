@@ -78,7 +78,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
               (deviation && cin->originals_offsets_in.size() != static_cast<std::size_t>(np) + 1)))
     return InternalError("simplify_surface: a second pass of blocks without its carried quadrics");
   // The original points a point stands for on input: its carried list, or itself.
-  const auto originals_in = [&](std::int32_t g) -> std::int64_t {
+  const auto carried_originals = [&](std::int32_t g) -> std::int64_t {
     return cin ? cin->originals_offsets_in[g + 1] - cin->originals_offsets_in[g] : 1;
   };
 
@@ -131,7 +131,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
         carry.deviation_in.resize(n);
         for (std::size_t v = 0; v < n; ++v) {
           const std::int32_t g = carry.point_ids[v];
-          off[v + 1] = off[v] + originals_in(g);
+          off[v + 1] = off[v] + carried_originals(g);
           carry.deviation_in[v] = cin->deviation_in[g];
         }
         carry.originals_in.reserve(static_cast<std::size_t>(off.back()));
@@ -297,7 +297,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
           const std::int32_t to = remap[g];
           if (to < 0) continue;
           const std::int64_t n = c.originals_offsets_out[v + 1] - c.originals_offsets_out[v];
-          off[static_cast<std::size_t>(to) + 1] += slab[g] == j ? n : std::max<std::int64_t>(0, n - originals_in(g));
+          off[static_cast<std::size_t>(to) + 1] += slab[g] == j ? n : std::max<std::int64_t>(0, n - carried_originals(g));
           carry.deviation_in[static_cast<std::size_t>(to)] =
               std::max(carry.deviation_in[static_cast<std::size_t>(to)], c.deviation_out[v]);
         }
@@ -314,7 +314,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
           const std::int32_t g = c.point_ids[v];
           const std::int32_t to = remap[g];
           if (to < 0) continue;
-          const std::int64_t b = c.originals_offsets_out[v] + (slab[g] == j ? 0 : originals_in(g));
+          const std::int64_t b = c.originals_offsets_out[v] + (slab[g] == j ? 0 : carried_originals(g));
           for (std::int64_t i = b; i < c.originals_offsets_out[v + 1]; ++i)
             carry.originals_in[static_cast<std::size_t>(fill[static_cast<std::size_t>(to)]++)] =
                 c.originals_out[static_cast<std::size_t>(i)];
