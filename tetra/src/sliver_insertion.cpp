@@ -14,8 +14,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 #include <unordered_set>
+
+#include <tbb/parallel_sort.h>
 
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/tetra/tet_quality.h"
@@ -104,14 +107,18 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
   };
   const auto n_tets = static_cast<std::int64_t>(mesh.tets.size());
   const std::size_t n_points = mesh.points.size();
+  // Tet ids are int32 in the face adjacency: a larger mesh is left as it is, and no cavity is
+  // replaced once its new tets would not fit (see apply's caller).
+  constexpr std::int64_t kMaxTets = std::numeric_limits<std::int32_t>::max();
+  if (n_tets >= kMaxTets) return report;
 
-  // The work happens near the bad tets (0.6% of an atlas's 1.5 M tets): only the tets within two
-  // vertex rings of them (the `region`) get face and vertex adjacency. Indexing every face of
-  // every tet was a hash map of 4 x 7 M faces and most of the pass's time and memory on an atlas.
-  // A cavity is a ring of face neighbours of a bad tet (inside the region: ring 1 shares a vertex
-  // with the tet, ring 2 with ring 1) or the star of one of its vertices, which is moved; a
-  // vertex is only moved when all of its tets are in the region (`complete`), so the re-placed
-  // star is the vertex's whole star. New tets, made in a cavity, are in the region too.
+  // The work happens near the bad tets: only the tets within two vertex rings of them (the
+  // `region`) get face adjacency (`nb` below; on the atlas phantom 5.0 M of 6.9 M tets, as its
+  // 24,000 bad tets lie all over the surface). A cavity is a ring of face neighbours of a bad tet
+  // (inside the region: ring 1 shares a vertex with the tet, ring 2 with ring 1) or the star of
+  // one of its vertices, which is moved; a vertex is only moved when all of its tets are in the
+  // region (`complete`), so the re-placed star, found through the faces around the vertex, is
+  // the vertex's whole star. New tets, made in a cavity, are in the region too.
   std::vector<char> alive(mesh.tets.size(), 1);
   std::vector<char> mark(n_points, 0);  // 1: vertex of a bad tet, 2: vertex of a ring-1 tet
   {
@@ -141,42 +148,77 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
   mark.clear();
   mark.shrink_to_fit();
 
-  std::unordered_set<FaceKey, KeyHash> on_surface;
-  std::unordered_set<std::uint64_t> surface_edge;
+  // Surface faces and edges as sorted keys (binary search): two hash sets of the atlas
+  // phantom's 1.4 M triangles and 2 M edges took 2 s to build.
   auto edge_key = [](std::int32_t a, std::int32_t b) {
     if (a > b) std::swap(a, b);
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
   };
   std::vector<char> surface_point(n_points, 0);
+  std::vector<FaceKey> surface_face_keys;
+  std::vector<std::uint64_t> surface_edges;
+  surface_face_keys.reserve(surface_faces.size());
+  surface_edges.reserve(3 * surface_faces.size());
   for (const auto& f : surface_faces) {
-    on_surface.insert(sorted(f[0], f[1], f[2]));
-    for (int c = 0; c < 3; ++c) surface_edge.insert(edge_key(f[c], f[(c + 1) % 3]));
+    surface_face_keys.push_back(sorted(f[0], f[1], f[2]));
+    for (int c = 0; c < 3; ++c) surface_edges.push_back(edge_key(f[c], f[(c + 1) % 3]));
     for (std::int32_t v : f) surface_point[v] = 1;
   }
-  std::unordered_map<std::int32_t, std::vector<std::int64_t>> vertex_tets;
-  std::unordered_map<FaceKey, std::array<std::int64_t, 2>, KeyHash> faces;
-  faces.reserve(region.size() * 3);
-  auto add_tet = [&](std::int64_t t) {
-    const Tet& v = mesh.tets[t];
-    for (std::int32_t x : v)
-      if (complete[x]) vertex_tets[x].push_back(t);
-    for (const auto& f : kFace) {
-      auto [it, fresh] = faces.try_emplace(sorted(v[f[0]], v[f[1]], v[f[2]]), std::array<std::int64_t, 2>{-1, -1});
-      (it->second[0] < 0 ? it->second[0] : it->second[1]) = t;
-    }
+  tbb::parallel_sort(surface_face_keys.begin(), surface_face_keys.end());
+  tbb::parallel_sort(surface_edges.begin(), surface_edges.end());
+  surface_edges.erase(std::unique(surface_edges.begin(), surface_edges.end()), surface_edges.end());
+  auto is_surface_face = [&](const FaceKey& k) {
+    return std::binary_search(surface_face_keys.begin(), surface_face_keys.end(), k);
   };
-  auto remove_tet = [&](std::int64_t t) {
-    const Tet& v = mesh.tets[t];
-    for (const auto& f : kFace) {
-      auto it = faces.find(sorted(v[f[0]], v[f[1]], v[f[2]]));
-      if (it == faces.end()) continue;
-      if (it->second[0] == t) it->second[0] = it->second[1];
-      it->second[1] = -1;
-      if (it->second[0] < 0) faces.erase(it);
-    }
-    alive[t] = 0;
+  auto is_surface_edge = [&](std::int32_t a, std::int32_t b) {
+    return std::binary_search(surface_edges.begin(), surface_edges.end(), edge_key(a, b));
   };
-  for (std::int64_t t : region) add_tet(t);
+
+  // Face neighbours of the region's tets: nb[t][f] is the tet across the face opposite vertex f
+  // of t (kFace[f]), or -1 when no region tet is there (a face on the boundary of all tets, or
+  // one shared with a tet outside the region). Found through the region tets of each face's
+  // corner with the fewest of them (a vertex-to-tets table, freed after), in parallel; a hash
+  // map of the region's faces (20 M of them on the atlas phantom) took 9.5 s to build and most
+  // of the pass's memory. A replaced cavity's new tets are linked to the tets outside it and to
+  // each other in `apply`, so nb of a live tet never points to a removed one.
+  std::vector<std::array<std::int32_t, 4>> nb(mesh.tets.size(), {-1, -1, -1, -1});
+  {
+    std::vector<std::int64_t> start(n_points + 1, 0);
+    for (std::int64_t t : region)
+      for (std::int32_t x : mesh.tets[t]) ++start[static_cast<std::size_t>(x) + 1];
+    for (std::size_t x = 0; x < n_points; ++x) start[x + 1] += start[x];
+    std::vector<std::int32_t> star(static_cast<std::size_t>(start[n_points]));
+    {
+      std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
+      for (std::int64_t t : region)
+        for (std::int32_t x : mesh.tets[t]) star[static_cast<std::size_t>(fill[x]++)] = static_cast<std::int32_t>(t);
+    }
+    const auto n_region = static_cast<std::int64_t>(region.size());
+    core::parallel_for_chunks(0, n_region, 1 << 14, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t i = b; i < e; ++i) {
+        const std::int64_t t = region[static_cast<std::size_t>(i)];
+        const Tet& v = mesh.tets[t];
+        for (int f = 0; f < 4; ++f) {
+          const std::int32_t a = v[kFace[f][0]], c1 = v[kFace[f][1]], c2 = v[kFace[f][2]];
+          std::int32_t pivot = a, o1 = c1, o2 = c2;
+          auto size_of = [&](std::int32_t x) { return start[x + 1] - start[x]; };
+          if (size_of(c1) < size_of(pivot)) pivot = c1, o1 = a, o2 = c2;
+          if (size_of(c2) < size_of(pivot)) pivot = c2, o1 = a, o2 = c1;
+          for (std::int64_t s = start[pivot]; s < start[pivot + 1]; ++s) {
+            const std::int32_t u = star[static_cast<std::size_t>(s)];
+            if (u == t) continue;
+            const Tet& w = mesh.tets[u];
+            const bool has1 = w[0] == o1 || w[1] == o1 || w[2] == o1 || w[3] == o1;
+            const bool has2 = w[0] == o2 || w[1] == o2 || w[2] == o2 || w[3] == o2;
+            if (has1 && has2) {
+              nb[t][f] = u;
+              break;
+            }
+          }
+        }
+      }
+    });
+  }
   // The tets around edge (a, b) of tet t, walking through the faces that hold the edge; empty
   // when the walk leaves the indexed region or meets a face with no tet beyond it.
   auto edge_ring = [&](std::int64_t t, std::int32_t a, std::int32_t b, std::vector<std::int64_t>& ring) {
@@ -191,9 +233,10 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         if (x != a && x != b) others[n_others++] = x;
       if (n_others != 2) return false;
       const std::int32_t exit_vertex = others[0] == from ? others[1] : others[0];
-      const auto it = faces.find(sorted(a, b, exit_vertex));
-      if (it == faces.end()) return false;
-      const std::int64_t next = it->second[0] == cur ? it->second[1] : it->second[0];
+      const std::int32_t opposite = others[0] == exit_vertex ? others[1] : others[0];
+      int slot = 0;
+      while (v[slot] != opposite) ++slot;
+      const std::int64_t next = nb[cur][slot];
       if (next < 0 || !alive[next] || mesh.labels[next] != mesh.labels[t]) return false;
       if (next == t) return true;
       from = exit_vertex;
@@ -213,6 +256,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
     bool replace = false;
     std::vector<std::int64_t> cavity;
     std::vector<std::array<std::int32_t, 3>> bfaces;
+    std::vector<std::pair<std::int32_t, int>> bowner;  // per boundary face: its cavity tet and slot
     Vec3 p{0, 0, 0};
     std::vector<std::int64_t> read;
   };
@@ -220,6 +264,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
     out.replace = false;
     out.cavity.clear();
     out.bfaces.clear();
+    out.bowner.clear();
     out.read.clear();
     out.read.push_back(t);
     std::vector<std::int32_t> interior;
@@ -230,7 +275,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
       const Tet& v = mesh.tets[t];
       for (int i = 0; i < 4; ++i)
         for (int j = i + 1; j < 4; ++j)
-          if (!surface_edge.count(edge_key(v[i], v[j]))) inner_edges.push_back({v[i], v[j]});
+          if (!is_surface_edge(v[i], v[j])) inner_edges.push_back({v[i], v[j]});
     }
     const int n_vertex = static_cast<int>(interior.size()), n_edge = static_cast<int>(inner_edges.size());
     const int attempts = n_vertex + n_edge + 2;
@@ -251,10 +296,20 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         for (std::int64_t c : ring)
           if (in_cavity.insert(c).second) cavity.push_back(c);
       } else if (vertex_star) {
-        const auto it = vertex_tets.find(interior[attempt]);
-        if (it != vertex_tets.end())
-          for (std::int64_t c : it->second)
-            if (alive[c] && in_cavity.insert(c).second) cavity.push_back(c);
+        // The vertex's star, through the faces that hold it (all in the region: it is complete),
+        // in ascending tet order.
+        const std::int32_t x = interior[attempt];
+        cavity.push_back(t);
+        in_cavity.insert(t);
+        for (std::size_t i = 0; i < cavity.size(); ++i) {
+          const Tet& v = mesh.tets[cavity[i]];
+          for (int f = 0; f < 4; ++f) {
+            if (v[f] == x) continue;  // the face opposite x does not hold it
+            const std::int64_t n = nb[cavity[i]][f];
+            if (n >= 0 && alive[n] && in_cavity.insert(n).second) cavity.push_back(n);
+          }
+        }
+        std::sort(cavity.begin(), cavity.end());
         out.read.insert(out.read.end(), cavity.begin(), cavity.end());
       } else {
         cavity.push_back(t);
@@ -265,22 +320,26 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         const std::size_t layer_end = cavity.size();
         for (std::size_t i = layer_begin; i < layer_end; ++i) {
           const Tet& v = mesh.tets[cavity[i]];
-          for (const auto& f : kFace) {
-            const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
-            if (on_surface.count(k)) continue;
-            auto it = faces.find(k);
-            if (it == faces.end()) continue;
-            for (std::int64_t n : it->second) {
-              if (n < 0) continue;
-              out.read.push_back(n);
-              if (mesh.labels[n] == mesh.labels[t] && in_cavity.insert(n).second) cavity.push_back(n);
-            }
+          for (int f = 0; f < 4; ++f) {
+            const std::int64_t n = nb[cavity[i]][f];
+            if (n < 0) continue;
+            // A face between two labels is a surface face (the input conforms); one between tets of
+            // one label is not, unless the surface has a triangle with one label on both sides.
+            if (mesh.labels[n] != mesh.labels[t]) continue;
+            if (is_surface_face(sorted(v[kFace[f][0]], v[kFace[f][1]], v[kFace[f][2]]))) continue;
+            out.read.push_back(n);
+            if (in_cavity.insert(n).second) cavity.push_back(n);
           }
         }
         layer_begin = layer_end;
       }
       // Its boundary faces, oriented outward.
-      std::unordered_map<FaceKey, std::array<std::int32_t, 3>, KeyHash> boundary;
+      struct Side {
+        std::array<std::int32_t, 3> face;
+        std::int32_t tet;  // the cavity tet that has it, and its slot (face opposite tet's vertex slot)
+        int slot;
+      };
+      std::unordered_map<FaceKey, Side, KeyHash> boundary;
       double worst_old = 1e300;
       int bad_old = 0, very_bad_old = 0;
       Vec3 centroid{0, 0, 0};
@@ -295,24 +354,29 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
         for (int a = 0; a < 3; ++a)
           centroid[a] += tet_volume * (mesh.points[v[0]][a] + mesh.points[v[1]][a] + mesh.points[v[2]][a] + mesh.points[v[3]][a]) / 4;
         volume += tet_volume;
-        for (const auto& f : kFace) {
+        for (int slot = 0; slot < 4; ++slot) {
+          const auto& f = kFace[slot];
           const FaceKey k = sorted(v[f[0]], v[f[1]], v[f[2]]);
           auto it = boundary.find(k);
           if (it != boundary.end()) {
             boundary.erase(it);
           } else {
-            boundary.emplace(k, std::array<std::int32_t, 3>{v[f[0]], v[f[1]], v[f[2]]});
+            boundary.emplace(k, Side{{v[f[0]], v[f[1]], v[f[2]]}, static_cast<std::int32_t>(c), slot});
           }
         }
       }
       if (!(volume > 0)) continue;
       for (double& x : centroid) x /= volume;
       std::vector<std::array<std::int32_t, 3>> bfaces;
+      std::vector<std::pair<std::int32_t, int>> bowner;
       bfaces.reserve(boundary.size());
+      bowner.reserve(boundary.size());
       Vec3 vertex_mean{0, 0, 0};
       double edge = 0;
-      for (const auto& [k, f] : boundary) {
+      for (const auto& [k, side] : boundary) {
+        const auto& f = side.face;
         bfaces.push_back(f);
+        bowner.push_back({side.tet, side.slot});
         for (int a = 0; a < 3; ++a) vertex_mean[a] += (mesh.points[f[0]][a] + mesh.points[f[1]][a] + mesh.points[f[2]][a]) / 3;
         const Vec3 &p = mesh.points[f[0]], &q = mesh.points[f[1]];
         edge += std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
@@ -391,12 +455,20 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
       out.replace = true;
       out.cavity = cavity;
       out.bfaces = std::move(bfaces);
+      out.bowner = std::move(bowner);
       out.p = best_p;
       return;
     }
   };
   // Replaces the cavity by the star; `killed_in` marks its tets with the batch number.
   std::vector<std::int32_t> killed_in(mesh.tets.size(), -1);
+  struct EdgeSide {
+    std::uint64_t key;
+    std::int32_t tet;
+    int slot;
+    bool operator<(const EdgeSide& o) const { return key != o.key ? key < o.key : tet < o.tet; }
+  };
+  std::vector<EdgeSide> edge_sides;
   auto apply = [&](std::int64_t t, const Outcome& o, std::int32_t batch_no) {
     const auto pid = static_cast<std::int32_t>(mesh.points.size());
     mesh.points.push_back(o.p);
@@ -404,16 +476,46 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
     complete.push_back(1);
     const Label label = mesh.labels[t];
     for (std::int64_t c : o.cavity) {
-      remove_tet(c);
+      alive[c] = 0;
       killed_in[static_cast<std::size_t>(c)] = batch_no;
     }
-    for (const auto& f : o.bfaces) {
+    // New tet j = (f0, f2, f1, p) of boundary face j: slot 3 (the face without p) is face j, whose
+    // tet beyond (outside the cavity) now faces the new tet; slots 0, 1, 2 hold p and the face's
+    // edges (f1, f2), (f0, f1), (f0, f2), each shared with the new tet of the boundary face on
+    // the edge's other side.
+    const auto first = static_cast<std::int32_t>(mesh.tets.size());
+    for (std::size_t j = 0; j < o.bfaces.size(); ++j) {
+      const auto& f = o.bfaces[j];
+      const auto id = static_cast<std::int32_t>(mesh.tets.size());
       mesh.tets.push_back({f[0], f[2], f[1], pid});
       mesh.labels.push_back(label);
       alive.push_back(1);
       killed_in.push_back(-1);
-      region.push_back(static_cast<std::int64_t>(mesh.tets.size()) - 1);
-      add_tet(region.back());
+      region.push_back(id);
+      const auto [c, slot] = o.bowner[j];
+      const std::int32_t beyond = nb[c][slot];
+      nb.push_back({-1, -1, -1, beyond});
+      if (beyond >= 0)
+        for (auto& n : nb[beyond])
+          if (n == c) n = id;
+    }
+    edge_sides.clear();
+    for (std::size_t j = 0; j < o.bfaces.size(); ++j) {
+      const auto& f = o.bfaces[j];
+      const auto id = first + static_cast<std::int32_t>(j);
+      edge_sides.push_back({edge_key(f[1], f[2]), id, 0});
+      edge_sides.push_back({edge_key(f[0], f[1]), id, 1});
+      edge_sides.push_back({edge_key(f[0], f[2]), id, 2});
+    }
+    std::sort(edge_sides.begin(), edge_sides.end());
+    for (std::size_t i = 0; i + 1 < edge_sides.size(); i += 2) {
+      const EdgeSide &x = edge_sides[i], &y = edge_sides[i + 1];
+      if (x.key != y.key) {  // not a closed boundary: cannot happen for a star every face sees
+        --i;
+        continue;
+      }
+      nb[x.tet][x.slot] = y.tet;
+      nb[y.tet][y.slot] = x.tet;
     }
   };
 
@@ -476,6 +578,7 @@ InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::arra
           o = &again;
         }
         if (!o->replace) continue;
+        if (static_cast<std::int64_t>(mesh.tets.size() + o->bfaces.size()) >= kMaxTets) continue;
         apply(t, *o, batch_no);
         ++report.replaced;
         ++replaced_this_round;

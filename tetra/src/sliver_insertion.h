@@ -28,7 +28,8 @@ struct InsertionReport {
 // the worst dihedral angle of the new tets; kept only when that beats the worst of the cavity's
 // old tets. The cavity's boundary, with every surface face on it, is unchanged: the surface stays
 // and the label keeps its volume (up to rounding). `surface_faces`: the surface triangles as
-// point ids of `mesh`. Points no tet uses any more are removed at the end.
+// point ids of `mesh`. Points no tet uses any more are removed at the end. Tets are counted in
+// 32 bits: a mesh of 2^31 - 1 tets or more is left as it is, and no cavity is replaced past that.
 InsertionReport insert_steiner_points(TetMesh& mesh, const std::vector<std::array<std::int32_t, 3>>& surface_faces,
                                       const InsertionOptions& options);
 
