@@ -1,32 +1,16 @@
 // Benchmark of tetra::remove_slivers (the insertion method, the default) on the liver phantom's
-// tets as the default pipeline hands them over: pipelines::run_pipeline with the sliver pass and
-// the agreement off, once per phantom size, then the pass alone, timed. Argument: phantom size
-// (256 gives about 0.8 M tets). Counters: tets, bad tets before and after (outside 15-160
-// degrees), tets per second.
+// tets as the default pipeline hands them over (phantom_tets.h), the pass alone timed.
+// Argument: phantom size (256 gives 0.55 M tets). Counters: tets, bad tets before and after
+// (outside 15-160 degrees), tets per second.
 #include <benchmark/benchmark.h>
 
-#include <map>
-
-#include "labelmesh/core/phantom.h"
-#include "labelmesh/pipelines/pipeline.h"
 #include "labelmesh/tetra/sliver_pass.h"
+#include "phantom_tets.h"
 
 namespace {
 
-const labelmesh::pipelines::PipelineResult* phantom_tets(int size) {
-  static std::map<int, labelmesh::pipelines::PipelineResult> cache;
-  auto it = cache.find(size);
-  if (it != cache.end()) return &it->second;
-  labelmesh::pipelines::PipelineOptions options;
-  options.sliver_pass = false;
-  options.agreement = false;
-  auto result = labelmesh::pipelines::run_pipeline(labelmesh::core::make_liver_phantom(size), {}, options);
-  if (!result.ok()) return nullptr;
-  return &cache.emplace(size, std::move(result).value()).first->second;
-}
-
 void BM_SliverPassLiver(benchmark::State& state) {
-  const auto* input = phantom_tets(static_cast<int>(state.range(0)));
+  const auto* input = labelmesh::bench::phantom_tets(static_cast<int>(state.range(0)));
   if (!input) {
     state.SkipWithError("the pipeline failed on the phantom");
     return;

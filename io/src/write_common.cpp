@@ -1,18 +1,22 @@
 // Buffered writing, label naming and tet-mesh interface extraction shared by the writers.
 //
 // Interfaces of a tet mesh are found without hashing: every tet face is bucketed by its smallest
-// vertex id (counting sort, CSR), each bucket is sorted by the two other ids, and equal runs are
+// vertex id (counting sort, CSR; in parallel), each bucket is sorted by the two other ids, and equal runs are
 // the tets sharing that face. A run of one is a boundary face (label vs background), a run of two
 // with different labels an interface face; the face keeps the orientation of the tet whose label
 // comes first in the label pair, so it points outward of pairs[k][0].
 #include "write_common.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <limits>
+#include <map>
 #include <set>
+
+#include "labelmesh/core/parallel.h"
 
 namespace labelmesh::io::detail {
 
@@ -223,71 +227,101 @@ StatusOr<TetInterfaces> find_tet_interfaces(const TetMesh& tets) {
   LABELMESH_RETURN_IF_ERROR(check_tets("tet mesh", tets));
   TetInterfaces out;
   {
-    std::set<Label> distinct(tets.labels.begin(), tets.labels.end());
+    std::set<Label> distinct;  // runs of one label are the rule: one insertion per run
+    for (std::size_t t = 0; t < tets.labels.size(); ++t)
+      if (t == 0 || tets.labels[t] != tets.labels[t - 1]) distinct.insert(tets.labels[t]);
     out.labels.assign(distinct.begin(), distinct.end());
   }
   const std::size_t n_points = tets.points.size();
   const std::size_t n_faces = tets.tets.size() * 4;
 
-  // Bucket faces by their smallest vertex.
+  // Bucket faces by their smallest vertex, in parallel (the order inside a bucket is then
+  // arbitrary, and the sort below, on a total order, makes it the same for any thread count).
   struct Entry {
     std::int32_t b, c;  // the two larger vertex ids, b < c
     std::int32_t id;    // tet * 4 + face
   };
-  std::vector<std::int64_t> start(n_points + 1, 0);
   auto sorted_key = [&](std::size_t t, int f) {
     Triangle tri = tet_face(tets.tets[t], f);
     std::sort(tri.begin(), tri.end());
     return tri;
   };
-  for (std::size_t t = 0; t < tets.tets.size(); ++t) {
-    for (int f = 0; f < 4; ++f) ++start[static_cast<std::size_t>(sorted_key(t, f)[0]) + 1];
-  }
-  for (std::size_t v = 0; v < n_points; ++v) start[v + 1] += start[v];
+  constexpr std::int64_t kChunk = 1 << 15;
+  const auto nt = static_cast<std::int64_t>(tets.tets.size());
+  std::vector<std::int64_t> start(n_points + 1, 0);
   std::vector<Entry> entries(n_faces);
   {
-    std::vector<std::int64_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t t = 0; t < tets.tets.size(); ++t) {
-      for (int f = 0; f < 4; ++f) {
-        Triangle k = sorted_key(t, f);
-        entries[static_cast<std::size_t>(fill[static_cast<std::size_t>(k[0])]++)] = {
-            k[1], k[2], static_cast<std::int32_t>(t * 4 + static_cast<std::size_t>(f))};
-      }
-    }
+    std::vector<std::atomic<std::int64_t>> count(n_points);
+    core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t)
+        for (int f = 0; f < 4; ++f)
+          count[static_cast<std::size_t>(sorted_key(static_cast<std::size_t>(t), f)[0])].fetch_add(1, std::memory_order_relaxed);
+    });
+    for (std::size_t v = 0; v < n_points; ++v) start[v + 1] = start[v] + count[v].load(std::memory_order_relaxed);
+    for (std::size_t v = 0; v < n_points; ++v) count[v].store(start[v], std::memory_order_relaxed);
+    core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t)
+        for (int f = 0; f < 4; ++f) {
+          const Triangle k = sorted_key(static_cast<std::size_t>(t), f);
+          const std::int64_t at = count[static_cast<std::size_t>(k[0])].fetch_add(1, std::memory_order_relaxed);
+          entries[static_cast<std::size_t>(at)] = {k[1], k[2], static_cast<std::int32_t>(t * 4 + f)};
+        }
+    });
   }
 
-  std::map<LabelPair, std::vector<Triangle>> by_pair;
-  for (std::size_t v = 0; v < n_points; ++v) {
-    auto first = entries.begin() + start[v], last = entries.begin() + start[v + 1];
-    std::sort(first, last, [](const Entry& x, const Entry& y) {
-      return x.b != y.b ? x.b < y.b : (x.c != y.c ? x.c < y.c : x.id < y.id);
-    });
-    for (auto it = first; it != last;) {
-      auto run_end = it + 1;
-      while (run_end != last && run_end->b == it->b && run_end->c == it->c) ++run_end;
-      const auto run = run_end - it;
-      if (run > 2) {
-        return InvalidInput("tet mesh: face (" + std::to_string(v) + ", " + std::to_string(it->b) +
-                            ", " + std::to_string(it->c) + ") is shared by " +
-                            std::to_string(run) + " tets");
-      }
-      const std::size_t t0 = static_cast<std::size_t>(it->id / 4);
-      const int f0 = it->id % 4;
-      const Label l0 = tets.labels[t0];
-      if (run == 1) {
-        by_pair[{l0, 0}].push_back(tet_face(tets.tets[t0], f0));
-      } else {
-        const std::size_t t1 = static_cast<std::size_t>((it + 1)->id / 4);
-        const int f1 = (it + 1)->id % 4;
-        const Label l1 = tets.labels[t1];
-        if (l0 < l1) {
-          by_pair[{l0, l1}].push_back(tet_face(tets.tets[t0], f0));
-        } else if (l1 < l0) {
-          by_pair[{l1, l0}].push_back(tet_face(tets.tets[t1], f1));
+  // Vertex by vertex in parallel chunks, each with its own lists per label pair, appended in
+  // chunk order: the faces of a pair come in vertex order, as from one serial pass.
+  constexpr std::int64_t kVertexChunk = 1 << 14;
+  const auto np = static_cast<std::int64_t>(n_points);
+  struct Found {
+    std::map<LabelPair, std::vector<Triangle>> by_pair;
+    std::string error;
+  };
+  std::vector<Found> found(static_cast<std::size_t>((np + kVertexChunk - 1) / kVertexChunk));
+  core::parallel_for_chunks(0, np, kVertexChunk, 0, [&](std::int64_t v0, std::int64_t v1, std::int64_t chunk) {
+    Found& mine = found[static_cast<std::size_t>(chunk)];
+    auto& by_pair = mine.by_pair;
+    for (std::int64_t v = v0; v < v1; ++v) {
+      auto first = entries.begin() + start[static_cast<std::size_t>(v)], last = entries.begin() + start[static_cast<std::size_t>(v) + 1];
+      std::sort(first, last, [](const Entry& x, const Entry& y) {
+        return x.b != y.b ? x.b < y.b : (x.c != y.c ? x.c < y.c : x.id < y.id);
+      });
+      for (auto it = first; it != last;) {
+        auto run_end = it + 1;
+        while (run_end != last && run_end->b == it->b && run_end->c == it->c) ++run_end;
+        const auto run = run_end - it;
+        if (run > 2) {
+          mine.error = "tet mesh: face (" + std::to_string(v) + ", " + std::to_string(it->b) + ", " +
+                       std::to_string(it->c) + ") is shared by " + std::to_string(run) + " tets";
+          return;
         }
+        const std::size_t t0 = static_cast<std::size_t>(it->id / 4);
+        const int f0 = it->id % 4;
+        const Label l0 = tets.labels[t0];
+        if (run == 1) {
+          by_pair[{l0, 0}].push_back(tet_face(tets.tets[t0], f0));
+        } else {
+          const std::size_t t1 = static_cast<std::size_t>((it + 1)->id / 4);
+          const int f1 = (it + 1)->id % 4;
+          const Label l1 = tets.labels[t1];
+          if (l0 < l1) {
+            by_pair[{l0, l1}].push_back(tet_face(tets.tets[t0], f0));
+          } else if (l1 < l0) {
+            by_pair[{l1, l0}].push_back(tet_face(tets.tets[t1], f1));
+          }
+        }
+        it = run_end;
       }
-      it = run_end;
     }
+  });
+  std::map<LabelPair, std::vector<Triangle>> by_pair;
+  for (Found& f : found) {
+    if (!f.error.empty()) return InvalidInput(f.error);
+    for (auto& [pair, faces] : f.by_pair) {
+      auto& all = by_pair[pair];
+      all.insert(all.end(), faces.begin(), faces.end());
+    }
+    f = Found{};
   }
 
   out.offsets.push_back(0);

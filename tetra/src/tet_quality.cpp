@@ -55,31 +55,65 @@ double dihedral_deg(const Vec3& n, const Vec3& m) {
 }  // namespace
 
 TetMeasures measure_tets(const TetMesh& mesh) {
-  TetMeasures m;
-  m.tets = static_cast<std::int64_t>(mesh.tets.size());
-  double min_dihedral = std::numeric_limits<double>::infinity();
-  double max_dihedral = -std::numeric_limits<double>::infinity();
-  double max_ratio = 0;
-  bool any = false;
-  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
-    const Tet& tet = mesh.tets[t];
-    const Label label = t < mesh.labels.size() ? mesh.labels[t] : 0;
-    const TetShape s = tet_shape(mesh.points[tet[0]], mesh.points[tet[1]], mesh.points[tet[2]], mesh.points[tet[3]]);
-    ++m.count_per_label[label];
-    m.volume_per_label[label] += s.volume;
-    if (!(s.volume > 0)) {
-      ++m.inverted;
-      continue;
+  // In parallel chunks of fixed size, combined in chunk order: the same figures for any thread
+  // count. Within a chunk, runs of one label share one map entry.
+  struct Part {
+    std::map<Label, std::int64_t> count;
+    std::map<Label, double> volume;
+    double min_dihedral = std::numeric_limits<double>::infinity();
+    double max_dihedral = -std::numeric_limits<double>::infinity();
+    double max_ratio = 0;
+    std::int64_t inverted = 0;
+    bool any = false;
+  };
+  constexpr std::int64_t kChunk = 1 << 15;
+  const auto nt = static_cast<std::int64_t>(mesh.tets.size());
+  std::vector<Part> parts(static_cast<std::size_t>((nt + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+    Part& part = parts[static_cast<std::size_t>(c)];
+    Label run_label = 0;
+    std::int64_t* count = nullptr;
+    double* volume = nullptr;
+    for (std::int64_t t = b; t < e; ++t) {
+      const Tet& tet = mesh.tets[static_cast<std::size_t>(t)];
+      const Label label = static_cast<std::size_t>(t) < mesh.labels.size() ? mesh.labels[static_cast<std::size_t>(t)] : 0;
+      const TetShape s = tet_shape(mesh.points[tet[0]], mesh.points[tet[1]], mesh.points[tet[2]], mesh.points[tet[3]]);
+      if (!count || label != run_label) {
+        run_label = label;
+        count = &part.count[label];
+        volume = &part.volume[label];
+      }
+      ++*count;
+      *volume += s.volume;
+      if (!(s.volume > 0)) {
+        ++part.inverted;
+        continue;
+      }
+      part.any = true;
+      part.min_dihedral = std::min(part.min_dihedral, s.min_dihedral_deg);
+      part.max_dihedral = std::max(part.max_dihedral, s.max_dihedral_deg);
+      part.max_ratio = std::max(part.max_ratio, s.radius_edge);
     }
-    any = true;
-    min_dihedral = std::min(min_dihedral, s.min_dihedral_deg);
-    max_dihedral = std::max(max_dihedral, s.max_dihedral_deg);
-    max_ratio = std::max(max_ratio, s.radius_edge);
+  });
+  TetMeasures m;
+  m.tets = nt;
+  Part all;
+  for (const Part& part : parts) {
+    for (const auto& [l, n] : part.count) all.count[l] += n;
+    for (const auto& [l, v] : part.volume) all.volume[l] += v;
+    all.min_dihedral = std::min(all.min_dihedral, part.min_dihedral);
+    all.max_dihedral = std::max(all.max_dihedral, part.max_dihedral);
+    all.max_ratio = std::max(all.max_ratio, part.max_ratio);
+    all.inverted += part.inverted;
+    all.any = all.any || part.any;
   }
-  if (any) {
-    m.min_dihedral_deg = min_dihedral;
-    m.max_dihedral_deg = max_dihedral;
-    m.max_radius_edge = max_ratio;
+  m.count_per_label = std::move(all.count);
+  m.volume_per_label = std::move(all.volume);
+  m.inverted = all.inverted;
+  if (all.any) {
+    m.min_dihedral_deg = all.min_dihedral;
+    m.max_dihedral_deg = all.max_dihedral;
+    m.max_radius_edge = all.max_ratio;
   }
   return m;
 }
