@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <unordered_map>
 
+#include <tbb/parallel_sort.h>
+
 #include "labelmesh/core/parallel.h"
 
 namespace labelmesh::tetra::internal {
@@ -38,7 +40,8 @@ std::vector<std::array<std::int32_t, 3>> surface_face_ids(const SurfaceMesh& sur
                                                           std::int64_t& missing) {
   std::vector<std::int32_t> order(mesh.points.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::int32_t>(i);
-  std::sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
+  // (position, id) is a total order: the same result for any thread count.
+  tbb::parallel_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
     return mesh.points[a] < mesh.points[b] || (mesh.points[a] == mesh.points[b] && a < b);
   });
   std::vector<std::array<std::int32_t, 3>> out;
