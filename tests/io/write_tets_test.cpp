@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
+
+#include "labelmesh/core/parallel.h"
 
 #include "io/write_test_util.h"
 
@@ -20,14 +23,16 @@ LabelTable table() { return testing::test_table(); }  // 1 liver, 2 right kidney
 
 struct Expected {
   TetGrid grid;
-  TetMesh mesh = grid.mesh();
-  std::map<Label, double> volume = grid.volume_per_label();
-  std::map<LabelPair, TetGrid::Interface> interfaces = grid.interfaces();
+  TetMesh mesh;
+  std::map<Label, double> volume;
+  std::map<LabelPair, TetGrid::Interface> interfaces;
   // Documented tag rule: largest label + 1 + index of the pair in ascending order.
   std::map<LabelPair, int> tag;
   std::map<Label, std::string> sanitized = {{0, "background"}, {1, "liver"}, {2, "right_kidney"},
                                             {7, "label_7"}};
-  Expected() {
+  Expected() : Expected(TetGrid{}) {}
+  explicit Expected(const TetGrid& g)
+      : grid(g), mesh(grid.mesh()), volume(grid.volume_per_label()), interfaces(grid.interfaces()) {
     int k = 0;
     for (const auto& [pair, f] : interfaces) tag[pair] = 8 + k++;
   }
@@ -110,6 +115,35 @@ TEST(WriteTets, MshReadByMeshio) {
   EXPECT_EQ(names["2"][std::to_string(e.tag.at({1, 2}))], "liver|right kidney");
   EXPECT_EQ(names["2"][std::to_string(e.tag.at({2, 7}))], "right kidney|label_7");
   EXPECT_EQ(names["2"][std::to_string(e.tag.at({7, 0}))], "label_7|background");
+}
+
+// A grid of several of find_tet_interfaces' chunks (32,768 tets, 16,384 vertices each): the
+// file is the same for 1, 2 and 5 threads, and meshio reads its interfaces as counted on the cubes.
+TEST(WriteTets, MshOfManyChunksIsTheSameForAnyThreadCount) {
+  ScratchDir dir;
+  TetGrid g;
+  g.nx = 30;
+  g.ny = 30;
+  g.nz = 28;
+  const Expected e(g);
+  ASSERT_GT(e.mesh.tets.size(), 4u * 32768);
+  ASSERT_GT(e.mesh.points.size(), 16384u);
+  std::vector<std::string> bytes;
+  for (int threads : {1, 2, 5}) {
+    const std::string path = dir.file("tets" + std::to_string(threads) + ".msh");
+    Status st;
+    core::with_threads(threads, [&] { st = write_tets_msh(path, e.mesh, table()); });
+    ASSERT_TRUE(st.ok()) << st.message();
+    std::ifstream in(path, std::ios::binary);
+    bytes.emplace_back(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  EXPECT_FALSE(bytes[0].empty());
+  EXPECT_TRUE(bytes[1] == bytes[0]) << "2 threads";
+  EXPECT_TRUE(bytes[2] == bytes[0]) << "5 threads";
+  const auto j = run_checker("check_tets.py", "msh", dir.file("tets1.msh"));
+  ASSERT_TRUE(j["ok"].get<bool>()) << j.dump();
+  expect_tets(j, e);
+  expect_interfaces(j["tri_groups"], e, [&](LabelPair p) { return std::to_string(e.tag.at(p)); });
 }
 
 TEST(WriteTets, MshAcceptedByGmsh) {

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/parallel.h"
 #include "synthetic_volumes.h"
 
 namespace labelmesh {
@@ -225,6 +226,34 @@ TEST(Agreement, InterfaceSurfaceFollowsTheLabelPairConvention) {
     EXPECT_EQ(p.labels, s.labels) << per_pass;
     EXPECT_EQ(comp_p, comp) << per_pass;
   }
+}
+
+// A mesh of several of the gathering's chunks (65,536 tets each): the same surface, in the same
+// order, and the same regions for 1, 2 and 5 threads and in one pass or many; the counts match
+// the box (each cube face 2 triangles).
+TEST(Agreement, TetInterfaceSurfaceOfManyChunksIsTheSameForAnyThreadCount) {
+  TetMesh m;
+  const std::array<int, 3> n{40, 40, 30};
+  add_box_tets(m, {0, 0, 0}, n, 1.0, 1);
+  ASSERT_GT(m.tets.size(), 4u * 65536);
+  for (std::size_t t = 0; t < m.tets.size(); ++t) m.labels[t] = (t / 6) % n[0] < 20 ? 1 : 2;  // cube i < 20
+  std::vector<std::pair<Label, std::int64_t>> comp;
+  SurfaceMesh s;
+  core::with_threads(1, [&] { s = meshing::tet_interface_surface(m, &comp); });
+  EXPECT_EQ(comp, (std::vector<std::pair<Label, std::int64_t>>{{1, 1}, {2, 1}}));
+  std::int64_t outer = 0, between = 0;
+  for (const LabelPair& lp : s.labels) (lp[1] == 0 ? outer : between) += 1;
+  EXPECT_EQ(outer, 2 * 2 * (n[0] * n[1] + n[1] * n[2] + n[0] * n[2]));
+  EXPECT_EQ(between, 2 * n[1] * n[2]);
+  for (int threads : {2, 5})
+    for (const std::int64_t per_pass : {std::int64_t{0}, std::int64_t{300000}}) {
+      std::vector<std::pair<Label, std::int64_t>> comp_p;
+      SurfaceMesh p;
+      core::with_threads(threads, [&] { p = meshing::tet_interface_surface(m, &comp_p, per_pass); });
+      EXPECT_EQ(p.triangles, s.triangles) << threads << " " << per_pass;
+      EXPECT_EQ(p.labels, s.labels) << threads << " " << per_pass;
+      EXPECT_EQ(comp_p, comp) << threads << " " << per_pass;
+    }
 }
 
 TEST(Agreement, BoxSurfaceByRayParity) {

@@ -3,7 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <random>
+#include <vector>
+
+#include "labelmesh/core/parallel.h"
 
 namespace labelmesh::tetra {
 namespace {
@@ -45,6 +51,65 @@ TEST(TetQuality, CornerTetAndInverted) {
   EXPECT_NEAR(q.min_dihedral_deg, std::acos(1.0 / std::sqrt(3.0)) * 180.0 / M_PI, 1e-9);
   // Circumradius sqrt(3)/2, shortest edge 1.
   EXPECT_NEAR(q.max_radius_edge, std::sqrt(3.0) / 2.0, 1e-12);
+}
+
+// Over several of measure_tets' chunks (32,768 tets each): labels in runs and alternating, an
+// inverted tet in the last chunk. The figures are those of one serial pass (tet_shape per tet),
+// and exactly the same for 1, 2 and 5 threads.
+TEST(TetQuality, MeasureTetsOverManyChunksIsTheSerialPassForAnyThreadCount) {
+  TetMesh m;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int n = 110000;
+  for (int t = 0; t < n; ++t) {
+    const auto base = static_cast<std::int32_t>(m.points.size());
+    const Vec3 c{0.01 * t, 0, 0};
+    m.points.push_back({c[0], c[1], c[2]});
+    m.points.push_back({c[0] + 1 + 0.3 * u(rng), c[1] + 0.3 * u(rng), c[2] + 0.3 * u(rng)});
+    m.points.push_back({c[0] + 0.3 * u(rng), c[1] + 1 + 0.3 * u(rng), c[2] + 0.3 * u(rng)});
+    m.points.push_back({c[0] + 0.3 * u(rng), c[1] + 0.3 * u(rng), c[2] + 1 + 0.3 * u(rng)});
+    m.tets.push_back(t == n - 5 ? Tet{base, base + 2, base + 1, base + 3} : Tet{base, base + 1, base + 2, base + 3});
+    m.labels.push_back(t < 50000 ? 3 : (t % 2 == 0 ? 1 : 9));
+  }
+  std::map<Label, std::int64_t> count;
+  std::map<Label, double> volume;
+  double lo = 180, hi = 0, ratio = 0;
+  std::int64_t inverted = 0;
+  for (std::size_t t = 0; t < m.tets.size(); ++t) {
+    const Tet& v = m.tets[t];
+    const TetShape sh = tet_shape(m.points[v[0]], m.points[v[1]], m.points[v[2]], m.points[v[3]]);
+    ++count[m.labels[t]];
+    volume[m.labels[t]] += sh.volume;
+    if (!(sh.volume > 0)) {
+      ++inverted;
+      continue;
+    }
+    lo = std::min(lo, sh.min_dihedral_deg);
+    hi = std::max(hi, sh.max_dihedral_deg);
+    ratio = std::max(ratio, sh.radius_edge);
+  }
+  ASSERT_EQ(inverted, 1);
+  std::vector<TetMeasures> q;
+  for (int threads : {1, 2, 5}) {
+    q.emplace_back();
+    core::with_threads(threads, [&] { q.back() = measure_tets(m); });
+  }
+  EXPECT_EQ(q[0].tets, n);
+  EXPECT_EQ(q[0].inverted, 1);
+  EXPECT_EQ(q[0].count_per_label, count);
+  ASSERT_EQ(q[0].volume_per_label.size(), volume.size());
+  for (const auto& [l, v] : volume) EXPECT_NEAR(q[0].volume_per_label.at(l), v, 1e-9 * std::abs(v)) << l;
+  EXPECT_EQ(q[0].min_dihedral_deg, lo);
+  EXPECT_EQ(q[0].max_dihedral_deg, hi);
+  EXPECT_EQ(q[0].max_radius_edge, ratio);
+  for (std::size_t i = 1; i < q.size(); ++i) {
+    EXPECT_EQ(q[i].count_per_label, q[0].count_per_label) << i;
+    EXPECT_EQ(q[i].volume_per_label, q[0].volume_per_label) << i;  // bit for bit
+    EXPECT_EQ(q[i].min_dihedral_deg, q[0].min_dihedral_deg) << i;
+    EXPECT_EQ(q[i].max_dihedral_deg, q[0].max_dihedral_deg) << i;
+    EXPECT_EQ(q[i].max_radius_edge, q[0].max_radius_edge) << i;
+    EXPECT_EQ(q[i].inverted, q[0].inverted) << i;
+  }
 }
 
 TEST(TetQuality, EmptyMesh) {
