@@ -10,11 +10,8 @@
 namespace {
 
 void BM_SliverPassLiver(benchmark::State& state) {
-  const auto* input = labelmesh::bench::phantom_tets(static_cast<int>(state.range(0)));
-  if (!input) {
-    state.SkipWithError("the pipeline failed on the phantom");
-    return;
-  }
+  const auto* input = labelmesh::bench::phantom_tets(state);
+  if (!input) return;
   const labelmesh::tetra::SliverPassOptions options;
   labelmesh::tetra::SliverPassReport report;
   for (auto _ : state) {
@@ -28,8 +25,7 @@ void BM_SliverPassLiver(benchmark::State& state) {
   state.counters["tets"] = static_cast<double>(report.tets_before);
   state.counters["bad_before"] = static_cast<double>(report.bad_before);
   state.counters["bad_after"] = static_cast<double>(report.bad_after);
-  state.counters["tets_per_s"] =
-      benchmark::Counter(static_cast<double>(report.tets_before), benchmark::Counter::kIsIterationInvariantRate);
+  labelmesh::bench::count_tets_per_second(state, input->tets.tets.size());
 }
 BENCHMARK(BM_SliverPassLiver)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 
