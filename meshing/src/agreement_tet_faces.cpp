@@ -1,18 +1,16 @@
 // Face matching of a tet mesh: the interface surface (faces between tets of different labels,
 // and boundary faces) and the connected tet regions per label. Every tet contributes its four
 // faces as sorted vertex triples; one sort brings equal faces together (two for an inner face,
-// one for a boundary face). Tets of one label sharing a face are joined in a union-find. The
-// gathering and the sort run on the calling task arena's threads.
+// one for a boundary face). Tets of one label sharing a face are joined in a union-find. The sort
+// runs on the calling task arena's threads.
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <map>
 #include <numeric>
 #include <vector>
 
 #include <tbb/parallel_sort.h>
 
-#include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/agreement.h"
 
 namespace labelmesh::meshing {
@@ -59,31 +57,23 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
                                   std::int64_t faces_per_pass) {
   const auto nt = static_cast<std::int32_t>(tets.tets.size());
   const std::size_t np = tets.points.size();
-  // A tet's vertex slots in ascending vertex order: the faces opposite slots o[1], o[2], o[3]
-  // have the smallest vertex tet[o[0]], the face opposite o[0] has tet[o[1]].
-  auto ascending = [](const Tet& tet) {
-    std::array<int, 4> o{0, 1, 2, 3};
-    std::sort(o.begin(), o.end(), [&](int a, int b) { return tet[a] < tet[b]; });
-    return o;
+  auto face_key = [&](const Tet& tet, int f) {
+    std::array<std::int32_t, 3> k{};
+    for (int i = 0, j = 0; i < 4; ++i) {
+      if (i != f) k[j++] = tet[i];
+    }
+    std::sort(k.begin(), k.end());
+    return k;
   };
-  constexpr std::int64_t kChunk = std::int64_t{1} << 16;  // tets per parallel chunk
   // The faces are sorted by their smallest vertex first, so passes over ranges of that vertex
   // visit them in the order of one sort of all of them, and hold only their range: the 28 M
   // faces of the atlas phantom's 7 M tets were 560 MB in one array, the peak of the whole run.
   if (faces_per_pass <= 0) faces_per_pass = std::int64_t{1} << 22;  // 80 MB
   std::vector<std::int64_t> per_vertex(np + 1, 0);
-  {
-    std::vector<std::atomic<std::int64_t>> count(np);
-    core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
-      for (std::int64_t t = b; t < e; ++t) {
-        if (tets.labels[t] == 0) continue;
-        const Tet& tet = tets.tets[t];
-        const auto o = ascending(tet);
-        count[static_cast<std::size_t>(tet[o[0]])].fetch_add(3, std::memory_order_relaxed);
-        count[static_cast<std::size_t>(tet[o[1]])].fetch_add(1, std::memory_order_relaxed);
-      }
-    });
-    for (std::size_t v = 0; v < np; ++v) per_vertex[v] = count[v].load(std::memory_order_relaxed);
+  for (std::int32_t t = 0; t < nt; ++t) {
+    if (tets.labels[t] == 0) continue;
+    const Tet& tet = tets.tets[t];
+    for (int f = 0; f < 4; ++f) ++per_vertex[static_cast<std::size_t>(face_key(tet, f)[0])];
   }
   std::vector<std::int32_t> pass_end;  // passes: smallest vertex in [pass_end[i-1], pass_end[i])
   {
@@ -130,30 +120,17 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
     }
     out.triangles.push_back(tri);
   };
-  // Each pass gathers its faces in parallel chunks of tets (each chunk's list kept for the next
-  // pass), then in chunk order; the sort below makes the order before it irrelevant anyway.
-  std::vector<std::vector<FaceRef>> chunk_faces(static_cast<std::size_t>((nt + kChunk - 1) / kChunk));
   std::int32_t pass_begin = 0;
   for (const std::int32_t pass_stop : pass_end) {
-    core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
-      auto& out = chunk_faces[static_cast<std::size_t>(c)];
-      out.clear();
-      for (std::int64_t t = b; t < e; ++t) {
-        if (tets.labels[t] == 0) continue;
-        const Tet& tet = tets.tets[t];
-        const auto o = ascending(tet);
-        const std::int32_t s0 = tet[o[0]], s1 = tet[o[1]], s2 = tet[o[2]], s3 = tet[o[3]];
-        const auto tid = static_cast<std::int32_t>(t);
-        if (s0 >= pass_begin && s0 < pass_stop) {
-          out.push_back({{s0, s2, s3}, tid, static_cast<std::int8_t>(o[1])});
-          out.push_back({{s0, s1, s3}, tid, static_cast<std::int8_t>(o[2])});
-          out.push_back({{s0, s1, s2}, tid, static_cast<std::int8_t>(o[3])});
-        }
-        if (s1 >= pass_begin && s1 < pass_stop) out.push_back({{s1, s2, s3}, tid, static_cast<std::int8_t>(o[0])});
-      }
-    });
     faces.clear();
-    for (const auto& c : chunk_faces) faces.insert(faces.end(), c.begin(), c.end());
+    for (std::int32_t t = 0; t < nt; ++t) {
+      if (tets.labels[t] == 0) continue;
+      const Tet& tet = tets.tets[t];
+      for (int f = 0; f < 4; ++f) {
+        const auto k = face_key(tet, f);
+        if (k[0] >= pass_begin && k[0] < pass_stop) faces.push_back({k, t, static_cast<std::int8_t>(f)});
+      }
+    }
     pass_begin = pass_stop;
     // (key, tet) is unique, so the order is total and the same for any thread count.
     tbb::parallel_sort(faces.begin(), faces.end());

@@ -228,14 +228,13 @@ TEST(Agreement, InterfaceSurfaceFollowsTheLabelPairConvention) {
   }
 }
 
-// A mesh of several of the gathering's chunks (65,536 tets each): the same surface, in the same
-// order, and the same regions for 1, 2 and 5 threads and in one pass or many; the counts match
-// the box (each cube face 2 triangles).
+// A mesh of 288,000 tets (the parallel sort splits its faces among the threads): the same
+// surface, in the same order, and the same regions for 1, 2 and 5 threads and in one pass or
+// many; the counts match the box (each cube face 2 triangles).
 TEST(Agreement, TetInterfaceSurfaceOfManyChunksIsTheSameForAnyThreadCount) {
   TetMesh m;
   const std::array<int, 3> n{40, 40, 30};
   add_box_tets(m, {0, 0, 0}, n, 1.0, 1);
-  ASSERT_GT(m.tets.size(), 4u * 65536);
   for (std::size_t t = 0; t < m.tets.size(); ++t) m.labels[t] = (t / 6) % n[0] < 20 ? 1 : 2;  // cube i < 20
   std::vector<std::pair<Label, std::int64_t>> comp;
   SurfaceMesh s;
