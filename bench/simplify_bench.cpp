@@ -5,8 +5,13 @@
 // triangles, input triangles per second, and the symmetric Hausdorff distance to the input (mm).
 // BM_HausdorffLiver: meshing::hausdorff_distance between that surface and its 10 % simplification
 // (arguments: phantom size, threads; 0 = hardware concurrency).
+// BM_HausdorffLiverReusedIndex: the figure as the pipeline takes it (the smoothed surface against
+// its 10 % simplification, arguments: phantom size, smoothed 0/1). The index of the larger
+// surface is built before the timed loop, as the pipeline builds it once for the undo of far moves
+// and reuses it; the timed part is both directions, with the smaller surface's index built inside.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <map>
 #include <tuple>
 
@@ -81,6 +86,28 @@ void BM_HausdorffLiver(benchmark::State& state) {
   state.counters["hausdorff"] = d;
 }
 
+void BM_HausdorffLiverReusedIndex(benchmark::State& state) {
+  const SurfaceMesh& input = phantom_surface(static_cast<int>(state.range(0)), state.range(1) != 0);
+  SurfaceMesh simplified = input;
+  labelmesh::meshing::SimplifyOptions options;
+  options.target_ratio = 0.1;
+  if (!labelmesh::meshing::simplify_surface(simplified, options).ok()) {
+    state.SkipWithError("simplify_surface failed");
+    return;
+  }
+  const labelmesh::meshing::DistanceIndex input_index(input, 0);
+  double d = 0;
+  for (auto _ : state) {
+    const double b_to_a = labelmesh::meshing::directed_hausdorff(simplified, input_index);
+    const double a_to_b =
+        labelmesh::meshing::directed_hausdorff(input, labelmesh::meshing::DistanceIndex(simplified, 0));
+    d = std::max(a_to_b, b_to_a);
+  }
+  state.counters["tris_a"] = static_cast<double>(input.triangles.size());
+  state.counters["tris_b"] = static_cast<double>(simplified.triangles.size());
+  state.counters["hausdorff"] = d;
+}
+
 BENCHMARK(BM_SimplifyLiver)
     ->ArgsProduct({{64, 128}, {0, 1}, {1}, {1}})
     ->Unit(benchmark::kMillisecond)
@@ -98,5 +125,12 @@ BENCHMARK(BM_HausdorffLiver)
     ->Args({320, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+BENCHMARK(BM_HausdorffLiverReusedIndex)
+    ->Args({320, 0})
+    ->Args({320, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
 
 }  // namespace

@@ -14,6 +14,12 @@
 // and none of its samples is looked at. Skipped samples cannot raise the maximum, so the result
 // is exactly the maximum over all samples. On a 2 M-triangle surface against its 10%
 // simplification, 19 of about 10 M samples are measured (the rest cost a bound or two).
+// The vertices are visited once each, not once per triangle, and each keeps the target triangle
+// that bounded it; a triangle's centroid and edge mid-points try those first, and are skipped
+// (convexity) when all of its corners, or an edge's two ends, share one. On the smoothed liver
+// phantom 320 against its 10% simplification (bench BM_HausdorffLiverReusedIndex, the index of
+// the smoothed surface built beforehand, as in the pipeline), that took the bounds tried from
+// 11.5 M to 6.4 M and the grid searches from 3.4 M to 1.3 M per figure.
 //
 // Work is done in fixed chunks (core::parallel_for_chunks); the result is a maximum of exact
 // per-sample distances, so it is the same for any number of threads.
@@ -390,15 +396,22 @@ bool covered_by_recent(const DistanceGrid& grid, const Recent& recent, const Vec
 
 // The largest distance (mm) and a sample of `from` where it is reached (*at; unchanged when there
 // is no sample).
+//
+// Two passes. The vertices the triangles use come first, each once (a vertex is a corner of about
+// six triangles): each keeps the target triangle that bounded it within the cut, or its nearest
+// one when it was measured (`hint`). With sample_triangles, each triangle's centroid and edge
+// mid-points follow, and the hints of its corners are their first candidates: a mid-point lies
+// near the target triangles its two ends lie near. A triangle whose three corners lie within the
+// cut of one of those triangles needs no sample at all (convexity, as with `covered_by_recent`).
+// Every sample is still either bounded by a real distance no larger than the cut or measured, so
+// the maximum is the same as visiting every sample of every triangle.
 double one_sided(const SurfaceMesh& from, const DistanceGrid& grid, bool grid_ok, const HausdorffOptions& options,
                  Vec3* at) {
   if (!grid_ok) return from.triangles.empty() ? 0.0 : kInf;
   if (from.triangles.empty()) return 0.0;
-  // Work items: triangles with sample_triangles (each stands for its corners, centroid and edge
-  // mid-points), else the points the triangles use (only those are samples of the surface).
   const bool by_triangle = options.sample_triangles;
   std::vector<std::int32_t> used_points;
-  if (!by_triangle) {
+  {
     std::vector<char> used(from.points.size(), 0);
     for (const auto& t : from.triangles) {
       for (int c = 0; c < 3; ++c) used[t[c]] = 1;
@@ -407,9 +420,10 @@ double one_sided(const SurfaceMesh& from, const DistanceGrid& grid, bool grid_ok
       if (used[v]) used_points.push_back(static_cast<std::int32_t>(v));
     }
   }
-  const auto items = static_cast<std::int64_t>(by_triangle ? from.triangles.size() : used_points.size());
-  const std::int64_t chunk = by_triangle ? kChunk / 4 : kChunk;
-  const std::int64_t chunks = (items + chunk - 1) / chunk;
+  // hint[v]: a target triangle within the cut of vertex v (-1: none known). Every triangle visit
+  // returns is within the cut of its sample when it returns (a measured sample raises the cut to
+  // its own distance), and the cut never falls.
+  std::vector<std::int32_t> hint(by_triangle ? from.points.size() : 0, -1);
 
   struct Scratch {  // per worker thread, reused by all its chunks
     std::vector<std::uint32_t> seen;
@@ -436,6 +450,7 @@ double one_sided(const SurfaceMesh& from, const DistanceGrid& grid, bool grid_ok
   Vec3 seed_at{0, 0, 0};
   {
     Scratch& local = local_scratch();
+    const auto items = static_cast<std::int64_t>(by_triangle ? from.triangles.size() : used_points.size());
     const std::int64_t step = std::max<std::int64_t>(1, items / kSeedSamples);
     for (std::int64_t i = step / 2; i < items; i += step) {
       const Vec3 q = by_triangle ? centroid(i) : from.points[used_points[static_cast<std::size_t>(i)]];
@@ -449,83 +464,139 @@ double one_sided(const SurfaceMesh& from, const DistanceGrid& grid, bool grid_ok
   }
   std::atomic<double> shared_worst{seed};  // squared; only ever a distance some sample has
 
-  std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
-  std::vector<Vec3> worst_at(static_cast<std::size_t>(chunks), Vec3{0, 0, 0});
-  core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
-    Scratch& local = local_scratch();
-    for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
-      double w = 0;  // the largest squared distance measured in this chunk
-      Vec3 w_at{0, 0, 0};
-      auto cut = [&] { return std::max(w, shared_worst.load(std::memory_order_relaxed)); };
-      // The last sample and an upper bound on its distance, and the target triangles that gave
-      // recent bounds.
-      Vec3 prev{0, 0, 0};
-      double prev_d = kInf;
-      Recent recent;
-      // Only the maximum matters: a sample whose distance is known to be at most the largest
-      // found so far (here or in another chunk) cannot raise it and is not measured. Its upper
-      // bounds, cheapest first: the last sample's bound plus the step to it (enlarged so that
-      // round-off cannot make it too small); its distance to a recent target triangle; any
-      // target triangle within the cut (a search that stops at the first). Only a sample
-      // farther than the cut from every target triangle is measured.
-      auto visit = [&](const Vec3& q) {
-        const double c2 = cut();
-        if (std::isfinite(prev_d)) {
-          const double b = (prev_d + std::sqrt(dot(sub(q, prev), sub(q, prev)))) * (1 + 1e-9);
-          if (b * b <= c2) return;
-        }
-        double bound2 = kInf;
-        for (const std::int32_t t : recent) {
-          const double d2 = grid.squared_distance_to(t, q);
-          if (d2 <= c2) {
+  // One pass over `items` work items in fixed chunks; item(i, visit) visits the samples of item
+  // i. Returns the largest squared distance measured and where (the first chunk's, in order).
+  auto pass = [&](std::int64_t items, std::int64_t chunk, auto&& item) -> std::pair<double, Vec3> {
+    const std::int64_t chunks = (items + chunk - 1) / chunk;
+    std::vector<double> worst(static_cast<std::size_t>(chunks), 0.0);
+    std::vector<Vec3> worst_at(static_cast<std::size_t>(chunks), Vec3{0, 0, 0});
+    core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
+      Scratch& local = local_scratch();
+      for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
+        double w = 0;  // the largest squared distance measured in this chunk
+        Vec3 w_at{0, 0, 0};
+        auto cut = [&] { return std::max(w, shared_worst.load(std::memory_order_relaxed)); };
+        // The last sample and an upper bound on its distance, and the target triangles that gave
+        // recent bounds.
+        Vec3 prev{0, 0, 0};
+        double prev_d = kInf;
+        std::int32_t prev_t = -1;  // the target triangle of that bound
+        Recent recent;
+        // Only the maximum matters: a sample whose distance is known to be at most the largest
+        // found so far (here or in another chunk) cannot raise it and is not measured. Its upper
+        // bounds, cheapest first: the last sample's bound plus the step to it (enlarged so that
+        // round-off cannot make it too small; its distance to the last sample's triangle is at
+        // most that, so that triangle is the one returned); its distance to a candidate target triangle (the
+        // caller's, then recent ones); any target triangle within the cut (a search that stops at
+        // the first). Only a sample farther than the cut from every target triangle is measured.
+        // Returns the target triangle that bounded the sample or was nearest (-1: none); either way
+        // it is within the cut of the sample.
+        auto visit = [&](const Vec3& q, const std::int32_t* cand, int n_cand) -> std::int32_t {
+          const double c2 = cut();
+          if (std::isfinite(prev_d)) {
+            const double b = (prev_d + std::sqrt(dot(sub(q, prev), sub(q, prev)))) * (1 + 1e-9);
+            if (b * b <= c2) return prev_t;
+          }
+          double bound2 = kInf;
+          auto try_bound = [&](std::int32_t t) {
+            const double d2 = grid.squared_distance_to(t, q);
+            if (d2 <= c2) {
+              prev = q;
+              prev_d = std::sqrt(d2);
+              prev_t = t;
+              return true;
+            }
+            bound2 = std::min(bound2, d2);
+            return false;
+          };
+          for (int i = 0; i < n_cand; ++i) {
+            if (cand[i] >= 0 && try_bound(cand[i])) return cand[i];
+          }
+          for (const std::int32_t t : recent) {
+            if (std::find(cand, cand + n_cand, t) == cand + n_cand && try_bound(t)) return t;
+          }
+          std::int32_t hit = -1;
+          double hit_d2 = kInf;
+          if (grid.any_within(q, c2, &hit, &hit_d2)) {
+            recent.note(hit);
             prev = q;
-            prev_d = std::sqrt(d2);
-            return;
+            prev_d = std::sqrt(hit_d2);
+            prev_t = hit;
+            return hit;
           }
-          bound2 = std::min(bound2, d2);
-        }
-        std::int32_t hit = -1;
-        double hit_d2 = kInf;
-        if (grid.any_within(q, c2, &hit, &hit_d2)) {
-          recent.note(hit);
+          std::int32_t nearest = -1;
+          const double d2 = grid.squared_distance(q, bound2, local.seen, local.stamp, &nearest);
+          recent.note(nearest);
+          if (d2 > w) {
+            w = d2;
+            w_at = q;
+            double seen_worst = shared_worst.load(std::memory_order_relaxed);
+            while (w > seen_worst && !shared_worst.compare_exchange_weak(seen_worst, w, std::memory_order_relaxed)) {
+            }
+          }
           prev = q;
-          prev_d = std::sqrt(hit_d2);
-          return;
-        }
-        std::int32_t nearest = -1;
-        const double d2 = grid.squared_distance(q, bound2, local.seen, local.stamp, &nearest);
-        recent.note(nearest);
-        if (d2 > w) {
-          w = d2;
-          w_at = q;
-          double seen_worst = shared_worst.load(std::memory_order_relaxed);
-          while (w > seen_worst && !shared_worst.compare_exchange_weak(seen_worst, w, std::memory_order_relaxed)) {
-          }
-        }
-        prev = q;
-        prev_d = std::sqrt(d2);
-      };
-      const std::int64_t i_end = std::min(items, (ch + 1) * chunk);
-      for (std::int64_t i = ch * chunk; i < i_end; ++i) {
-        if (!by_triangle) {
-          visit(from.points[used_points[static_cast<std::size_t>(i)]]);
-          continue;
-        }
-        // A triangle a recent target triangle covers within the cut has no sample that can
-        // raise the maximum.
-        const Vec3 &a = corner(i, 0), &b = corner(i, 1), &c = corner(i, 2);
-        if (covered_by_recent(grid, recent, a, b, c, cut())) continue;
-        for (const Vec3& q : triangle_samples(a, b, c)) visit(q);
+          prev_d = std::sqrt(d2);
+          prev_t = nearest;
+          return nearest;
+        };
+        const std::int64_t i_end = std::min(items, (ch + 1) * chunk);
+        for (std::int64_t i = ch * chunk; i < i_end; ++i) item(i, visit, cut, recent);
+        worst[static_cast<std::size_t>(ch)] = w;
+        worst_at[static_cast<std::size_t>(ch)] = w_at;
       }
-      worst[static_cast<std::size_t>(ch)] = w;
-      worst_at[static_cast<std::size_t>(ch)] = w_at;
-    }
-  });
-  // The first chunk with the maximum (the result does not depend on the thread count), or the
-  // seed's sample when no chunk measured more.
-  const auto top = std::max_element(worst.begin(), worst.end());
-  if (at) *at = *top > seed ? worst_at[static_cast<std::size_t>(top - worst.begin())] : seed_at;
-  return std::sqrt(std::max(seed, *top));
+    });
+    if (worst.empty()) return {0.0, Vec3{0, 0, 0}};
+    const auto top = std::max_element(worst.begin(), worst.end());
+    return {*top, worst_at[static_cast<std::size_t>(top - worst.begin())]};
+  };
+
+  // The vertices.
+  const auto vertex_pass = pass(static_cast<std::int64_t>(used_points.size()), kChunk,
+                                [&](std::int64_t i, auto& visit, auto&, const Recent&) {
+                                  const std::int32_t v = used_points[static_cast<std::size_t>(i)];
+                                  const std::int32_t t = visit(from.points[v], nullptr, 0);
+                                  if (by_triangle) hint[v] = t;
+                                });
+  std::pair<double, Vec3> triangle_pass{0.0, Vec3{0, 0, 0}};
+  if (by_triangle) {
+    // The centroids and edge mid-points. A hint of -1 is no candidate.
+    triangle_pass = pass(static_cast<std::int64_t>(from.triangles.size()), kChunk / 4,
+                         [&](std::int64_t i, auto& visit, auto& cut, const Recent& recent) {
+                           const Triangle& tr = from.triangles[static_cast<std::size_t>(i)];
+                           const Vec3 &a = from.points[tr[0]], &b = from.points[tr[1]], &c = from.points[tr[2]];
+                           const std::int32_t h[3] = {hint[tr[0]], hint[tr[1]], hint[tr[2]]};
+                           // One target triangle within the cut of all three corners bounds every
+                           // sample (convexity); a corner's own hint is within it already.
+                           if (h[0] >= 0 && h[0] == h[1] && h[1] == h[2]) return;
+                           const Vec3* corners[3] = {&a, &b, &c};
+                           const double c2 = cut();
+                           for (int k = 0; k < 3; ++k) {
+                             if (h[k] < 0 || (k > 0 && h[k] == h[0]) || (k > 1 && h[k] == h[1])) continue;
+                             bool all = true;
+                             for (int j = 0; j < 3 && all; ++j) {
+                               all = h[j] == h[k] || grid.squared_distance_to(h[k], *corners[j]) <= c2;
+                             }
+                             if (all) return;
+                           }
+                           if (covered_by_recent(grid, recent, a, b, c, c2)) return;
+                           const auto samples = triangle_samples(a, b, c);
+                           visit(samples[3], h, 3);
+                           // A mid-point between two corners with the same hint is within the cut
+                           // of it (convexity again).
+                           for (int e = 0; e < 3; ++e) {
+                             const std::int32_t ends[2] = {h[e], h[(e + 1) % 3]};
+                             if (ends[0] >= 0 && ends[0] == ends[1]) continue;
+                             visit(samples[4 + e], ends, 2);
+                           }
+                         });
+  }
+  // The largest, the vertices' first on a tie (then the first chunk's), or the seed's sample when
+  // no pass measured more.
+  const double top = std::max(vertex_pass.first, triangle_pass.first);
+  if (at) {
+    *at = !(top > seed) ? seed_at : vertex_pass.first >= triangle_pass.first ? vertex_pass.second : triangle_pass.second;
+  }
+  return std::sqrt(std::max(seed, top));
 }
 
 }  // namespace

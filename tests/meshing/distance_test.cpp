@@ -139,6 +139,58 @@ TEST(Hausdorff, MatchesBruteForceAndIgnoresThreadCount) {
   }
 }
 
+// Each triangle of `m` (corners on the sphere of radius r about the origin) split in three at
+// its centroid pushed out onto the sphere: obtuse triangles whose longest edge (an edge of `m`)
+// dips deepest below the sphere at its mid-point, deeper than at their centroids.
+SurfaceMesh split_at_raised_centroids(const SurfaceMesh& m, double r) {
+  SurfaceMesh out;
+  out.points = m.points;
+  for (const auto& t : m.triangles) {
+    Vec3 c{0, 0, 0};
+    for (const std::int32_t v : t)
+      for (int i = 0; i < 3; ++i) c[i] += m.points[v][i] / 3;
+    const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    for (double& x : c) x *= r / len;
+    const auto k = static_cast<std::int32_t>(out.points.size());
+    out.points.push_back(c);
+    for (int e = 0; e < 3; ++e) {
+      out.triangles.push_back({t[e], t[(e + 1) % 3], k});
+      out.labels.push_back({1, 0});
+    }
+  }
+  return out;
+}
+
+TEST(Hausdorff, NearlyCoincidentSurfacesMatchBruteForce) {
+  // Surfaces a chord's sagitta apart, far less than their samples' spacing, as a smoothed
+  // surface and its simplification are: nearly every sample is bounded through a corner's target
+  // triangle, or skipped by convexity (a triangle, or an edge's mid-point, whose corners share
+  // one such triangle). The coarse surface's largest distances are at edge mid-points. Any of
+  // those shortcuts that skipped a sample it should not would return less than the brute-force
+  // maximum.
+  const SurfaceMesh fine = testing::make_sphere({0, 0, 0}, 10, 3);
+  const SurfaceMesh coarse = split_at_raised_centroids(testing::make_sphere({0, 0, 0}, 10, 1), 10);
+  double centroid_depth = 0;  // the coarse surface's largest distance at a centroid
+  for (const auto& t : coarse.triangles) centroid_depth = std::max(centroid_depth, brute_distance(samples_of(coarse, t)[3], fine));
+  for (const bool triangles : {true, false}) {
+    const double fine_to_coarse = brute_one_sided(fine, coarse, triangles);
+    const double coarse_to_fine = brute_one_sided(coarse, fine, triangles);
+    ASSERT_GT(fine_to_coarse, 0.0);
+    ASSERT_LT(fine_to_coarse, 2.0);
+    if (triangles) ASSERT_GT(coarse_to_fine, centroid_depth + 0.1);
+    for (const int threads : {1, 2, 5}) {
+      HausdorffOptions o;
+      o.sample_triangles = triangles;
+      o.threads = threads;
+      const auto h = hausdorff_distance(fine, coarse, o);
+      EXPECT_NEAR(h.a_to_b, fine_to_coarse, 1e-12) << triangles << " " << threads;
+      EXPECT_NEAR(h.b_to_a, coarse_to_fine, 1e-12) << triangles << " " << threads;
+      EXPECT_NEAR(brute_distance(h.a_to_b_at, coarse), h.a_to_b, 1e-12) << triangles << " " << threads;
+      EXPECT_NEAR(brute_distance(h.b_to_a_at, fine), h.b_to_a, 1e-12) << triangles << " " << threads;
+    }
+  }
+}
+
 TEST(Hausdorff, FindsOneOutlierAmongCoveredTriangles) {
   // A fine sphere against a coarser one; one vertex of the fine sphere pushed out by 1.5 (and,
   // separately, one pushed in). Nearly every triangle is covered by a single nearby target
