@@ -191,6 +191,39 @@ TEST(Hausdorff, NearlyCoincidentSurfacesMatchBruteForce) {
   }
 }
 
+TEST(Hausdorff, TrianglesAcrossACreaseAreMeasuredWhereTwoCornersShareATriangle) {
+  // A valley of two planes (z = |x| / 10, one triangle each) and a grid of triangles with every
+  // corner on it, none on the crease. The triangles across the crease are chords over it: their
+  // largest distance is at the mid-points of their edges across the crease (0.025), more than at
+  // any centroid (0.017). Each of them has two corners on one plane (listed first, so they share
+  // a target triangle) and one on the other: a triangle may be skipped only when all three of
+  // its corners share one, never two.
+  const SurfaceMesh valley = testing::make_mesh(
+      {{0, -20, 0}, {0, 30, 0}, {-30, 5, 3}, {30, 5, 3}}, {{0, 1, 2}, {0, 3, 1}});
+  SurfaceMesh grid;
+  constexpr int nx = 22, ny = 21;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double x = -5.25 + 0.5 * i, y = 0.5 * j;
+      grid.points.push_back({x, y, std::abs(x) / 10});
+    }
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const std::int32_t v00 = j * nx + i, v10 = v00 + 1, v01 = v00 + nx, v11 = v01 + 1;
+      grid.triangles.push_back({v10, v11, v00});
+      grid.triangles.push_back({v00, v01, v11});
+      grid.labels.push_back({1, 0});
+      grid.labels.push_back({1, 0});
+    }
+  const double brute = brute_one_sided(grid, valley, true);
+  ASSERT_NEAR(brute, 0.025 * std::cos(std::atan(0.1)), 1e-9);
+  for (const int threads : {1, 2}) {
+    HausdorffOptions o;
+    o.threads = threads;
+    EXPECT_NEAR(hausdorff_distance(grid, valley, o).a_to_b, brute, 1e-12) << threads;
+  }
+}
+
 TEST(Hausdorff, FindsOneOutlierAmongCoveredTriangles) {
   // A fine sphere against a coarser one; one vertex of the fine sphere pushed out by 1.5 (and,
   // separately, one pushed in). Nearly every triangle is covered by a single nearby target
