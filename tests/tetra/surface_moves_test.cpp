@@ -1,0 +1,125 @@
+// Tests of tetra::move_surface_vertices on the liver phantom's tets (TetGen and the sliver pass,
+// as the pipeline hands them over): the tets still conform to the moved surface (the pass's
+// independent check, conformity.h) and stay positive; only vertices with no triangle on the
+// background move, each to a point of one of its own triangles as they were (so the surface keeps
+// its shape); the worst angle does not get worse and the bad tets get fewer; labels' volumes
+// change by less than 0.01%.
+#include "labelmesh/tetra/surface_moves.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "conformity.h"
+#include "labelmesh/core/extract_surface.h"
+#include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/phantom.h"
+#include "labelmesh/core/smooth.h"
+#include "labelmesh/meshing/repair.h"
+#include "labelmesh/tetra/sliver_pass.h"
+#include "labelmesh/tetra/tet_quality.h"
+#include "labelmesh/tetra/tetrahedralize.h"
+
+namespace labelmesh::tetra {
+namespace {
+
+double dot3(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3 sub3(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 cross3(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+
+// Whether p lies in triangle (a, b, c), to round-off: in its plane and inside its edges.
+bool on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 n = cross3(sub3(b, a), sub3(c, a));
+  const double nn = std::sqrt(dot3(n, n));
+  if (!(nn > 0)) return false;
+  const double scale = std::sqrt(std::max({dot3(sub3(b, a), sub3(b, a)), dot3(sub3(c, a), sub3(c, a))}));
+  if (std::abs(dot3(n, sub3(p, a))) / nn > 1e-9 * scale) return false;
+  const Vec3* v[3] = {&a, &b, &c};
+  for (int i = 0; i < 3; ++i) {
+    const Vec3 e = cross3(sub3(*v[(i + 1) % 3], *v[i]), sub3(p, *v[i]));
+    if (dot3(e, n) < -1e-9 * nn * scale) return false;
+  }
+  return true;
+}
+
+TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
+  auto extracted = core::extract_surface(core::make_liver_phantom(32), {});
+  ASSERT_TRUE(extracted.ok());
+  SurfaceMesh s = std::move(extracted).value();
+  const std::vector<Vec3> raw = s.points;
+  core::SmoothOptions so;
+  so.iterations = 10;
+  ASSERT_TRUE(core::smooth_surface(s, so).ok());
+  ASSERT_TRUE(meshing::repair_self_intersections(s, raw).ok());
+  TetrahedralizeOptions to;
+  to.preserve_surface = true;
+  auto t0 = tetrahedralize(s, to);
+  ASSERT_TRUE(t0.ok()) << t0.status().message();
+  auto t1 = remove_slivers(s, *t0, SliverPassOptions{});
+  ASSERT_TRUE(t1.ok()) << t1.status().message();
+  const TetMesh before = *t1;
+
+  SurfaceMesh moved_surface = s;
+  TetMesh moved = before;
+  SurfaceMoveOptions o;
+  o.min_dihedral_deg = 15;  // more bad tets than the report's 10-165, so that more vertices try
+  o.max_dihedral_deg = 160;
+  SurfaceMoveReport r;
+  ASSERT_TRUE(move_surface_vertices(moved_surface, moved, o, &r).ok());
+  ASSERT_GT(r.vertices_moved, 0);
+  EXPECT_EQ(internal::check_conformity(moved_surface, moved), "");
+  EXPECT_EQ(moved.tets, before.tets);
+  EXPECT_EQ(moved.labels, before.labels);
+  EXPECT_EQ(moved_surface.triangles, s.triangles);
+
+  // Which vertices moved, and where to.
+  const core::Csr tris = core::vertex_triangles(s);
+  std::int64_t count = 0;
+  for (std::size_t v = 0; v < s.points.size(); ++v) {
+    if (moved_surface.points[v] == s.points[v]) continue;
+    ++count;
+    bool on_background = false, on_own_triangle = false;
+    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+      const auto t = static_cast<std::size_t>(tris.ids[k]);
+      if (s.labels[t][0] == 0 || s.labels[t][1] == 0) on_background = true;
+      const Triangle& tr = s.triangles[t];
+      if (on_triangle(moved_surface.points[v], s.points[tr[0]], s.points[tr[1]], s.points[tr[2]])) on_own_triangle = true;
+    }
+    EXPECT_FALSE(on_background) << "vertex " << v;
+    EXPECT_TRUE(on_own_triangle) << "vertex " << v;
+    EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
+  }
+  EXPECT_EQ(count, r.vertices_moved);
+
+  const TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
+  EXPECT_EQ(ma.inverted, 0);
+  EXPECT_GE(std::min(ma.min_dihedral_deg, 180 - ma.max_dihedral_deg),
+            std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
+  EXPECT_LT(r.bad_after, r.bad_before);
+  for (const auto& [label, v] : mb.volume_per_label) EXPECT_NEAR(ma.volume_per_label.at(label), v, 1e-4 * v) << label;
+}
+
+TEST(SurfaceMoves, RefusesTetsThatDoNotConform) {
+  auto extracted = core::extract_surface(core::make_liver_phantom(24), {});
+  ASSERT_TRUE(extracted.ok());
+  SurfaceMesh s = std::move(extracted).value();
+  TetrahedralizeOptions to;
+  to.preserve_surface = true;
+  auto t0 = tetrahedralize(s, to);
+  ASSERT_TRUE(t0.ok()) << t0.status().message();
+  TetMesh tets = *t0;
+  SurfaceMesh other = s;
+  other.points[other.triangles[0][0]][0] += 0.25;  // no longer a tet point
+  SurfaceMoveOptions o;
+  o.min_dihedral_deg = 60;  // every tet is bad: the pass must look at the conformity
+  const std::vector<Vec3> points = tets.points;
+  EXPECT_FALSE(move_surface_vertices(other, tets, o).ok());
+  EXPECT_EQ(tets.points, points);
+}
+
+}  // namespace
+}  // namespace labelmesh::tetra

@@ -1,0 +1,65 @@
+// Moves of surface vertices along the surface, to raise the worst dihedral angles of the tets
+// around them (issue 9).
+//
+// Nearly every tet that stays bad after the sliver pass has all four vertices on the surface, so
+// nothing inside its region can help it (report.json quality.bad_tets: "2 faces on the
+// surface"). Its surface vertices can move, though, without changing the surface's shape: a
+// patch vertex (node class domain or interface) towards a point of one of its own triangles, a
+// junction-curve vertex (junction or domain-junction, two curve neighbours) along one of its two
+// curve edges. The moved vertex stays on the surface (and on its curve) as it was.
+//
+// Only vertices with tets all around them move: vertices none of whose triangles faces the
+// background (label 0). There the tets around a vertex fill a ball, and when every one of them
+// keeps its orientation (exact predicate) the new tets fill the same ball: nothing else changes,
+// the tets stay a valid mesh, and the surface triangles, which are faces of them, meet nothing
+// new. A vertex on the background would need a check of its triangles against the surface
+// nearby as well; `bench/probe_surface_moves.py` measures what that would add.
+//
+// Candidates, per free vertex of a bad tet (a tet with a dihedral angle under min_dihedral_deg or
+// over max_dihedral_deg), in rounds: steps of 5, 10, 20, 30 and 45% from where the vertex was
+// before the first round towards each corner, edge mid-point and centroid of its triangles as
+// they were (a curve vertex: towards its two curve neighbours as they were), so that every moved
+// vertex lies on the surface, or its curve, as it was before any move. A
+// move is kept when every tet around the vertex keeps its orientation, none of the vertex's
+// triangles gets a smallest angle under min(min_triangle_angle_deg, the smallest its triangles
+// had), no more of its tets are bad than before, every label's volume stays within
+// max_volume_change of what it was (all moves added up), and the worst of (smallest dihedral
+// angle, 180 - largest) over its tets rises; the best such candidate is taken. Vertices are visited in ascending id, one after another: the result
+// does not depend on the thread count.
+#pragma once
+
+#include <cstdint>
+
+#include "labelmesh/core/status.h"
+#include "labelmesh/core/types.h"
+
+namespace labelmesh::tetra {
+
+struct SurfaceMoveOptions {
+  double min_dihedral_deg = 10.0;   // a tet under this...
+  double max_dihedral_deg = 165.0;  // ...or over this is bad
+  double min_triangle_angle_deg = 15.0;
+  int rounds = 4;
+  bool curve_vertices = true;  // junction-curve vertices slide along their curves too
+  // The most a label's tet volume may change, all moves added up, relative to it: a move along
+  // the surface cuts chords across its curvature.
+  double max_volume_change = 1e-4;
+};
+
+struct SurfaceMoveReport {
+  std::int64_t bad_before = 0, bad_after = 0;
+  double min_dihedral_before = 0, max_dihedral_before = 0;
+  double min_dihedral_after = 0, max_dihedral_after = 0;
+  std::int64_t vertices_moved = 0;  // distinct vertices
+  std::int64_t moves = 0;
+  double largest_move_mm = 0;       // from a vertex's position before the first round
+  int rounds_run = 0;
+};
+
+// Moves vertices of `surface` and the same points of `tets` (which must conform to it: every
+// surface point is a tet point at the same position) together, so that they still conform.
+// Labels, triangles and tets are unchanged.
+Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceMoveOptions& options,
+                             SurfaceMoveReport* report = nullptr);
+
+}  // namespace labelmesh::tetra
