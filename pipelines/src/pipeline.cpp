@@ -990,6 +990,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     result.tets = std::move(tets).value();
     json slivers = json::object();
     json refine_json;
+    json moves_json;
     if (options.sliver_pass && options.tetra_options.preserve_surface) {
       tetra::SliverPassReport sr;
       auto improved = stages.run("slivers", [&](auto) {
@@ -1002,6 +1003,30 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
           refine_json = split_encroached_edges(surface, result.tets, options, tetra_options);
           return Status::Ok();
         });
+      }
+      if (options.move_surface_vertices) {
+        tetra::SurfaceMoveReport mr;
+        tetra::SurfaceMoveOptions mo = options.surface_move_options;
+        mo.min_dihedral_deg = options.quality_options.min_dihedral_deg;
+        mo.max_dihedral_deg = options.quality_options.max_dihedral_deg;
+        const Status moved = stages.run("surface_moves", [&](auto) {
+          return tetra::move_surface_vertices(surface, result.tets, mo, &mr);
+        });
+        if (!moved.ok()) return fail(moved);
+        moves_json = {{"vertices_moved", mr.vertices_moved},
+                      {"moves", mr.moves},
+                      {"rounds", mr.rounds_run},
+                      {"largest_move_mm", mr.largest_move_mm},
+                      {"bad_tets_before", mr.bad_before},
+                      {"bad_tets_after", mr.bad_after},
+                      {"bad_tets_bounds_deg", {mo.min_dihedral_deg, mo.max_dihedral_deg}},
+                      {"min_dihedral_before_deg", mr.min_dihedral_before},
+                      {"min_dihedral_after_deg", mr.min_dihedral_after},
+                      {"max_dihedral_before_deg", mr.max_dihedral_before},
+                      {"max_dihedral_after_deg", mr.max_dihedral_after},
+                      {"note", "vertices moved along the surface after the sliver pass; surface figures measured "
+                               "before this stage (volumes, Hausdorff distance) are those of the surface before "
+                               "these moves, which keep every vertex on it"}};
       }
       slivers = {{"tets_before", sr.tets_before},
                  {"tets_after", sr.tets_after},
@@ -1043,6 +1068,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"tetgen_steiner_rule_retries", tr.steiner_rule_retries},
                       {"tetgen_nonconforming_retries", tr.nonconforming_retries}};
     if (!slivers.empty()) report["tets"]["sliver_pass"] = slivers;
+    if (!moves_json.is_null()) report["tets"]["surface_vertex_moves"] = moves_json;
     if (!refine_json.is_null()) {
       report["tets"]["split_encroached"] = refine_json;
       // The splits add points and triangles but do not move the surface: its counts follow.

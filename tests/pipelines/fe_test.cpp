@@ -434,6 +434,43 @@ TEST(FeQuality, SplittingEncroachedEdgesImprovesTheDemosWorstTets) {
   fs::remove_all(out);
 }
 
+// --move-surface-vertices on the demo (96): its two tets under 10 degrees have all four vertices
+// on the surface, between materials. Moving free vertices along the surface, where tets lie all
+// around them, meets issue 9's demo targets (computed from tets.vtu with numpy: at least 10
+// degrees, at most 165, none under 5), no worse a worst angle than without; the tets still
+// conform to surface.vtp face for face, the triangle count is the same, and each label's tet
+// volume stays within 0.01% of what it was (the vertices stay on the surface).
+TEST(FeQuality, MovingSurfaceVerticesMeetsTheDemosTargets) {
+  const fs::path out = temp_dir("surface_moves");
+  ASSERT_EQ(cli("demo -q --formats vtp,vtu -o " + (out / "off").string()).code, 0);
+  const RunResult r = cli("demo -q --formats vtp,vtu --move-surface-vertices -o " + (out / "on").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json off = read_json(out / "off" / "report.json"), on = read_json(out / "on" / "report.json");
+  const json& mv = on["tets"]["surface_vertex_moves"];
+  EXPECT_GT(mv["vertices_moved"].get<int>(), 0) << mv.dump();
+  EXPECT_FALSE(off["tets"].contains("surface_vertex_moves"));
+  const json a = dihedrals(out / "off" / "tets.vtu"), b = dihedrals(out / "on" / "tets.vtu");
+  EXPECT_GT(a["under_10"].get<int>(), 0);  // else the case shows nothing
+  EXPECT_GE(b["min_dihedral_deg"].get<double>(), 10.0);
+  EXPECT_LE(b["max_dihedral_deg"].get<double>(), 165.0);
+  EXPECT_EQ(b["under_5"].get<int>(), 0);
+  EXPECT_EQ(b["outside_10_165"].get<int>(), mv["bad_tets_after"].get<int>());
+  const double worst_a = std::min(a["min_dihedral_deg"].get<double>(), 180 - a["max_dihedral_deg"].get<double>());
+  const double worst_b = std::min(b["min_dihedral_deg"].get<double>(), 180 - b["max_dihedral_deg"].get<double>());
+  EXPECT_GT(worst_b, worst_a);
+  const json c = script("io/check_tets.py", "conform " + (out / "on" / "tets.vtu").string() + " " + (out / "on" / "surface.vtp").string());
+  ASSERT_TRUE(c["ok"].get<bool>()) << c.dump();
+  EXPECT_EQ(c["faces_not_on_surface"].get<int>(), 0);
+  EXPECT_EQ(c["surface_triangles_not_faces"].get<int>(), 0);
+  EXPECT_EQ(c["surface_triangles"].get<std::int64_t>(), off["surface"]["triangles"].get<std::int64_t>());
+  const json va = script("io/check_tets.py", "vtu-meshio " + (out / "off" / "tets.vtu").string());
+  const json vb = script("io/check_tets.py", "vtu-meshio " + (out / "on" / "tets.vtu").string());
+  ASSERT_EQ(va["tets"].get<std::int64_t>(), vb["tets"].get<std::int64_t>());
+  for (const auto& [label, v] : va["volume_per_label"].items())
+    EXPECT_NEAR(vb["volume_per_label"][label].get<double>(), v.get<double>(), 1e-4 * v.get<double>()) << "label " << label;
+  fs::remove_all(out);
+}
+
 // The lone-voxel rule is plumbing here (its effect is tested in ContactResolution.*, and the
 // demo's 61 contacts involve no lone voxel): report.json and report.html say which rule held.
 TEST(FeQuality, LoneVoxelRuleIsAnOptionAndReported) {

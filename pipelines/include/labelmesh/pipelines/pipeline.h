@@ -14,6 +14,7 @@
 #include "labelmesh/meshing/repair.h"
 #include "labelmesh/meshing/simplify.h"
 #include "labelmesh/tetra/sliver_pass.h"
+#include "labelmesh/tetra/surface_moves.h"
 #include "labelmesh/tetra/tet_quality.h"
 #include "labelmesh/tetra/tetrahedralize.h"
 
@@ -146,6 +147,11 @@ struct PipelineOptions {
   // meshing::split_edges; the surface keeps its shape), then TetGen and the sliver pass again.
   // A round is kept only when it leaves fewer bad tets and no worse an angle. 0 = off.
   int split_encroached_rounds = 0;
+  // After the sliver pass (and the rounds above): move the free vertices of bad tets along the
+  // surface where tets lie all around them (tetra::move_surface_vertices; surface.vtp and the
+  // tets move together and still conform). Off by default for now.
+  bool move_surface_vertices = false;
+  tetra::SurfaceMoveOptions surface_move_options;
   // Quality targets for the report's "quality" section (bad_tets lists what misses them).
   tetra::QualityOptions quality_options;
   // Hard bound: when > 0 and the smallest dihedral angle of the final tets is below it, the run
