@@ -11,6 +11,7 @@
 
 #include "conformity.h"
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/tetra/tet_quality.h"
 
 namespace labelmesh::tetra {
@@ -64,15 +65,31 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
     const Tet& q = tets.tets[static_cast<std::size_t>(t)];
     return tet_shape(tets.points[q[0]], tets.points[q[1]], tets.points[q[2]], tets.points[q[3]]);
   };
+  // Each tet's smallest and largest dihedral angle and volume, computed once and updated around
+  // each move: the rounds' scans for bad tets and the figures read these, not new shapes.
+  std::vector<double> lo_deg(static_cast<std::size_t>(nt)), hi_deg(static_cast<std::size_t>(nt)),
+      volume(static_cast<std::size_t>(nt));
+  auto store = [&](std::int64_t t) {
+    const TetShape sh = shape(t);
+    lo_deg[static_cast<std::size_t>(t)] = sh.min_dihedral_deg;
+    hi_deg[static_cast<std::size_t>(t)] = sh.max_dihedral_deg;
+    volume[static_cast<std::size_t>(t)] = sh.volume;
+  };
+  core::parallel_for_chunks(0, nt, 1 << 15, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+    for (std::int64_t t = b; t < e; ++t) store(t);
+  });
+  auto bad_tet = [&](std::int64_t t) {
+    return lo_deg[static_cast<std::size_t>(t)] < options.min_dihedral_deg ||
+           hi_deg[static_cast<std::size_t>(t)] > options.max_dihedral_deg;
+  };
   auto measure = [&](std::int64_t& bad, double& lo, double& hi) {
     bad = 0;
     lo = 180.0;
     hi = 0.0;
     for (std::int64_t t = 0; t < nt; ++t) {
-      const TetShape s = shape(t);
-      bad += is_bad(s, options) ? 1 : 0;
-      lo = std::min(lo, s.min_dihedral_deg);
-      hi = std::max(hi, s.max_dihedral_deg);
+      bad += bad_tet(t) ? 1 : 0;
+      lo = std::min(lo, lo_deg[static_cast<std::size_t>(t)]);
+      hi = std::max(hi, hi_deg[static_cast<std::size_t>(t)]);
     }
   };
   measure(r.bad_before, r.min_dihedral_before, r.max_dihedral_before);
@@ -134,12 +151,12 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
   std::vector<double> old_volume;
   std::vector<std::pair<Label, double>> change;
   std::map<Label, double> label_volume, volume_change;
-  for (std::int64_t t = 0; t < nt; ++t) label_volume[tets.labels[static_cast<std::size_t>(t)]] += shape(t).volume;
+  for (std::int64_t t = 0; t < nt; ++t) label_volume[tets.labels[static_cast<std::size_t>(t)]] += volume[static_cast<std::size_t>(t)];
   for (int round = 0; round < options.rounds; ++round) {
     ++r.rounds_run;
     std::vector<std::int32_t> candidates;  // surface points of bad tets
     for (std::int64_t t = 0; t < nt; ++t) {
-      if (!is_bad(shape(t), options)) continue;
+      if (!bad_tet(t)) continue;
       for (std::int32_t v : tets.tets[static_cast<std::size_t>(t)]) {
         const std::int32_t s = surface_point[static_cast<std::size_t>(v)];
         if (s >= 0 && movable[static_cast<std::size_t>(s)]) candidates.push_back(s);
@@ -178,9 +195,14 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       const std::int32_t v = tet_point[static_cast<std::size_t>(s)];
       const auto b0 = star_begin[v], b1 = star_begin[v + 1];
       double current = 180.0;
+      std::int64_t bad_here = 0;
       sign.clear();
+      old_volume.clear();
       for (auto k = b0; k < b1; ++k) {
-        current = std::min(current, worst(shape(star[k])));
+        const auto t = static_cast<std::size_t>(star[k]);
+        current = std::min(current, std::min(lo_deg[t], 180.0 - hi_deg[t]));
+        bad_here += bad_tet(star[k]) ? 1 : 0;
+        old_volume.push_back(volume[t]);
         const Tet& q = tets.tets[static_cast<std::size_t>(star[k])];
         sign.push_back(CGAL::orientation(point(tets.points[q[0]]), point(tets.points[q[1]]), point(tets.points[q[2]]),
                                          point(tets.points[q[3]])));
@@ -189,13 +211,6 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       for (std::int64_t k = tris.offsets[s]; k < tris.offsets[s + 1]; ++k) {
         const Triangle& tr = surface.triangles[static_cast<std::size_t>(tris.ids[k])];
         floor = std::min(floor, smallest_angle_deg(surface.points[tr[0]], surface.points[tr[1]], surface.points[tr[2]]));
-      }
-      old_volume.clear();
-      std::int64_t bad_here = 0;
-      for (auto k = b0; k < b1; ++k) {
-        const TetShape sh = shape(star[k]);
-        old_volume.push_back(sh.volume);
-        bad_here += is_bad(sh, options) ? 1 : 0;
       }
       double best = current;
       Vec3 best_p = p0;
@@ -248,6 +263,7 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       tets.points[static_cast<std::size_t>(v)] = best_p;
       surface.points[static_cast<std::size_t>(s)] = best_p;
       if (best_p != p0) {
+        for (auto k = b0; k < b1; ++k) store(star[k]);
         for (const auto& [l, dv] : best_change) volume_change[l] += dv;
         ++r.moves;
         ++moves_this_round;
