@@ -68,12 +68,19 @@ void BM_SimplifyLiver(benchmark::State& state) {
       benchmark::Counter(n * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_HausdorffLiver(benchmark::State& state) {
-  const SurfaceMesh& input = phantom_surface(static_cast<int>(state.range(0)), false);
+// `input` simplified to 10 % with the default options (empty when that fails).
+SurfaceMesh simplified_tenth(const SurfaceMesh& input) {
   SurfaceMesh simplified = input;
   labelmesh::meshing::SimplifyOptions options;
   options.target_ratio = 0.1;
-  if (!labelmesh::meshing::simplify_surface(simplified, options).ok()) {
+  if (!labelmesh::meshing::simplify_surface(simplified, options).ok()) return {};
+  return simplified;
+}
+
+void BM_HausdorffLiver(benchmark::State& state) {
+  const SurfaceMesh& input = phantom_surface(static_cast<int>(state.range(0)), false);
+  const SurfaceMesh simplified = simplified_tenth(input);
+  if (simplified.triangles.empty()) {
     state.SkipWithError("simplify_surface failed");
     return;
   }
@@ -88,10 +95,8 @@ void BM_HausdorffLiver(benchmark::State& state) {
 
 void BM_HausdorffLiverReusedIndex(benchmark::State& state) {
   const SurfaceMesh& input = phantom_surface(static_cast<int>(state.range(0)), state.range(1) != 0);
-  SurfaceMesh simplified = input;
-  labelmesh::meshing::SimplifyOptions options;
-  options.target_ratio = 0.1;
-  if (!labelmesh::meshing::simplify_surface(simplified, options).ok()) {
+  const SurfaceMesh simplified = simplified_tenth(input);
+  if (simplified.triangles.empty()) {
     state.SkipWithError("simplify_surface failed");
     return;
   }

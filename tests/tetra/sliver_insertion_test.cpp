@@ -4,6 +4,7 @@
 // (batch 1), for any batch size and thread count, and the re-evaluation must actually happen on
 // a mesh whose bad tets lie close together.
 #include "sliver_insertion.h"
+#include "smoothed_surface.h"
 
 #include <gtest/gtest.h>
 
@@ -11,22 +12,15 @@
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/parallel.h"
 #include "labelmesh/core/phantom.h"
-#include "labelmesh/core/smooth.h"
-#include "labelmesh/meshing/repair.h"
 #include "labelmesh/tetra/tetrahedralize.h"
 
 namespace labelmesh::tetra {
 namespace {
 
 TEST(SliverInsertion, BatchesGiveTheOneAtATimeResultForAnyThreadCount) {
-  auto extracted = core::extract_surface(core::make_liver_phantom(28), {});
-  ASSERT_TRUE(extracted.ok()) << extracted.status().message();
-  SurfaceMesh s = std::move(extracted).value();
-  const std::vector<Vec3> raw = s.points;
-  core::SmoothOptions so;
-  so.iterations = 10;
-  ASSERT_TRUE(core::smooth_surface(s, so).ok());
-  ASSERT_TRUE(meshing::repair_self_intersections(s, raw).ok());
+  const SurfaceMesh s = testing_support::smoothed_surface(core::make_liver_phantom(28));
+  ASSERT_FALSE(HasFailure());
+  ASSERT_FALSE(s.triangles.empty());
   TetrahedralizeOptions to;
   to.preserve_surface = true;
   auto tets = tetrahedralize(s, to);

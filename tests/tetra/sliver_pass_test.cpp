@@ -21,24 +21,13 @@
 #include "labelmesh/meshing/repair.h"
 #include "labelmesh/tetra/tet_quality.h"
 #include "labelmesh/tetra/tetrahedralize.h"
+#include "smoothed_surface.h"
 #include "synthetic_volumes.h"
 
 namespace labelmesh::tetra {
 namespace {
 
-SurfaceMesh smoothed_surface(const LabelVolume& v) {
-  auto s = core::extract_surface(v, {});
-  EXPECT_TRUE(s.ok()) << s.status().message();
-  SurfaceMesh m = std::move(s).value();
-  core::SmoothOptions so;
-  so.iterations = 10;
-  const std::vector<Vec3> raw = m.points;
-  EXPECT_TRUE(core::smooth_surface(m, so).ok());
-  // Repaired as the pipeline does (a strong low pass can fold a junction fan on so coarse a
-  // phantom).
-  EXPECT_TRUE(meshing::repair_self_intersections(m, raw).ok());
-  return m;
-}
+using testing_support::smoothed_surface;
 
 TetMesh tetgen(const SurfaceMesh& s) {
   TetrahedralizeOptions o;

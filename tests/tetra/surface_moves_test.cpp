@@ -13,11 +13,10 @@
 #include <vector>
 
 #include "conformity.h"
+#include "smoothed_surface.h"
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
-#include "labelmesh/core/smooth.h"
-#include "labelmesh/meshing/repair.h"
 #include "labelmesh/tetra/sliver_pass.h"
 #include "labelmesh/tetra/tet_quality.h"
 #include "labelmesh/tetra/tetrahedralize.h"
@@ -47,14 +46,9 @@ bool on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
 }
 
 TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
-  auto extracted = core::extract_surface(core::make_liver_phantom(32), {});
-  ASSERT_TRUE(extracted.ok());
-  SurfaceMesh s = std::move(extracted).value();
-  const std::vector<Vec3> raw = s.points;
-  core::SmoothOptions so;
-  so.iterations = 10;
-  ASSERT_TRUE(core::smooth_surface(s, so).ok());
-  ASSERT_TRUE(meshing::repair_self_intersections(s, raw).ok());
+  const SurfaceMesh s = testing_support::smoothed_surface(core::make_liver_phantom(32));
+  ASSERT_FALSE(HasFailure());
+  ASSERT_FALSE(s.triangles.empty());
   TetrahedralizeOptions to;
   to.preserve_surface = true;
   auto t0 = tetrahedralize(s, to);
