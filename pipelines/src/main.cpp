@@ -131,7 +131,10 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
                   "After the sliver pass: rounds of splitting, at their mid-points, the surface edges that a bad tet's vertex sees at over 90 degrees, then TetGen and the sliver pass again; a round is kept only when it improves the tets (0 = off)")
       ->capture_default_str()->check(CLI::Range(0, 10));
   app->add_flag("--move-surface-vertices,!--no-move-surface-vertices", o.move_surface_vertices,
-                "After the sliver pass: move the free vertices of tets outside the quality targets along the surface (towards points of their own triangles, curve vertices along their curves), where tets lie all around them, when that raises the worst angle of their tets; surface.vtp moves with the tets")
+                "After the sliver pass: move the free vertices of tets outside the quality targets along the surface (towards points of their own triangles, curve vertices along their curves), when that raises the worst angle of their tets; a vertex on the background only when its triangles then cross no other (exact test); surface.vtp moves with the tets")
+      ->capture_default_str();
+  app->add_flag("--surface-moves-interior-only", o.surface_moves_interior_only,
+                "With --move-surface-vertices: move only vertices with tets all around them (none on the background)")
       ->capture_default_str();
   app->add_option("--zip-voxels", o.zip_voxels,
                   "After smoothing, where four labels meet along a line: weld junction vertices closer than this many voxels and zip triangles whose apex lies that close to the opposite edge; 0 = off")

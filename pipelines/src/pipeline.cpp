@@ -1009,11 +1009,43 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         tetra::SurfaceMoveOptions mo = options.surface_move_options;
         mo.min_dihedral_deg = options.quality_options.min_dihedral_deg;
         mo.max_dihedral_deg = options.quality_options.max_dihedral_deg;
+        if (!options.surface_moves_interior_only) {
+          mo.crossing_free = [](const SurfaceMesh& s, std::span<const std::int32_t> triangles) {
+            return meshing::find_self_intersections_among(s, triangles, 1).empty();
+          };
+        }
+        std::int64_t crossings_after = 0;
         const Status moved = stages.run("surface_moves", [&](auto) {
-          return tetra::move_surface_vertices(surface, result.tets, mo, &mr);
+          const std::vector<Vec3> before = surface.points;
+          const Status st = tetra::move_surface_vertices(surface, result.tets, mo, &mr);
+          if (!st.ok() || mr.vertices_moved == 0) return st;
+          // Once more, all at once: the triangles of every moved vertex against the whole surface.
+          std::vector<std::int32_t> moved_triangles;
+          for (std::size_t t = 0; t < surface.triangles.size(); ++t)
+            for (std::int32_t v : surface.triangles[t])
+              if (surface.points[v] != before[v]) {
+                moved_triangles.push_back(static_cast<std::int32_t>(t));
+                break;
+              }
+          crossings_after = static_cast<std::int64_t>(
+              meshing::find_self_intersections_among(surface, moved_triangles, options.threads).size());
+          return st;
         });
         if (!moved.ok()) return fail(moved);
+        if (mr.vertices_moved > 0 && report.contains("surface") && report["surface"].contains("volume_per_label")) {
+          // surface.vtp is the moved surface: its volumes are the final ones.
+          final_volume = core::enclosed_volume_per_label(surface);
+          for (json& l : report["surface"]["volume_per_label"]) {
+            const Label label = l["label"].get<Label>();
+            const double fv = final_volume.count(label) ? final_volume.at(label) : 0.0, vv = l["voxel_mm3"].get<double>();
+            l["final_mm3"] = fv;
+            l["final_change_percent"] = vv > 0 ? 100.0 * (fv - vv) / vv : 0.0;
+          }
+        }
         moves_json = {{"vertices_moved", mr.vertices_moved},
+                      {"background_vertices_moved", mr.background_vertices_moved},
+                      {"crossing_vetoes", mr.crossing_vetoes},
+                      {"crossing_pairs_after", crossings_after},
                       {"moves", mr.moves},
                       {"rounds", mr.rounds_run},
                       {"largest_move_mm", mr.largest_move_mm},
@@ -1024,9 +1056,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
                       {"min_dihedral_after_deg", mr.min_dihedral_after},
                       {"max_dihedral_before_deg", mr.max_dihedral_before},
                       {"max_dihedral_after_deg", mr.max_dihedral_after},
-                      {"note", "vertices moved along the surface after the sliver pass; surface figures measured "
-                               "before this stage (volumes, Hausdorff distance) are those of the surface before "
-                               "these moves, which keep every vertex on it"}};
+                      {"note", "vertices moved along the surface after the sliver pass; the surface's volumes "
+                               "per label are those after these moves, its Hausdorff distance and validation "
+                               "those before them (every vertex stays on the surface as it was, and each move "
+                               "was checked for crossings)"}};
       }
       slivers = {{"tets_before", sr.tets_before},
                  {"tets_after", sr.tets_after},

@@ -302,11 +302,12 @@ TEST(FeQuality, PatchFlipsAndRelaxationReduceBadTets) {
 // The wedge opening (meshing/wedge_opening.h) widens the narrow wedges where the demo's vessel
 // meets the cut planes at a grazing angle: the narrowest wedge on the final surface and the
 // worst tet get better (at 40^3: 2.3 -> 16.7 degrees and 1.6 -> 5.0 degrees), no vertex moves
-// farther than allowed, and every label keeps its volume.
+// farther than allowed, and every label keeps its volume. Without the surface moves after the
+// sliver pass, which reach 10.7 and 11.3 degrees from either surface at this size.
 TEST(FeQuality, WedgeOpeningWidensNarrowWedges) {
   const fs::path out = temp_dir("wedges");
-  ASSERT_EQ(cli("demo --size 40 -q -o " + (out / "on").string()).code, 0);
-  ASSERT_EQ(cli("demo --size 40 -q --open-wedges-deg 0 -o " + (out / "off").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --no-move-surface-vertices -o " + (out / "on").string()).code, 0);
+  ASSERT_EQ(cli("demo --size 40 -q --no-move-surface-vertices --open-wedges-deg 0 -o " + (out / "off").string()).code, 0);
   const json on = dihedrals(out / "on" / "tets.vtu"), off = dihedrals(out / "off" / "tets.vtu");
   EXPECT_GT(on["min_dihedral_deg"].get<double>(), off["min_dihedral_deg"].get<double>() + 1);
   EXPECT_LE(on["under_5"].get<int>(), off["under_5"].get<int>());
@@ -405,12 +406,12 @@ TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
 // to surface.vtp face for face, and each label's tet volume is what it was without the splits
 // (they do not move the surface). With the wedge target at 30 degrees (the default before 45):
 // at 45 the demo has 2 bad tets left and no round improves on them (the option is off by default
-// for that reason, README "Defaults").
+// for that reason, README "Defaults"). Both without the surface moves that follow the splits.
 TEST(FeQuality, SplittingEncroachedEdgesImprovesTheDemosWorstTets) {
   const fs::path out = temp_dir("encroached");
-  ASSERT_EQ(cli("demo -q --open-wedges-deg 30 --formats vtu -o " + (out / "off").string()).code, 0);
-  const RunResult r =
-      cli("demo -q --open-wedges-deg 30 --formats vtp,vtu --split-encroached-rounds 3 -o " + (out / "on").string());
+  ASSERT_EQ(cli("demo -q --open-wedges-deg 30 --no-move-surface-vertices --formats vtu -o " + (out / "off").string()).code, 0);
+  const RunResult r = cli("demo -q --open-wedges-deg 30 --no-move-surface-vertices --formats vtp,vtu --split-encroached-rounds 3 -o " +
+                          (out / "on").string());
   ASSERT_EQ(r.code, 0) << r.output;
   const json on = read_json(out / "on" / "report.json");
   const json& se = on["tets"]["split_encroached"];
@@ -434,16 +435,16 @@ TEST(FeQuality, SplittingEncroachedEdgesImprovesTheDemosWorstTets) {
   fs::remove_all(out);
 }
 
-// --move-surface-vertices on the demo (96): its two tets under 10 degrees have all four vertices
-// on the surface, between materials. Moving free vertices along the surface, where tets lie all
-// around them, meets issue 9's demo targets (computed from tets.vtu with numpy: at least 10
-// degrees, at most 165, none under 5), no worse a worst angle than without; the tets still
-// conform to surface.vtp face for face, the triangle count is the same, and each label's tet
-// volume stays within 0.01% of what it was (the vertices stay on the surface).
+// Surface moves (on by default) on the demo (96): its two tets under 10 degrees have all four
+// vertices on the surface, between materials. Moving free vertices along the surface meets issue
+// 9's demo targets (computed from tets.vtu with numpy: at least 10 degrees, at most 165, none
+// under 5), no worse a worst angle than without; the tets still conform to surface.vtp face for
+// face, the triangle count is the same, and each label's tet volume stays within 0.01% of what
+// it was (the vertices stay on the surface).
 TEST(FeQuality, MovingSurfaceVerticesMeetsTheDemosTargets) {
   const fs::path out = temp_dir("surface_moves");
-  ASSERT_EQ(cli("demo -q --formats vtp,vtu -o " + (out / "off").string()).code, 0);
-  const RunResult r = cli("demo -q --formats vtp,vtu --move-surface-vertices -o " + (out / "on").string());
+  ASSERT_EQ(cli("demo -q --formats vtp,vtu --no-move-surface-vertices -o " + (out / "off").string()).code, 0);
+  const RunResult r = cli("demo -q --formats vtp,vtu -o " + (out / "on").string());  // on by default
   ASSERT_EQ(r.code, 0) << r.output;
   const json off = read_json(out / "off" / "report.json"), on = read_json(out / "on" / "report.json");
   const json& mv = on["tets"]["surface_vertex_moves"];
@@ -466,6 +467,36 @@ TEST(FeQuality, MovingSurfaceVerticesMeetsTheDemosTargets) {
   const json va = script("io/check_tets.py", "vtu-meshio " + (out / "off" / "tets.vtu").string());
   const json vb = script("io/check_tets.py", "vtu-meshio " + (out / "on" / "tets.vtu").string());
   ASSERT_EQ(va["tets"].get<std::int64_t>(), vb["tets"].get<std::int64_t>());
+  for (const auto& [label, v] : va["volume_per_label"].items())
+    EXPECT_NEAR(vb["volume_per_label"][label].get<double>(), v.get<double>(), 1e-4 * v.get<double>()) << "label " << label;
+  fs::remove_all(out);
+}
+
+// Surface moves on a real MR segmentation, whose bad tets lie mostly on its outer surface: there
+// vertices on the background move too, each move checked for crossings. Against a run without
+// moves (numpy, from tets.vtu): fewer tets outside 10-165 degrees and a better worst angle; the
+// tets conform to surface.vtp face for face, the re-check of every moved triangle against the
+// whole surface finds no crossing, and each label's tet volume stays within 0.01%.
+TEST(FeQuality, SurfaceMovesOnTheBackgroundOfARealSegmentation) {
+  const fs::path out = temp_dir("surface_moves_mr");
+  const std::string in = std::string(LABELMESH_TEST_DATA_DIR) + "/totalseg_example_seg_mr.nii.gz";
+  ASSERT_EQ(cli("mesh " + in + " -q --formats vtp,vtu --no-move-surface-vertices -o " + (out / "off").string()).code, 0);
+  const RunResult r = cli("mesh " + in + " -q --formats vtp,vtu -o " + (out / "on").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json on = read_json(out / "on" / "report.json");
+  const json& mv = on["tets"]["surface_vertex_moves"];
+  EXPECT_GT(mv["background_vertices_moved"].get<int>(), 0) << mv.dump();
+  EXPECT_EQ(mv["crossing_pairs_after"].get<int>(), 0) << mv.dump();
+  const json a = dihedrals(out / "off" / "tets.vtu"), b = dihedrals(out / "on" / "tets.vtu");
+  EXPECT_LT(b["outside_10_165"].get<int>(), a["outside_10_165"].get<int>());
+  EXPECT_EQ(b["outside_10_165"].get<int>(), mv["bad_tets_after"].get<int>());
+  const double worst_a = std::min(a["min_dihedral_deg"].get<double>(), 180 - a["max_dihedral_deg"].get<double>());
+  const double worst_b = std::min(b["min_dihedral_deg"].get<double>(), 180 - b["max_dihedral_deg"].get<double>());
+  EXPECT_GT(worst_b, worst_a);
+  const json c = script("io/check_tets.py", "conform " + (out / "on" / "tets.vtu").string() + " " + (out / "on" / "surface.vtp").string());
+  ASSERT_TRUE(c["ok"].get<bool>()) << c.dump();
+  const json va = script("io/check_tets.py", "vtu-meshio " + (out / "off" / "tets.vtu").string());
+  const json vb = script("io/check_tets.py", "vtu-meshio " + (out / "on" / "tets.vtu").string());
   for (const auto& [label, v] : va["volume_per_label"].items())
     EXPECT_NEAR(vb["volume_per_label"][label].get<double>(), v.get<double>(), 1e-4 * v.get<double>()) << "label " << label;
   fs::remove_all(out);

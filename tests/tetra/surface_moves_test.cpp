@@ -17,6 +17,7 @@
 #include "labelmesh/core/extract_surface.h"
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/phantom.h"
+#include "labelmesh/meshing/validate.h"
 #include "labelmesh/tetra/sliver_pass.h"
 #include "labelmesh/tetra/tet_quality.h"
 #include "labelmesh/tetra/tetrahedralize.h"
@@ -95,6 +96,85 @@ TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
             std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
   EXPECT_LT(r.bad_after, r.bad_before);
   for (const auto& [label, v] : mb.volume_per_label) EXPECT_NEAR(ma.volume_per_label.at(label), v, 1e-4 * v) << label;
+}
+
+// With a crossing test, vertices on the background move too. The moved surface still crosses
+// nothing (checked globally), each moved vertex lies on one of its own triangles as they were,
+// the tets conform and stay positive, and every label's tets fill exactly what its surface
+// encloses (overlapping tets would fill more). A test that refuses every move keeps every
+// background vertex where it was.
+TEST(SurfaceMoves, BackgroundVerticesMoveOnlyWhereTheirTrianglesCrossNothing) {
+  const SurfaceMesh s = testing_support::smoothed_surface(core::make_liver_phantom(32));
+  ASSERT_FALSE(HasFailure());
+  TetrahedralizeOptions to;
+  to.preserve_surface = true;
+  auto t0 = tetrahedralize(s, to);
+  ASSERT_TRUE(t0.ok()) << t0.status().message();
+  auto t1 = remove_slivers(s, *t0, SliverPassOptions{});
+  ASSERT_TRUE(t1.ok()) << t1.status().message();
+  const TetMesh before = *t1;
+  ASSERT_TRUE(meshing::find_self_intersections(s).empty());
+  SurfaceMoveOptions o;
+  o.min_dihedral_deg = 15;
+  o.max_dihedral_deg = 160;
+  std::int64_t checks = 0;
+  o.crossing_free = [&](const SurfaceMesh& m, std::span<const std::int32_t> triangles) {
+    ++checks;
+    return meshing::find_self_intersections_among(m, triangles, 1).empty();
+  };
+  SurfaceMesh moved_surface = s;
+  TetMesh moved = before;
+  SurfaceMoveReport r;
+  ASSERT_TRUE(move_surface_vertices(moved_surface, moved, o, &r).ok());
+  EXPECT_GT(r.background_vertices_moved, 0);
+  EXPECT_GE(checks, r.background_vertices_moved);
+  EXPECT_TRUE(meshing::find_self_intersections(moved_surface).empty());
+  EXPECT_EQ(internal::check_conformity(moved_surface, moved), "");
+  EXPECT_EQ(moved.tets, before.tets);
+
+  const core::Csr tris = core::vertex_triangles(s);
+  std::int64_t on_background = 0;
+  for (std::size_t v = 0; v < s.points.size(); ++v) {
+    if (moved_surface.points[v] == s.points[v]) continue;
+    bool background = false, on_own_triangle = false;
+    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+      const auto t = static_cast<std::size_t>(tris.ids[k]);
+      background = background || s.labels[t][0] == 0 || s.labels[t][1] == 0;
+      const Triangle& tr = s.triangles[t];
+      if (on_triangle(moved_surface.points[v], s.points[tr[0]], s.points[tr[1]], s.points[tr[2]])) on_own_triangle = true;
+    }
+    on_background += background ? 1 : 0;
+    EXPECT_TRUE(on_own_triangle) << "vertex " << v;
+    EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
+  }
+  EXPECT_EQ(on_background, r.background_vertices_moved);
+
+  const TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
+  EXPECT_EQ(ma.inverted, 0);
+  EXPECT_GE(std::min(ma.min_dihedral_deg, 180 - ma.max_dihedral_deg),
+            std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
+  EXPECT_LT(r.bad_after, r.bad_before);
+  const auto enclosed = core::enclosed_volume_per_label(moved_surface);
+  for (const auto& [label, v] : ma.volume_per_label) {
+    EXPECT_NEAR(v, enclosed.at(label), 1e-9 * v) << label;
+    EXPECT_NEAR(v, mb.volume_per_label.at(label), 1e-4 * v) << label;
+  }
+
+  // A crossing test that refuses everything: no background vertex moves.
+  SurfaceMesh refused_surface = s;
+  TetMesh refused = before;
+  o.crossing_free = [](const SurfaceMesh&, std::span<const std::int32_t>) { return false; };
+  ASSERT_TRUE(move_surface_vertices(refused_surface, refused, o, &r).ok());
+  EXPECT_EQ(r.background_vertices_moved, 0);
+  EXPECT_GT(r.crossing_vetoes, 0);
+  for (std::size_t v = 0; v < s.points.size(); ++v) {
+    bool background = false;
+    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+      const auto t = static_cast<std::size_t>(tris.ids[k]);
+      background = background || s.labels[t][0] == 0 || s.labels[t][1] == 0;
+    }
+    if (background) EXPECT_EQ(refused_surface.points[v], s.points[v]) << "vertex " << v;
+  }
 }
 
 TEST(SurfaceMoves, RefusesTetsThatDoNotConform) {

@@ -110,16 +110,22 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       surface_point[static_cast<std::size_t>(ids[s][k])] = surface.triangles[s][k];
     }
   const core::Csr tris = core::vertex_triangles(surface);
-  // Which surface points may move: tets all around (no triangle on the background), not frozen.
-  std::vector<char> movable(ns, 1);
+  // Which surface points may move: tets all around (no triangle on the background), or any when
+  // crossing_free is given; frozen ones never (by their class, below).
+  auto on_background = [&](std::size_t t) { return surface.labels[t][0] == 0 || surface.labels[t][1] == 0; };
+  std::vector<char> background(ns, 0);
   for (std::size_t s = 0; s < surface.triangles.size(); ++s) {
-    if (surface.labels[s][0] == 0 || surface.labels[s][1] == 0)
-      for (std::int32_t v : surface.triangles[s]) movable[static_cast<std::size_t>(v)] = 0;
+    if (on_background(s))
+      for (std::int32_t v : surface.triangles[s]) background[static_cast<std::size_t>(v)] = 1;
   }
+  std::vector<char> movable(ns, 1);
+  if (!options.crossing_free)
+    for (std::size_t i = 0; i < ns; ++i) movable[i] = static_cast<char>(!background[i]);
   // Curve neighbours: the other ends of a point's edges with three or more triangles.
   auto curve_neighbours = [&](std::int32_t v, std::vector<std::int32_t>& out) {
     out.clear();
     std::vector<std::int32_t> ends;
+  std::vector<Vec3> normals;
     for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k)
       for (std::int32_t w : surface.triangles[static_cast<std::size_t>(tris.ids[k])])
         if (w != v) ends.push_back(w);
@@ -145,6 +151,9 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
 
   const std::vector<Vec3> home = surface.points;
   std::vector<char> moved(ns, 0);
+  // Visited without finding a move, and nothing around has moved since: the same candidates
+  // would be tried on the same tets.
+  std::vector<char> settled(ns, 0);
   std::vector<std::int32_t> neighbours;
   std::vector<Vec3> targets;
   std::vector<CGAL::Orientation> sign;
@@ -152,6 +161,12 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
   std::vector<std::pair<Label, double>> change;
   std::map<Label, double> label_volume, volume_change;
   for (std::int64_t t = 0; t < nt; ++t) label_volume[tets.labels[static_cast<std::size_t>(t)]] += volume[static_cast<std::size_t>(t)];
+  struct Candidate {
+    double score;
+    Vec3 p;
+    std::vector<std::pair<Label, double>> change;
+  };
+  std::vector<Candidate> accepted;
   for (int round = 0; round < options.rounds; ++round) {
     ++r.rounds_run;
     std::vector<std::int32_t> candidates;  // surface points of bad tets
@@ -159,7 +174,7 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       if (!bad_tet(t)) continue;
       for (std::int32_t v : tets.tets[static_cast<std::size_t>(t)]) {
         const std::int32_t s = surface_point[static_cast<std::size_t>(v)];
-        if (s >= 0 && movable[static_cast<std::size_t>(s)]) candidates.push_back(s);
+        if (s >= 0 && movable[static_cast<std::size_t>(s)] && !settled[static_cast<std::size_t>(s)]) candidates.push_back(s);
       }
     }
     std::sort(candidates.begin(), candidates.end());
@@ -194,6 +209,7 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       }
       const std::int32_t v = tet_point[static_cast<std::size_t>(s)];
       const auto b0 = star_begin[v], b1 = star_begin[v + 1];
+      const bool outer = background[static_cast<std::size_t>(s)] != 0;
       double current = 180.0;
       std::int64_t bad_here = 0;
       sign.clear();
@@ -212,9 +228,8 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
         const Triangle& tr = surface.triangles[static_cast<std::size_t>(tris.ids[k])];
         floor = std::min(floor, smallest_angle_deg(surface.points[tr[0]], surface.points[tr[1]], surface.points[tr[2]]));
       }
-      double best = current;
-      Vec3 best_p = p0;
-      std::vector<std::pair<Label, double>> best_change;
+      // Every admissible candidate that raises the worst angle around the vertex, best first.
+      accepted.clear();
       for (const Vec3& target : targets) {
         for (const double step : {0.05, 0.1, 0.2, 0.3, 0.45}) {
           const Vec3 p{h[0] + step * (target[0] - h[0]), h[1] + step * (target[1] - h[1]),
@@ -244,7 +259,7 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
           }
           // No more bad tets around the vertex than before, and every label within its volume
           // budget (the changes of all moves so far added up).
-          ok = ok && bad_new <= bad_here;
+          ok = ok && bad_new <= bad_here && score > current;
           for (const auto& [l, dv] : change) {
             if (!ok) break;
             ok = std::abs(volume_change[l] + dv) <= options.max_volume_change * std::abs(label_volume[l]);
@@ -253,18 +268,43 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
             const Triangle& tr = surface.triangles[static_cast<std::size_t>(tris.ids[k])];
             ok = smallest_angle_deg(surface.points[tr[0]], surface.points[tr[1]], surface.points[tr[2]]) >= floor;
           }
-          if (ok && score > best) {
-            best = score;
-            best_p = p;
-            best_change = change;
-          }
+          if (ok) accepted.push_back({score, p, change});
         }
       }
+      std::stable_sort(accepted.begin(), accepted.end(),
+                       [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
+      // On the background, the best candidate whose triangles cross nothing (a few tried).
+      const Candidate* chosen = nullptr;
+      constexpr std::size_t kCrossingTries = 4;
+      for (std::size_t i = 0; i < accepted.size() && !chosen; ++i) {
+        if (!outer) {
+          chosen = &accepted[i];
+          break;
+        }
+        if (i == kCrossingTries) break;
+        tets.points[static_cast<std::size_t>(v)] = accepted[i].p;
+        surface.points[static_cast<std::size_t>(s)] = accepted[i].p;
+        const std::span<const std::int32_t> own(tris.ids.data() + tris.offsets[s],
+                                                static_cast<std::size_t>(tris.offsets[s + 1] - tris.offsets[s]));
+        if (options.crossing_free(surface, own)) {
+          chosen = &accepted[i];
+        } else {
+          ++r.crossing_vetoes;
+        }
+      }
+      const Vec3 best_p = chosen ? chosen->p : p0;
       tets.points[static_cast<std::size_t>(v)] = best_p;
       surface.points[static_cast<std::size_t>(s)] = best_p;
-      if (best_p != p0) {
-        for (auto k = b0; k < b1; ++k) store(star[k]);
-        for (const auto& [l, dv] : best_change) volume_change[l] += dv;
+      if (!chosen) settled[static_cast<std::size_t>(s)] = 1;
+      if (chosen) {
+        for (auto k = b0; k < b1; ++k) {
+          store(star[k]);
+          for (std::int32_t w : tets.tets[static_cast<std::size_t>(star[k])]) {
+            const std::int32_t ws = surface_point[static_cast<std::size_t>(w)];
+            if (ws >= 0) settled[static_cast<std::size_t>(ws)] = 0;
+          }
+        }
+        for (const auto& [l, dv] : chosen->change) volume_change[l] += dv;
         ++r.moves;
         ++moves_this_round;
         moved[static_cast<std::size_t>(s)] = 1;
@@ -276,6 +316,7 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
     if (moves_this_round == 0) break;
   }
   r.vertices_moved = std::count(moved.begin(), moved.end(), 1);
+  for (std::size_t i = 0; i < ns; ++i) r.background_vertices_moved += moved[i] && background[i] ? 1 : 0;
   measure(r.bad_after, r.min_dihedral_after, r.max_dihedral_after);
   return Status::Ok();
 }

@@ -21,17 +21,16 @@
 #include <vector>
 
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/core/vec3.h"
 #include "point_hash.h"
 
 namespace labelmesh::tetra {
 
 namespace {
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
+using core::cross;
+using core::dot;
+using core::sub;
 
 constexpr double kPi = 3.14159265358979323846;
 

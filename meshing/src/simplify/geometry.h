@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "labelmesh/core/types.h"
+#include "labelmesh/core/vec3.h"
 
 namespace labelmesh::meshing::simplify_detail {
 
@@ -14,12 +15,10 @@ constexpr double kPi = 3.14159265358979323846;
 
 enum Kind : std::uint8_t { kFree = 0, kCurve = 1, kFixed = 2 };
 
-inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-inline Vec3 cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+using core::cross;
+using core::dot;
+using core::norm;
+using core::sub;
 inline double norm1(const Vec3& a) { return std::abs(a[0]) + std::abs(a[1]) + std::abs(a[2]); }
 
 // Cosine of the smallest angle of triangle (a, b, c) (1 for a degenerate one).

@@ -148,9 +148,11 @@ struct PipelineOptions {
   // A round is kept only when it leaves fewer bad tets and no worse an angle. 0 = off.
   int split_encroached_rounds = 0;
   // After the sliver pass (and the rounds above): move the free vertices of bad tets along the
-  // surface where tets lie all around them (tetra::move_surface_vertices; surface.vtp and the
-  // tets move together and still conform). Off by default for now.
-  bool move_surface_vertices = false;
+  // surface (tetra::move_surface_vertices; surface.vtp and the tets move together and still
+  // conform). Vertices on the background too unless surface_moves_interior_only, each such move
+  // checked for crossings with meshing's exact self-intersection test.
+  bool move_surface_vertices = true;
+  bool surface_moves_interior_only = false;
   tetra::SurfaceMoveOptions surface_move_options;
   // Quality targets for the report's "quality" section (bad_tets lists what misses them).
   tetra::QualityOptions quality_options;
