@@ -328,6 +328,9 @@ TEST(Cli, RealLiverSegmentationMeshes) {
   const json rep = read_json(out / "report.json");
   EXPECT_EQ(rep["config"]["preset"], "liver-fe");
   EXPECT_TRUE(fs::exists(out / "tets.inp"));  // the preset's formats
+  // The preset resolves contacts (regions touching only along a voxel edge or at a corner).
+  ASSERT_TRUE(rep.contains("contacts"));
+  EXPECT_LT(rep["contacts"]["contacts_after"].get<int>(), rep["contacts"]["contacts_before"].get<int>());
   EXPECT_EQ(rep["surface"]["self_intersecting_pairs"], 0);
   EXPECT_EQ(rep["surface"]["open_edges"]["total"], 0);
   std::set<int> tet_labels;
