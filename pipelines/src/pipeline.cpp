@@ -1032,6 +1032,10 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
           return st;
         });
         if (!moved.ok()) return fail(moved);
+        // The surface crossed nothing before the moves (else the run failed), so what the
+        // re-check found is what it has now; report.html grades it.
+        if (crossings_after > 0 && report.contains("surface") && report["surface"].contains("self_intersecting_pairs"))
+          report["surface"]["self_intersecting_pairs"] = report["surface"]["self_intersecting_pairs"].get<std::int64_t>() + crossings_after;
         if (mr.vertices_moved > 0 && report.contains("surface") && report["surface"].contains("volume_per_label")) {
           // surface.vtp is the moved surface: its volumes are the final ones.
           final_volume = core::enclosed_volume_per_label(surface);
