@@ -54,6 +54,11 @@ json dihedrals(const fs::path& vtu) {
   return j;
 }
 
+// The worst of (smallest dihedral angle, 180 - largest) in dihedrals()' figures, degrees.
+double worst_angle(const json& d) {
+  return std::min(d["min_dihedral_deg"].get<double>(), 180 - d["max_dihedral_deg"].get<double>());
+}
+
 void expect_quality_section(const json& rep, const json& independent) {
   ASSERT_TRUE(rep.contains("quality"));
   const json& q = rep["quality"];
@@ -420,8 +425,8 @@ TEST(FeQuality, SplittingEncroachedEdgesImprovesTheDemosWorstTets) {
   const json a = dihedrals(out / "off" / "tets.vtu"), b = dihedrals(out / "on" / "tets.vtu");
   EXPECT_LT(b["outside_10_165"].get<int>(), a["outside_10_165"].get<int>());
   EXPECT_EQ(b["outside_10_165"].get<int>(), se["bad_tets_after"].get<int>());
-  const double worst_a = std::min(a["min_dihedral_deg"].get<double>(), 180 - a["max_dihedral_deg"].get<double>());
-  const double worst_b = std::min(b["min_dihedral_deg"].get<double>(), 180 - b["max_dihedral_deg"].get<double>());
+  const double worst_a = worst_angle(a);
+  const double worst_b = worst_angle(b);
   EXPECT_GE(worst_b, worst_a - 1e-9);
   const json c = script("io/check_tets.py", "conform " + (out / "on" / "tets.vtu").string() + " " + (out / "on" / "surface.vtp").string());
   ASSERT_TRUE(c["ok"].get<bool>()) << c.dump();
@@ -456,8 +461,8 @@ TEST(FeQuality, MovingSurfaceVerticesMeetsTheDemosTargets) {
   EXPECT_LE(b["max_dihedral_deg"].get<double>(), 165.0);
   EXPECT_EQ(b["under_5"].get<int>(), 0);
   EXPECT_EQ(b["outside_10_165"].get<int>(), mv["bad_tets_after"].get<int>());
-  const double worst_a = std::min(a["min_dihedral_deg"].get<double>(), 180 - a["max_dihedral_deg"].get<double>());
-  const double worst_b = std::min(b["min_dihedral_deg"].get<double>(), 180 - b["max_dihedral_deg"].get<double>());
+  const double worst_a = worst_angle(a);
+  const double worst_b = worst_angle(b);
   EXPECT_GT(worst_b, worst_a);
   const json c = script("io/check_tets.py", "conform " + (out / "on" / "tets.vtu").string() + " " + (out / "on" / "surface.vtp").string());
   ASSERT_TRUE(c["ok"].get<bool>()) << c.dump();
@@ -490,8 +495,8 @@ TEST(FeQuality, SurfaceMovesOnTheBackgroundOfARealSegmentation) {
   const json a = dihedrals(out / "off" / "tets.vtu"), b = dihedrals(out / "on" / "tets.vtu");
   EXPECT_LT(b["outside_10_165"].get<int>(), a["outside_10_165"].get<int>());
   EXPECT_EQ(b["outside_10_165"].get<int>(), mv["bad_tets_after"].get<int>());
-  const double worst_a = std::min(a["min_dihedral_deg"].get<double>(), 180 - a["max_dihedral_deg"].get<double>());
-  const double worst_b = std::min(b["min_dihedral_deg"].get<double>(), 180 - b["max_dihedral_deg"].get<double>());
+  const double worst_a = worst_angle(a);
+  const double worst_b = worst_angle(b);
   EXPECT_GT(worst_b, worst_a);
   const json c = script("io/check_tets.py", "conform " + (out / "on" / "tets.vtu").string() + " " + (out / "on" / "surface.vtp").string());
   ASSERT_TRUE(c["ok"].get<bool>()) << c.dump();

@@ -46,17 +46,54 @@ bool on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
   return true;
 }
 
+// The liver phantom's smoothed surface and its tets after TetGen and the sliver pass, as the
+// pipeline hands them over; built once for the tests that share it.
+struct PhantomTets {
+  SurfaceMesh surface;
+  TetMesh tets;
+};
+const PhantomTets& phantom_tets() {
+  static const PhantomTets made = [] {
+    PhantomTets p;
+    p.surface = testing_support::smoothed_surface(core::make_liver_phantom(32));
+    TetrahedralizeOptions to;
+    to.preserve_surface = true;
+    auto t0 = tetrahedralize(p.surface, to);
+    EXPECT_TRUE(t0.ok()) << t0.status().message();
+    if (!t0.ok()) return p;
+    auto t1 = remove_slivers(p.surface, *t0, SliverPassOptions{});
+    EXPECT_TRUE(t1.ok()) << t1.status().message();
+    if (t1.ok()) p.tets = *t1;
+    return p;
+  }();
+  return made;
+}
+
+// Whether surface vertex v has a triangle on the background (label 0).
+bool touches_background(const SurfaceMesh& s, const core::Csr& tris, std::size_t v) {
+  for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+    const auto t = static_cast<std::size_t>(tris.ids[k]);
+    if (s.labels[t][0] == 0 || s.labels[t][1] == 0) return true;
+  }
+  return false;
+}
+
+// Whether p lies on one of surface vertex v's triangles of `s`.
+bool on_own_triangle(const SurfaceMesh& s, const core::Csr& tris, std::size_t v, const Vec3& p) {
+  for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
+    const Triangle& tr = s.triangles[static_cast<std::size_t>(tris.ids[k])];
+    if (on_triangle(p, s.points[tr[0]], s.points[tr[1]], s.points[tr[2]])) return true;
+  }
+  return false;
+}
+
+double worst_angle(const TetMeasures& m) { return std::min(m.min_dihedral_deg, 180 - m.max_dihedral_deg); }
+
 TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
-  const SurfaceMesh s = testing_support::smoothed_surface(core::make_liver_phantom(32));
-  ASSERT_FALSE(HasFailure());
+  const SurfaceMesh& s = phantom_tets().surface;
+  const TetMesh& before = phantom_tets().tets;
   ASSERT_FALSE(s.triangles.empty());
-  TetrahedralizeOptions to;
-  to.preserve_surface = true;
-  auto t0 = tetrahedralize(s, to);
-  ASSERT_TRUE(t0.ok()) << t0.status().message();
-  auto t1 = remove_slivers(s, *t0, SliverPassOptions{});
-  ASSERT_TRUE(t1.ok()) << t1.status().message();
-  const TetMesh before = *t1;
+  ASSERT_FALSE(before.tets.empty());
 
   SurfaceMesh moved_surface = s;
   TetMesh moved = before;
@@ -77,23 +114,15 @@ TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
   for (std::size_t v = 0; v < s.points.size(); ++v) {
     if (moved_surface.points[v] == s.points[v]) continue;
     ++count;
-    bool on_background = false, on_own_triangle = false;
-    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
-      const auto t = static_cast<std::size_t>(tris.ids[k]);
-      if (s.labels[t][0] == 0 || s.labels[t][1] == 0) on_background = true;
-      const Triangle& tr = s.triangles[t];
-      if (on_triangle(moved_surface.points[v], s.points[tr[0]], s.points[tr[1]], s.points[tr[2]])) on_own_triangle = true;
-    }
-    EXPECT_FALSE(on_background) << "vertex " << v;
-    EXPECT_TRUE(on_own_triangle) << "vertex " << v;
+    EXPECT_FALSE(touches_background(s, tris, v)) << "vertex " << v;
+    EXPECT_TRUE(on_own_triangle(s, tris, v, moved_surface.points[v])) << "vertex " << v;
     EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
   }
   EXPECT_EQ(count, r.vertices_moved);
 
   const TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
   EXPECT_EQ(ma.inverted, 0);
-  EXPECT_GE(std::min(ma.min_dihedral_deg, 180 - ma.max_dihedral_deg),
-            std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
+  EXPECT_GE(worst_angle(ma), worst_angle(mb));
   EXPECT_LT(r.bad_after, r.bad_before);
   for (const auto& [label, v] : mb.volume_per_label) EXPECT_NEAR(ma.volume_per_label.at(label), v, 1e-4 * v) << label;
 }
@@ -104,15 +133,9 @@ TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
 // encloses (overlapping tets would fill more). A test that refuses every move keeps every
 // background vertex where it was.
 TEST(SurfaceMoves, BackgroundVerticesMoveOnlyWhereTheirTrianglesCrossNothing) {
-  const SurfaceMesh s = testing_support::smoothed_surface(core::make_liver_phantom(32));
-  ASSERT_FALSE(HasFailure());
-  TetrahedralizeOptions to;
-  to.preserve_surface = true;
-  auto t0 = tetrahedralize(s, to);
-  ASSERT_TRUE(t0.ok()) << t0.status().message();
-  auto t1 = remove_slivers(s, *t0, SliverPassOptions{});
-  ASSERT_TRUE(t1.ok()) << t1.status().message();
-  const TetMesh before = *t1;
+  const SurfaceMesh& s = phantom_tets().surface;
+  const TetMesh& before = phantom_tets().tets;
+  ASSERT_FALSE(before.tets.empty());
   ASSERT_TRUE(meshing::find_self_intersections(s).empty());
   SurfaceMoveOptions o;
   o.min_dihedral_deg = 15;
@@ -136,23 +159,15 @@ TEST(SurfaceMoves, BackgroundVerticesMoveOnlyWhereTheirTrianglesCrossNothing) {
   std::int64_t on_background = 0;
   for (std::size_t v = 0; v < s.points.size(); ++v) {
     if (moved_surface.points[v] == s.points[v]) continue;
-    bool background = false, on_own_triangle = false;
-    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
-      const auto t = static_cast<std::size_t>(tris.ids[k]);
-      background = background || s.labels[t][0] == 0 || s.labels[t][1] == 0;
-      const Triangle& tr = s.triangles[t];
-      if (on_triangle(moved_surface.points[v], s.points[tr[0]], s.points[tr[1]], s.points[tr[2]])) on_own_triangle = true;
-    }
-    on_background += background ? 1 : 0;
-    EXPECT_TRUE(on_own_triangle) << "vertex " << v;
+    on_background += touches_background(s, tris, v) ? 1 : 0;
+    EXPECT_TRUE(on_own_triangle(s, tris, v, moved_surface.points[v])) << "vertex " << v;
     EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
   }
   EXPECT_EQ(on_background, r.background_vertices_moved);
 
   const TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
   EXPECT_EQ(ma.inverted, 0);
-  EXPECT_GE(std::min(ma.min_dihedral_deg, 180 - ma.max_dihedral_deg),
-            std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
+  EXPECT_GE(worst_angle(ma), worst_angle(mb));
   EXPECT_LT(r.bad_after, r.bad_before);
   const auto enclosed = core::enclosed_volume_per_label(moved_surface);
   for (const auto& [label, v] : ma.volume_per_label) {
@@ -167,14 +182,8 @@ TEST(SurfaceMoves, BackgroundVerticesMoveOnlyWhereTheirTrianglesCrossNothing) {
   ASSERT_TRUE(move_surface_vertices(refused_surface, refused, o, &r).ok());
   EXPECT_EQ(r.background_vertices_moved, 0);
   EXPECT_GT(r.crossing_vetoes, 0);
-  for (std::size_t v = 0; v < s.points.size(); ++v) {
-    bool background = false;
-    for (std::int64_t k = tris.offsets[v]; k < tris.offsets[v + 1]; ++k) {
-      const auto t = static_cast<std::size_t>(tris.ids[k]);
-      background = background || s.labels[t][0] == 0 || s.labels[t][1] == 0;
-    }
-    if (background) EXPECT_EQ(refused_surface.points[v], s.points[v]) << "vertex " << v;
-  }
+  for (std::size_t v = 0; v < s.points.size(); ++v)
+    if (touches_background(s, tris, v)) EXPECT_EQ(refused_surface.points[v], s.points[v]) << "vertex " << v;
 }
 
 TEST(SurfaceMoves, RefusesTetsThatDoNotConform) {

@@ -274,14 +274,9 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
       std::stable_sort(accepted.begin(), accepted.end(),
                        [](const Candidate& x, const Candidate& y) { return x.score > y.score; });
       // On the background, the best candidate whose triangles cross nothing (a few tried).
-      const Candidate* chosen = nullptr;
+      const Candidate* chosen = !outer && !accepted.empty() ? &accepted.front() : nullptr;
       constexpr std::size_t kCrossingTries = 4;
-      for (std::size_t i = 0; i < accepted.size() && !chosen; ++i) {
-        if (!outer) {
-          chosen = &accepted[i];
-          break;
-        }
-        if (i == kCrossingTries) break;
+      for (std::size_t i = 0; outer && i < std::min(accepted.size(), kCrossingTries) && !chosen; ++i) {
         tets.points[static_cast<std::size_t>(v)] = accepted[i].p;
         surface.points[static_cast<std::size_t>(s)] = accepted[i].p;
         const std::span<const std::int32_t> own(tris.ids.data() + tris.offsets[s],
