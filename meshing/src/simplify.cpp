@@ -584,6 +584,10 @@ bool Simplifier::intersects_nearby() {
     }
   }
   if (first) return false;
+  if (carry_ && carry_->search_zones) {
+    const auto& zones = *carry_->search_zones;
+    if (std::none_of(zones.begin(), zones.end(), [&](const Box& z) { return overlap(all, z); })) return false;
+  }
   // Candidates with the grid's float boxes (no access to the triangles yet); the rest of their
   // geometry when a new triangle's box overlaps it (state: 0 box only, 1 geometry ready,
   // 2 degenerate: skipped, as validation reports those; the exact test only for near-flat ones).

@@ -213,7 +213,7 @@ constexpr const char* kRawByConstruction =
 constexpr const char* kUnchangedSinceRepair =
     "not checked again: unchanged since the global check after smoothing but for repair, the junction zip, the edge flips and the relaxation, whose changes were re-checked locally";
 constexpr const char* kGuardedBySimplifier =
-    "not checked globally: every collapse (in the simplification's blocks, and in its last run when no block needed the search: each run's result, as a whole), edge flip and "
+    "not checked globally: every collapse (in the simplification's blocks and its last run, outside the zones where a run's first result crossed itself: each run's result, as a whole), edge flip and "
     "relaxation move was tested against its neighbourhood with exact predicates "
     "(simplify_options.check_self_intersections); --full-validation checks globally";
 
@@ -591,6 +591,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
         {"blocks_second_pass", simplified->blocks_second_pass},
         {"second_pass_searched_again", simplified->second_pass_searched_again},
         {"last_run_searched_again", simplified->last_run_searched_again},
+        {"full_search_runs", simplified->full_search_runs},
+        {"search_zones", simplified->search_zones},
         {"min_angle_deg", simplified->min_angle_deg_after},
         {"worst_volume_change_percent", worst},
         {"volume_per_label", change}};

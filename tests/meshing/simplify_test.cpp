@@ -548,6 +548,48 @@ TEST(Simplify, ThinShellInBlocksIsSearchedAgainWhereTheBlockCheckFindsCrossings)
   for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
 }
 
+// A thin shell at one end of a long volume and a solid ball at the other: only the blocks over
+// the shell have close sheets. Their first results cross themselves, and they run again
+// searching only around those crossings (zones); that suffices, so no block searches everywhere
+// and the ball's blocks never search. The last run searches everywhere, as some block crossed.
+// The result is as free of crossings as in one piece, and the same on 1 and 2 threads.
+TEST(Simplify, BlocksThatCrossRunAgainSearchingOnlyAroundTheirCrossings) {
+  LabelVolume v = make_volume(64, 26, 26);
+  for (int k = 0; k < 26; ++k)
+    for (int j = 0; j < 26; ++j)
+      for (int i = 0; i < 64; ++i) {
+        auto r = [&](double cx) { return std::sqrt((i - cx) * (i - cx) + (j - 12.5) * (j - 12.5) + (k - 12.5) * (k - 12.5)); };
+        v.labels[v.index(i, j, k)] = (r(12.5) > 10 && r(12.5) < 11.2) || r(50.5) < 10 ? 1 : 0;
+      }
+  const SurfaceMesh before = extract(v, true);
+  SimplifyOptions o = thin_shell_options();
+  o.max_normal_change_deg = 60;  // the ball's blocks fold without it
+  o.block_triangles = static_cast<std::int64_t>(before.triangles.size()) / 6;
+  std::vector<Vec3> first;
+  for (const int threads : {1, 2}) {
+    SCOPED_TRACE(testing::Message() << threads << " threads");
+    o.threads = threads;
+    SurfaceMesh mesh = before;
+    auto r = simplify_surface(mesh, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_GE(r->blocks, 6);
+    EXPECT_GE(r->blocks_searched_again, 1);
+    EXPECT_LT(r->blocks_searched_again, r->blocks);
+    EXPECT_EQ(r->full_search_runs, 1);  // the last run
+    EXPECT_GT(r->search_zones, 0);
+    EXPECT_GT(r->rejected_intersection, 0);
+    EXPECT_TRUE(meshing::find_self_intersections(mesh, 1).empty());
+    for (const auto& [label, open] : core::open_edges_per_label(mesh)) EXPECT_EQ(open, 0);
+    if (first.empty()) first = mesh.points;
+    else EXPECT_EQ(mesh.points, first);
+  }
+  // Without the search anywhere the same run crosses itself (so the check above can fail).
+  SurfaceMesh unchecked = before;
+  o.check_self_intersections = false;
+  ASSERT_TRUE(simplify_surface(unchecked, o).ok());
+  EXPECT_FALSE(meshing::find_self_intersections(unchecked, 1).empty());
+}
+
 // Where no sheets are close (the liver phantom's segments touch, with no gaps), the probe blocks
 // pass their check, so every block, of both passes, and the last run go without the per-collapse
 // search; the result is still free of crossings.

@@ -34,11 +34,82 @@ constexpr double kBlockSlack = 2.0;
 // The second pass keeps this share of the target (of the first pass' 2.0), and the last run
 // orders the rest over the whole surface. See blocks.h for the figures.
 constexpr double kSecondSlack = 1.25;
+// A run whose check finds crossings runs again searching only around them (its zones), at most
+// this many times, and then with the search everywhere; and with the search everywhere at once
+// when its zones would be more than kMaxZones boxes.
+constexpr int kZoneRounds = 2;
+constexpr std::size_t kMaxZones = 512;
+
+// Adds a zone around each crossing pair: the box of both triangles, grown on every side by twice
+// their longest edge (the collapses that made the crossing changed triangles there).
+void add_zones(const SurfaceMesh& mesh, const std::vector<std::array<std::int32_t, 2>>& pairs,
+               std::vector<Box>& zones) {
+  for (const auto& pair : pairs) {
+    Box z{};
+    double edge2 = 0;
+    for (int i = 0; i < 2; ++i) {
+      const Triangle& t = mesh.triangles[static_cast<std::size_t>(pair[i])];
+      const Vec3 &a = mesh.points[t[0]], &b = mesh.points[t[1]], &c = mesh.points[t[2]];
+      const Box tb = tri_box(a, b, c);
+      if (i == 0) z = tb; else merge(z, tb);
+      edge2 = std::max({edge2, dot(sub(a, b), sub(a, b)), dot(sub(b, c), sub(b, c)), dot(sub(c, a), sub(c, a))});
+    }
+    const double grow = 2 * std::sqrt(edge2);
+    for (int k = 0; k < 3; ++k) {
+      z.lo[k] -= grow;
+      z.hi[k] += grow;
+    }
+    zones.push_back(z);
+  }
+}
+
+struct CheckedRun {
+  SimplifyReport report;
+  bool ran_again = false;    // the first attempt's result crossed itself
+  bool full_search = false;  // the last attempt searched everywhere
+};
+
+// One run of the simplifier on (mesh, carry) with options.check_self_intersections set: first
+// with the per-collapse search only in `zones` (none at all when empty), then one exact check of
+// the result as a whole; when that finds crossings, the run starts again from its input with
+// zones around them added, up to kZoneRounds times, and then with the search everywhere (whose
+// result needs no check: each collapse was searched). `zones` holds the zones of the last attempt
+// on return. full: the search everywhere from the start.
+CheckedRun run_checked(SurfaceMesh& mesh, Carry& carry, const SimplifyOptions& options, bool full,
+                       std::vector<Box>& zones, int check_threads, const ProgressCallback& progress) {
+  CheckedRun out;
+  const SurfaceMesh mesh_in = full ? SurfaceMesh{} : mesh;
+  const Carry carry_in = full ? Carry{} : carry;
+  std::int64_t added = 0;
+  for (int attempt = 0;; ++attempt) {
+    full = full || attempt > kZoneRounds || zones.size() > kMaxZones;
+    SimplifyOptions o = options;
+    o.check_self_intersections = full || !zones.empty();
+    carry.search_zones = full ? nullptr : &zones;
+    {
+      Simplifier s(mesh, o, &carry);
+      out.report = s.run(progress);
+    }
+    carry.search_zones = nullptr;
+    out.full_search = full;
+    out.report.search_zones = added;
+    if (full) return out;
+    const auto pairs = find_self_intersections(mesh, check_threads);
+    if (pairs.empty()) return out;
+    out.ran_again = true;
+    add_zones(mesh, pairs, zones);
+    added += static_cast<std::int64_t>(pairs.size());
+    mesh = mesh_in;
+    carry = carry_in;
+  }
+}
 
 struct BlockResult {
   SurfaceMesh mesh;  // simplified sub-mesh (local ids)
   Carry carry;       // point_ids: global id per local point; quadrics of the remaining points
   SimplifyReport report;
+  std::vector<Box> zones;  // where the block's checks found crossings (see run_checked)
+  bool full_search = false;
   std::string error;
 };
 
@@ -55,6 +126,7 @@ struct PassInput {
   double ratio = 1;          // the share of a block's own triangles it keeps
   bool optimistic = false;   // blocks may first run without the per-collapse search
   bool probe = false;        // two probe blocks decide that first
+  const std::vector<Box>* zones = nullptr;  // where earlier runs crossed: searched from the start
   double progress_from = 0, progress_to = 1;
 };
 
@@ -63,6 +135,8 @@ struct PassOutput {
   SurfaceMesh merged;
   Carry carry;
   SimplifyReport report;  // collapses, rejections, blocks_searched_again; blocks = slabs
+  bool optimistic = false;  // the blocks went without the search everywhere (not both probes crossed)
+  std::vector<Box> zones;   // the blocks' zones, in block order
 };
 
 StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& options,
@@ -178,29 +252,23 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
     try {
       if (o.check_self_intersections && optimistic) {
         // First without the per-collapse intersection search (a third of a block's time; in the
-        // blocks it rejects about one collapse in 100,000), then one exact check of the block's
-        // result (the validator's): when that finds a crossing, the block runs again from its
-        // input with the search. The block holds every triangle that reaches into its slab and
-        // keeps its moved vertices inside the slab, so any crossing it makes is between two of
-        // its own triangles, where the check sees it.
-        const SurfaceMesh sub_in = sub;
-        const Carry carry_in = carry;
-        SimplifyOptions fast = o;
-        fast.check_self_intersections = false;
-        {
-          Simplifier s(sub, fast, &carry);
-          out.report = s.run({});
-        }
-        if (!find_self_intersections(sub, 1).empty()) {
-          sub = sub_in;
-          carry = carry_in;
-          Simplifier s(sub, o, &carry);
-          out.report = s.run({});
-          out.report.blocks_searched_again = 1;
-        }
+        // blocks it rejects about one collapse in 100,000), except in the zones where earlier
+        // runs crossed, then one exact check of the block's result (the validator's): when that
+        // finds a crossing, the block runs again from its input searching around it (run_checked).
+        // The block holds every triangle that reaches into its slab and keeps its moved vertices
+        // inside the slab, so any crossing it makes is between two of its own triangles, where
+        // the check sees it.
+        if (in.zones)
+          for (const Box& z : *in.zones)
+            if (z.hi[axis] >= x0 && z.lo[axis] <= x1) out.zones.push_back(z);
+        const CheckedRun run = run_checked(sub, carry, o, false, out.zones, 1, {});
+        out.report = run.report;
+        out.report.blocks_searched_again = run.ran_again ? 1 : 0;
+        out.full_search = run.full_search;
       } else {
         Simplifier s(sub, o, &carry);
         out.report = s.run({});
+        out.full_search = o.check_self_intersections;
       }
     } catch (const std::exception& e) {
       out.error = e.what();
@@ -212,8 +280,11 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
   };
   core::parallel_for_chunks(0, static_cast<std::int64_t>(probes.size()), 1, options.threads,
                             [&](std::int64_t i, std::int64_t, std::int64_t) { run_block(probes[static_cast<std::size_t>(i)]); });
-  for (std::int64_t j : probes)
-    if (results[static_cast<std::size_t>(j)].report.blocks_searched_again) optimistic = false;
+  // Both probes crossed: close sheets all along, the others search everywhere from the start.
+  if (!probes.empty() && std::all_of(probes.begin(), probes.end(), [&](std::int64_t j) {
+        return results[static_cast<std::size_t>(j)].report.blocks_searched_again != 0;
+      }))
+    optimistic = false;
   std::vector<std::int64_t> rest;
   for (std::int64_t j = 0; j < slabs; ++j)
     if (!is_probe[static_cast<std::size_t>(j)]) rest.push_back(j);
@@ -238,6 +309,11 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
   }
   SimplifyReport& report = result.report;
   report.blocks = slabs;
+  result.optimistic = optimistic;
+  for (const BlockResult& r : results) {
+    result.zones.insert(result.zones.end(), r.zones.begin(), r.zones.end());
+    report.full_search_runs += r.full_search ? 1 : 0;
+  }
   for (std::int64_t j = 0; j < slabs; ++j) {
     const BlockResult& r = results[static_cast<std::size_t>(j)];
     for (std::size_t t = 0; t < r.mesh.triangles.size(); ++t) {
@@ -254,6 +330,7 @@ StatusOr<PassOutput> run_pass(const PassInput& in, const SimplifyOptions& option
     report.rejected_intersection += r.report.rejected_intersection;
     report.rejected_deviation += r.report.rejected_deviation;
     report.blocks_searched_again += r.report.blocks_searched_again;
+    report.search_zones += r.report.search_zones;
     report.max_collapse_error = std::max(report.max_collapse_error, r.report.max_collapse_error);
   }
   // The next run gets only the points the merged triangles use (about twice the target's share,
@@ -350,6 +427,8 @@ void add_counts(SimplifyReport& to, const SimplifyReport& from) {
   to.rejected_intersection += from.rejected_intersection;
   to.rejected_deviation += from.rejected_deviation;
   to.blocks_searched_again += from.blocks_searched_again;
+  to.full_search_runs += from.full_search_runs;
+  to.search_zones += from.search_zones;
   to.max_collapse_error = std::max(to.max_collapse_error, from.max_collapse_error);
 }
 
@@ -389,8 +468,10 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
   report.points_before = np;
   report.blocks = pass->report.blocks;
   add_counts(report, pass->report);
-  // The first pass searched nowhere: the later runs go without the search too (checked whole).
-  const bool optimistic = options.check_self_intersections && report.blocks_searched_again == 0;
+  // Unless both probes crossed, the later runs too go without the search, except where the
+  // blocks crossed (checked whole).
+  const bool optimistic = options.check_self_intersections && pass->optimistic;
+  std::vector<Box> zones = std::move(pass->zones);
 
   // The second pass, where the merged surface still makes two blocks or more: its cuts lie in
   // the middle of the first pass' slabs, so the first pass' seams (pinned there) are inside its
@@ -414,6 +495,7 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
     second.cuts = std::move(cuts);
     second.ratio = std::min(1.0, kSecondSlack * double(target) / double(merged_nt));
     second.optimistic = optimistic;
+    second.zones = &zones;
     second.progress_from = 0.65;
     second.progress_to = 0.8;
     auto pass2 = run_pass(second, options, progress);
@@ -436,28 +518,23 @@ StatusOr<SimplifyReport> simplify_in_blocks(SurfaceMesh& mesh, const SimplifyOpt
       progress ? ProgressCallback([&](double f) { progress(0.8 + 0.2 * f); }) : ProgressCallback{};
   try {
     if (o.check_self_intersections && optimistic && report.blocks_searched_again == 0) {
-      // No block had to search: the last run too goes without the per-collapse search, and its
-      // result is checked as a whole (the merged surface is free of crossings: each block's was,
-      // and blocks' new triangles cannot meet). A result that crosses itself is thrown away and
-      // the run repeated from its input with the search, as a block's would be.
-      const SurfaceMesh merged_in = merged;
-      const Carry carry_in = carry;
-      SimplifyOptions fast = o;
-      fast.check_self_intersections = false;
-      {
-        Simplifier s(merged, fast, &carry);
-        last = s.run(last_progress);
-      }
-      if (!find_self_intersections(merged, options.threads).empty()) {
-        merged = merged_in;
-        carry = carry_in;
-        Simplifier s(merged, o, &carry);
-        last = s.run(last_progress);
-        report.last_run_searched_again = 1;
-      }
+      // No block crossed itself: the last run too goes without the per-collapse search, and its
+      // result is checked as a whole (the merged surface is free of crossings: each block's
+      // was, and blocks' new triangles cannot meet); one that crosses itself runs again
+      // searching around its crossings, as a block's would (run_checked). Where blocks crossed,
+      // the last run searches everywhere: searching only in the blocks' zones, it crossed
+      // elsewhere and ran twice on three of four real files whose blocks had crossed
+      // (cgal_liver, niivue_torsoLabel, ndi_bigbrain_subcortical: simplify 14.6 -> 15.6,
+      // 15.7 -> 17.8, 7.3 -> 8.8 s; the half-size atlas phantom 27.8 -> 23.4 s).
+      std::vector<Box> none;
+      const CheckedRun run = run_checked(merged, carry, o, false, none, options.threads, last_progress);
+      last = run.report;
+      report.last_run_searched_again = run.ran_again ? 1 : 0;
+      report.full_search_runs += run.full_search ? 1 : 0;
     } else {
       Simplifier s(merged, o, &carry);
       last = s.run(last_progress);
+      report.full_search_runs += o.check_self_intersections ? 1 : 0;
     }
   } catch (const std::exception& e) {
     return InternalError(std::string("simplify_surface: ") + e.what());

@@ -17,8 +17,10 @@
 // A block may run without the per-collapse self-intersection search and have its result
 // checked as a whole instead (the validator's exact check; the argument above says every
 // crossing it could make is between its own triangles); a result that crosses itself is thrown
-// away and the block runs again with the search. Two probe blocks decide, before the others
-// start, whether that pays: when either had to run again, the others search from the start.
+// away and the block runs again from its input, searching only in zones around the crossings
+// found (twice at most, then everywhere). Two probe blocks decide, before the others start,
+// whether that pays: when both had to run again, the others search everywhere from the start
+// (on itk_KmeansT1PrelimSeg and TotalSegmentator fast every block crosses).
 // Each block of the first pass stops at twice its share of the target. A second pass of blocks
 // (SimplifyOptions::second_pass; when the merged surface still makes two blocks or more) cuts
 // the merged surface in the middle of the first pass' slabs, so that the first pass' seams,
@@ -26,10 +28,10 @@
 // original points its vertices carry and stops at 1.25 times its share. One last run over the
 // merged surface, with every vertex's quadric carried over from its block (errors keep being
 // measured against the original planes), removes the rest in the order of its errors over the
-// whole surface. Until a block had to run again, every later run (the second pass' blocks, the
-// last run) too goes without the per-collapse search, is checked as a whole, and runs again
-// from its input with the search when the check finds a crossing
-// (SimplifyReport::second_pass_searched_again, last_run_searched_again). The blocks run in
+// whole surface. Unless both probes crossed, the second pass' blocks too go without the
+// per-collapse search (except in the first pass' zones in their slab) and are checked as a
+// whole; the last run does so only when no block crossed, and otherwise searches everywhere
+// (SimplifyReport::second_pass_searched_again, last_run_searched_again, full_search_runs). The blocks run in
 // parallel (core::parallel_for_chunks); the last run, on one thread, used to take 20 of the
 // atlas phantom's 49.5 s of simplification, at about three times a block's cost per collapse.
 // Atlas phantom (13.7 M -> 1.37 M triangles, 2 threads, one run each): 55 + 15 blocks, 49.5 ->

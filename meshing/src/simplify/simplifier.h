@@ -55,6 +55,10 @@ struct Carry {
   std::vector<std::int64_t> originals_offsets_in, originals_offsets_out;
   std::vector<std::int32_t> originals_in, originals_out;
   std::vector<float> deviation_in, deviation_out;
+  // With SimplifyOptions::check_self_intersections: when set, the per-collapse search runs only
+  // for collapses whose changed triangles' box meets one of these boxes (where an earlier
+  // attempt of the same run crossed itself; blocks.cpp checks the result as a whole).
+  const std::vector<Box>* search_zones = nullptr;
 };
 
 class Simplifier {

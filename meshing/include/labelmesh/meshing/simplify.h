@@ -88,6 +88,11 @@ struct SimplifyReport {
   // 1 when the last run over the merged blocks went without the per-collapse intersection search
   // (as the blocks did), crossed, and was run again with it (see blocks.cpp).
   std::int64_t last_run_searched_again = 0;
+  // Blocks and last run: how many searched everywhere (from the start, when both probe blocks
+  // or some block crossed, or after searching in zones did not do), and how many zones, boxes
+  // around a crossing that a run's check found, the runs searched again (see blocks.cpp).
+  std::int64_t full_search_runs = 0;
+  std::int64_t search_zones = 0;
 };
 
 // Simplifies `mesh` in place. Guarantees, for a valid input (every region closed and consistently
