@@ -9,7 +9,16 @@
 #   lm extract `labelmesh mesh --no-tets --no-simplify --smooth none`: timing_seconds.extract
 #   lm smooth  `labelmesh mesh --no-tets --no-simplify` (windowed sinc, the default): .smooth, and
 #              .validate (the global self-intersection check of the smoothed surface)
-# CGAL Mesh_3 and meshoptimizer are not run (not packaged for this script yet).
+#   lm tets    `labelmesh mesh` with the defaults (tets and every stage): timing_seconds.total, the
+#              tet count and the report's smallest / largest dihedral angle
+#   Mesh_3     CGAL::make_mesh_3 on the labelled image (build/bench/labelmesh_mesh3_anchor: facet and
+#              cell size MESH3_SIZE voxels (2), facet distance 0.5 voxel, angle 30, radius-edge 3,
+#              default perturbation and exudation, TBB on THREADS threads); not on "atlas" unless
+#              MESH3_ATLAS=1 (minutes)
+#   lm simplify  that run's simplification stage (all its guards), against
+#   meshopt    meshopt_simplify (no guards) on the smoothed surface of the `lm smooth` run, to the
+#              same 10% (build/bench/labelmesh_meshopt_anchor; built when libmeshoptimizer-dev is
+#              installed, else skipped)
 #   bench/compare.sh [SIZES...]        e.g. bench/compare.sh 128 256 512 atlas   (default: 128 256)
 # "atlas" is the atlas-sized phantom (bench/make_atlas_phantom.py: 140 parcels, 318 x 388 x 310).
 # Environment: RUNS (3), THREADS (2), LABELMESH (build/pipelines/labelmesh), WORK (/tmp/labelmesh_compare).
@@ -66,5 +75,37 @@ for n in "${sizes[@]}"; do
   awk -v a="$lm_ext" -v b="$vtk_fe" -v c="$lm_sm" -v d="$vtk_sinc" -v e="$lm_read" -v f="$vtk_read" \
       -v t="$lm_tri" -v u="$vtk_tri" -v n="$n" 'BEGIN {
     printf "%-6s ratios labelmesh/VTK: extract %.2f  smooth %.2f  read %.2f  triangles %.2f\n", n, a / b, c / d, e / f, t / u }'
+  # Tets: the whole default run against CGAL Mesh_3; its simplification against meshoptimizer.
+  tt=(); ts=(); m3=(); mo=()
+  for ((i = 0; i < runs; ++i)); do
+    "$bin" mesh "$vol" -q --threads "$threads" -o "$work/lm_tets_$n" > /dev/null
+    tt+=("$(field "$work/lm_tets_$n/report.json" timing_seconds.total)")
+    ts+=("$(field "$work/lm_tets_$n/report.json" timing_seconds.simplify)")
+    if [ "$n" != atlas ] || [ "${MESH3_ATLAS:-0}" = 1 ]; then
+      "$here/build/bench/labelmesh_mesh3_anchor" "$vol" "${MESH3_SIZE:-2}" "$threads" > "$work/mesh3_$n.json"
+      m3+=("$($py -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$work/mesh3_$n.json")")
+    fi
+    if [ -x "$here/build/bench/labelmesh_meshopt_anchor" ]; then
+      "$here/build/bench/labelmesh_meshopt_anchor" "$work/lm_smooth_$n/surface.vtp" 0.1 > "$work/meshopt_$n.json"
+      mo+=("$($py -c "import json,sys; print(json.load(open(sys.argv[1]))['seconds'])" "$work/meshopt_$n.json")")
+    fi
+  done
+  lm_tt=$(printf '%s\n' "${tt[@]}" | median); lm_ts=$(printf '%s\n' "${ts[@]}" | median)
+  lm_q=$($py -c "import json,sys; r=json.load(open(sys.argv[1])); q=r['quality']['per_label']
+print(r['tets']['count'], '%.2f/%.2f' % (min(p['min_dihedral_deg'] for p in q), max(p['max_dihedral_deg'] for p in q)))" "$work/lm_tets_$n/report.json")
+  printf '%-6s %-11s %10.3f %12s  dihedral %s\n' "$n" "lm tets" "$lm_tt" ${lm_q}
+  if [ ${#m3[@]} -gt 0 ]; then
+    m3_s=$(printf '%s\n' "${m3[@]}" | median)
+    m3_q=$($py -c "import json,sys; r=json.load(open(sys.argv[1])); print(r['tets'], '%.2f/%.2f' % (r['min_dihedral_deg'], r['max_dihedral_deg']))" "$work/mesh3_$n.json")
+    printf '%-6s %-11s %10.3f %12s  dihedral %s\n' "$n" "Mesh_3" "$m3_s" ${m3_q}
+    awk -v a="$lm_tt" -v b="$m3_s" -v n="$n" 'BEGIN { printf "%-6s ratio labelmesh whole run / CGAL Mesh_3: %.2f\n", n, a / b }'
+  fi
+  printf '%-6s %-11s %10.3f\n' "$n" "lm simplify" "$lm_ts"
+  if [ ${#mo[@]} -gt 0 ]; then
+    mo_s=$(printf '%s\n' "${mo[@]}" | median)
+    mo_t=$($py -c "import json,sys; r=json.load(open(sys.argv[1])); print('%d -> %d' % (r['triangles_in'], r['triangles_out']))" "$work/meshopt_$n.json")
+    printf '%-6s %-11s %10.3f %12s\n' "$n" "meshopt" "$mo_s" "$mo_t"
+    awk -v a="$lm_ts" -v b="$mo_s" -v n="$n" 'BEGIN { printf "%-6s ratio labelmesh simplify / meshoptimizer: %.2f\n", n, a / b }'
+  fi
 done
 echo "threads $threads, $runs runs each, medians; $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
