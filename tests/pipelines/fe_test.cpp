@@ -59,6 +59,18 @@ double worst_angle(const json& d) {
   return std::min(d["min_dihedral_deg"].get<double>(), 180 - d["max_dihedral_deg"].get<double>());
 }
 
+// `mesh FILE -q --formats FORMATS` into out/off with off_args and into out/on with on_args; false
+// (and a test failure with the CLI's output) when either run fails.
+bool mesh_off_and_on(const fs::path& out, const std::string& file, const std::string& formats,
+                     const std::string& off_args, const std::string& on_args) {
+  for (const auto& [dir, args] : {std::pair{"off", off_args}, std::pair{"on", on_args}}) {
+    const RunResult r = cli("mesh " + file + " -q --formats " + formats + " " + args + " -o " + (out / dir).string());
+    EXPECT_EQ(r.code, 0) << r.output;
+    if (r.code != 0) return false;
+  }
+  return true;
+}
+
 void expect_quality_section(const json& rep, const json& independent) {
   ASSERT_TRUE(rep.contains("quality"));
   const json& q = rep["quality"];
@@ -365,9 +377,7 @@ TEST(FeQuality, SimplificationVolumeIsRestoredPerLabel) {
 TEST(FeQuality, ResolvedContactsLeaveNoFrozenVertexAndListTheirChanges) {
   const fs::path out = temp_dir("contacts");
   const std::string in = std::string(LABELMESH_TEST_DATA_DIR) + "/totalseg_example_seg_mr.nii.gz";
-  ASSERT_EQ(cli("mesh " + in + " -q --formats vtu -o " + (out / "off").string()).code, 0);
-  const RunResult r = cli("mesh " + in + " -q --formats vtu --resolve-contacts -o " + (out / "on").string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_TRUE(mesh_off_and_on(out, in, "vtu", "", "--resolve-contacts"));
   const json off = read_json(out / "off" / "report.json"), on = read_json(out / "on" / "report.json");
   EXPECT_FALSE(off.contains("contacts"));
   EXPECT_GT(off["surface"]["raw"]["node_classes"]["frozen"].get<int>(), 0);
@@ -485,9 +495,7 @@ TEST(FeQuality, MovingSurfaceVerticesMeetsTheDemosTargets) {
 TEST(FeQuality, SurfaceMovesOnTheBackgroundOfARealSegmentation) {
   const fs::path out = temp_dir("surface_moves_mr");
   const std::string in = std::string(LABELMESH_TEST_DATA_DIR) + "/totalseg_example_seg_mr.nii.gz";
-  ASSERT_EQ(cli("mesh " + in + " -q --formats vtp,vtu --no-move-surface-vertices -o " + (out / "off").string()).code, 0);
-  const RunResult r = cli("mesh " + in + " -q --formats vtp,vtu -o " + (out / "on").string());
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_TRUE(mesh_off_and_on(out, in, "vtp,vtu", "--no-move-surface-vertices", ""));
   const json on = read_json(out / "on" / "report.json");
   const json& mv = on["tets"]["surface_vertex_moves"];
   EXPECT_GT(mv["background_vertices_moved"].get<int>(), 0) << mv.dump();

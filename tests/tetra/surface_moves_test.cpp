@@ -89,6 +89,32 @@ bool on_own_triangle(const SurfaceMesh& s, const core::Csr& tris, std::size_t v,
 
 double worst_angle(const TetMeasures& m) { return std::min(m.min_dihedral_deg, 180 - m.max_dihedral_deg); }
 
+// The vertices of `s` that moved in `moved_surface`: each lies on one of its own triangles as they
+// were and is not frozen. Returns how many moved, and how many of them touch the background.
+std::pair<std::int64_t, std::int64_t> expect_moves_on_own_triangles(const SurfaceMesh& s, const SurfaceMesh& moved_surface) {
+  const core::Csr tris = core::vertex_triangles(s);
+  std::int64_t count = 0, on_background = 0;
+  for (std::size_t v = 0; v < s.points.size(); ++v) {
+    if (moved_surface.points[v] == s.points[v]) continue;
+    ++count;
+    on_background += touches_background(s, tris, v) ? 1 : 0;
+    EXPECT_TRUE(on_own_triangle(s, tris, v, moved_surface.points[v])) << "vertex " << v;
+    EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
+  }
+  return {count, on_background};
+}
+
+// The moved tets: none inverted, the worst angle not lower, fewer bad tets. Returns the measures
+// before and after.
+std::pair<TetMeasures, TetMeasures> expect_tets_improved(const TetMesh& before, const TetMesh& moved,
+                                                         const SurfaceMoveReport& r) {
+  TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
+  EXPECT_EQ(ma.inverted, 0);
+  EXPECT_GE(worst_angle(ma), worst_angle(mb));
+  EXPECT_LT(r.bad_after, r.bad_before);
+  return {std::move(mb), std::move(ma)};
+}
+
 TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
   const SurfaceMesh& s = phantom_tets().surface;
   const TetMesh& before = phantom_tets().tets;
@@ -108,22 +134,12 @@ TEST(SurfaceMoves, KeepTheSurfaceAndConformityAndRaiseTheWorstAngle) {
   EXPECT_EQ(moved.labels, before.labels);
   EXPECT_EQ(moved_surface.triangles, s.triangles);
 
-  // Which vertices moved, and where to.
-  const core::Csr tris = core::vertex_triangles(s);
-  std::int64_t count = 0;
-  for (std::size_t v = 0; v < s.points.size(); ++v) {
-    if (moved_surface.points[v] == s.points[v]) continue;
-    ++count;
-    EXPECT_FALSE(touches_background(s, tris, v)) << "vertex " << v;
-    EXPECT_TRUE(on_own_triangle(s, tris, v, moved_surface.points[v])) << "vertex " << v;
-    EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
-  }
+  // Which vertices moved, and where to: none on the background without a crossing test.
+  const auto [count, on_background] = expect_moves_on_own_triangles(s, moved_surface);
   EXPECT_EQ(count, r.vertices_moved);
+  EXPECT_EQ(on_background, 0);
 
-  const TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
-  EXPECT_EQ(ma.inverted, 0);
-  EXPECT_GE(worst_angle(ma), worst_angle(mb));
-  EXPECT_LT(r.bad_after, r.bad_before);
+  const auto [mb, ma] = expect_tets_improved(before, moved, r);
   for (const auto& [label, v] : mb.volume_per_label) EXPECT_NEAR(ma.volume_per_label.at(label), v, 1e-4 * v) << label;
 }
 
@@ -155,20 +171,11 @@ TEST(SurfaceMoves, BackgroundVerticesMoveOnlyWhereTheirTrianglesCrossNothing) {
   EXPECT_EQ(internal::check_conformity(moved_surface, moved), "");
   EXPECT_EQ(moved.tets, before.tets);
 
-  const core::Csr tris = core::vertex_triangles(s);
-  std::int64_t on_background = 0;
-  for (std::size_t v = 0; v < s.points.size(); ++v) {
-    if (moved_surface.points[v] == s.points[v]) continue;
-    on_background += touches_background(s, tris, v) ? 1 : 0;
-    EXPECT_TRUE(on_own_triangle(s, tris, v, moved_surface.points[v])) << "vertex " << v;
-    EXPECT_NE(s.node_classes[v], NodeClass::kFrozen) << "vertex " << v;
-  }
+  const auto [count, on_background] = expect_moves_on_own_triangles(s, moved_surface);
+  EXPECT_EQ(count, r.vertices_moved);
   EXPECT_EQ(on_background, r.background_vertices_moved);
 
-  const TetMeasures mb = measure_tets(before), ma = measure_tets(moved);
-  EXPECT_EQ(ma.inverted, 0);
-  EXPECT_GE(worst_angle(ma), worst_angle(mb));
-  EXPECT_LT(r.bad_after, r.bad_before);
+  const auto [mb, ma] = expect_tets_improved(before, moved, r);
   const auto enclosed = core::enclosed_volume_per_label(moved_surface);
   for (const auto& [label, v] : ma.volume_per_label) {
     EXPECT_NEAR(v, enclosed.at(label), 1e-9 * v) << label;
@@ -182,8 +189,7 @@ TEST(SurfaceMoves, BackgroundVerticesMoveOnlyWhereTheirTrianglesCrossNothing) {
   ASSERT_TRUE(move_surface_vertices(refused_surface, refused, o, &r).ok());
   EXPECT_EQ(r.background_vertices_moved, 0);
   EXPECT_GT(r.crossing_vetoes, 0);
-  for (std::size_t v = 0; v < s.points.size(); ++v)
-    if (touches_background(s, tris, v)) EXPECT_EQ(refused_surface.points[v], s.points[v]) << "vertex " << v;
+  EXPECT_EQ(expect_moves_on_own_triangles(s, refused_surface).second, 0);
 }
 
 TEST(SurfaceMoves, RefusesTetsThatDoNotConform) {
