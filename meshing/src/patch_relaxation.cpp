@@ -164,6 +164,7 @@ class Relaxer {
       }
     }
     old_normals_.clear();
+    thin_.assign(star.size(), 0);  // a curve vertex's triangles all keep their own normal
     sides_.clear();
     for (std::int32_t t : star) {
       const Triangle& tr = m_.triangles[t];
@@ -227,9 +228,12 @@ class Relaxer {
     }
     // A corner or crease: keep it. A thin triangle's normal says little about the surface (a cap
     // on a junction curve tilts with its apex), so only the star's well-shaped triangles count.
-    for (std::size_t i = 0; i < star.size(); ++i)
-      if (dot(old_normals_[i], normal) < cos_fold_ && detail::min_angle(m_, m_.triangles[star[i]]) >= kFoldShape)
-        return false;
+    thin_.assign(star.size(), 0);
+    for (std::size_t i = 0; i < star.size(); ++i) {
+      thin_[i] = detail::min_angle(m_, m_.triangles[star[i]]) < kFoldShape;
+      if (dot(old_normals_[i], normal) < cos_fold_ && !thin_[i]) return false;
+    }
+    star_normal_ = normal;
     // Junction edges whose fans the move turns: the far edges of the star, oriented so that v
     // lies to their left (seen along the normal).
     sides_.clear();
@@ -304,7 +308,11 @@ class Relaxer {
     for (std::size_t i = 0; i < star.size(); ++i) {
       const Triangle& tr = m_.triangles[star[i]];
       const auto [nt, at] = detail::normal_area(m_.points[tr[0]], m_.points[tr[1]], m_.points[tr[2]]);
-      if (!(at > 0) || dot(nt, old_normals_[i]) < cos_turn_) return false;
+      if (!(at > 0)) return false;
+      // A thin triangle's own normal is no reference (a cap's tilts with its apex, or points
+      // backwards when the apex lies across its edge): it must end up facing like the star's
+      // well-shaped triangles, as the fold test above asks of them.
+      if (thin_[i] ? dot(nt, star_normal_) < cos_fold_ : dot(nt, old_normals_[i]) < cos_turn_) return false;
     }
     for (std::size_t i = 0; i < sides_.size(); ++i)
       if (!detail::WedgeGuard::allowed(states_[i], guard_.state(sides_[i][0], sides_[i][1]))) return false;
@@ -323,6 +331,8 @@ class Relaxer {
   std::vector<std::int32_t> star_, ids_;
   std::vector<std::array<std::int32_t, 2>> curve_;  // curve neighbours of curve vertices
   std::vector<Vec3> old_normals_;
+  std::vector<std::uint8_t> thin_;  // per star triangle: thin before the move (patch vertices only)
+  Vec3 star_normal_{0, 0, 0};       // a patch vertex's normal, from its star before the move
   std::vector<std::pair<double, Vec3>> candidates_;  // try_move's: star's smallest angle, position
   std::vector<std::array<std::int32_t, 2>> sides_;
   std::vector<int> states_;

@@ -234,6 +234,32 @@ TEST(PatchRelaxation, MovesAnOffCentreVertexTowardsItsStarsCentreWithinTheFace) 
   EXPECT_LE(r->max_move_mm, 1.0);
 }
 
+// A cap in the star: vertex 8 lies 0.01 from the top face's edge 4-5 and 0.02 above the face,
+// so the cap (4, 5, 8) is a 1-degree triangle whose normal tilts 63 degrees off the face's.
+// Moving 8 off the edge turns that normal back onto the face's: a turn the guard must not refuse
+// for a thin triangle (it did, and the caps at junction curves stayed), as long as the triangle
+// ends up facing like the star's well-shaped ones.
+TEST(PatchRelaxation, MovesAVertexOffTheEdgeItCapsThoughTheCapsNormalTurns) {
+  SurfaceMesh m = cube_with_off_centre_top();
+  m.points[8] = {1, 0.01, 2.02};
+  const SurfaceMesh before = m;
+  ASSERT_LT(min_angle_deg(m, m.triangles[2]), 2.0);
+  auto r = relax_patch_vertices(m, PatchRelaxOptions{});
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_GT(r->moves, 0);
+  for (int v = 0; v < 8; ++v) EXPECT_EQ(m.points[v], before.points[v]) << v;
+  EXPECT_GT(m.points[8][1], 0.2) << "off the edge";
+  EXPECT_GT(min_angle_deg(m, m.triangles[2]), 10.0);
+  // Every top triangle faces up: none folded.
+  for (int t = 2; t < 6; ++t) {
+    const Triangle& tr = m.triangles[t];
+    const Vec3 &a = m.points[tr[0]], &b = m.points[tr[1]], &c = m.points[tr[2]];
+    const double nz = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    EXPECT_GT(nz, 0) << t;
+  }
+  EXPECT_TRUE(find_self_intersections(m).empty());
+}
+
 TEST(PatchRelaxation, LeavesVerticesOnTwoPatchesFrozenOnesAndBadOptionsAlone) {
   {
     SurfaceMesh m = cube_with_off_centre_top();
