@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <tuple>
 #include <unordered_map>
@@ -50,8 +51,9 @@ int parity(const Triangle& t) {
 
 class Welder {
  public:
-  Welder(SurfaceMesh& mesh, double eps, double short_edge, std::vector<Vec3>* companion)
-      : m_(mesh), eps_(eps), short_edge_(short_edge), companion_(companion), stars_(mesh) {}
+  Welder(SurfaceMesh& mesh, const JunctionWeldOptions& o, std::vector<Vec3>* companion)
+      : m_(mesh), eps_(o.max_distance), short_edge_(o.collapse_edges_shorter), refuse_pinches_(o.refuse_pinches),
+        locked_(o.locked_vertices), companion_(companion), stars_(mesh) {}
 
   JunctionWeldReport run() {
     find_pairs();
@@ -78,12 +80,28 @@ class Welder {
     std::vector<std::int32_t> roots;
     for (const auto& [root, vs] : by_group) roots.push_back(root);
     std::sort(roots.begin(), roots.end());  // a fixed order: the result never depends on hashing
+    auto is_locked = [&](const std::vector<std::int32_t>& vs) {
+      return std::any_of(vs.begin(), vs.end(),
+                         [&](std::int32_t v) { return std::binary_search(locked_.begin(), locked_.end(), v); });
+    };
     for (std::int32_t root : roots) {
-      if (weld_group(by_group[root], clusters)) {
+      const auto& group = by_group[root];
+      if (is_locked(group)) {
+        ++report_.groups_locked;
+      } else if (weld_group(group, clusters)) {
         ++report_.groups_welded;
+        continue;
       } else {
         ++report_.groups_refused;
       }
+      // A locked or refused group of several clusters: each cluster on its own, but the locked
+      // ones (a noisy segmentation's groups span whole strips, and one pinch or one crossing
+      // would keep hundreds of short edges).
+      std::map<std::int32_t, std::vector<std::int32_t>> by_cluster;
+      for (std::int32_t v : group) by_cluster[clusters.find(v)].push_back(v);
+      if (by_cluster.size() < 2) continue;
+      for (const auto& [cluster, vs] : by_cluster)
+        if (!is_locked(vs) && weld_group(vs, clusters)) ++report_.clusters_welded_alone;
     }
     compact();
     return report_;
@@ -126,9 +144,17 @@ class Welder {
     members_ = vs;
     std::sort(members_.begin(), members_.end());
     affected_.clear();
+    // With refuse_pinches, the most fans any label has around one member before: a welded
+    // vertex may have no more.
+    fans_before_.clear();
     for (std::int32_t v : vs) {
       stars_.gather(m_.triangles, v, star_);
       affected_.insert(affected_.end(), star_.begin(), star_.end());
+      if (!refuse_pinches_) continue;
+      for (const auto& [label, n] : label_fans(v, star_)) {
+        auto [it, inserted] = fans_before_.emplace(label, n);
+        if (!inserted) it->second = std::max(it->second, n);
+      }
     }
     std::sort(affected_.begin(), affected_.end());
     affected_.erase(std::unique(affected_.begin(), affected_.end()), affected_.end());
@@ -215,6 +241,22 @@ class Welder {
       const bool welded = std::binary_search(reps.begin(), reps.end(), v);
       if (!edges_balanced(v, welded)) return restore();
     }
+    // No pinch: around each welded vertex, every label's triangles form as many fans (sets
+    // joined through the edges at the vertex) as around one member before, at most. A short
+    // edge collapsed next to a thin spike of a region would otherwise cut the spike's tip off
+    // as a piece touching the rest at one point (seen on TotalSegmentator's 61 labels, where
+    // TetGen's region seeds then found it inside its own label).
+    for (std::int32_t r : reps) {
+      if (!refuse_pinches_) break;
+      stars_.gather(m_.triangles, r, star_);
+      for (const auto& [label, n] : label_fans(r, star_)) {
+        auto it = fans_before_.find(label);
+        if (n > (it == fans_before_.end() ? 1 : std::max(it->second, 1))) {
+          ++report_.groups_pinching;
+          return restore();
+        }
+      }
+    }
     // Commit: each welded vertex at its cluster's mean position.
     std::unordered_map<std::int32_t, std::pair<Vec3, int>> mean;
     for (std::int32_t v : vs) {
@@ -229,6 +271,48 @@ class Welder {
     report_.triangles_cancelled += cancelled;
     report_.triangles_collapsed += collapsed;
     return true;
+  }
+
+  // Per label of the triangles in `star` (all holding v, alive), the number of fans: sets of
+  // them joined through shared edges at v. One for a region whose boundary passes v once.
+  std::vector<std::pair<Label, int>> label_fans(std::int32_t v, const std::vector<std::int32_t>& star) {
+    fan_ends_.clear();  // (label, other end of an edge at v, index in star)
+    for (std::size_t i = 0; i < star.size(); ++i) {
+      const Triangle& tr = m_.triangles[star[i]];
+      for (Label l : m_.labels[star[i]])
+        for (std::int32_t w : tr)
+          if (w != v) fan_ends_.push_back({l, w, static_cast<std::int32_t>(i)});
+    }
+    std::sort(fan_ends_.begin(), fan_ends_.end());
+    fan_parent_.resize(star.size());
+    std::vector<std::pair<Label, int>> out;
+    for (std::size_t i = 0; i < fan_ends_.size();) {
+      // One label's entries: union its triangles along shared edges, then count the roots.
+      const Label l = std::get<0>(fan_ends_[i]);
+      std::size_t j = i;
+      while (j < fan_ends_.size() && std::get<0>(fan_ends_[j]) == l) ++j;
+      for (std::size_t k = i; k < j; ++k) fan_parent_[std::get<2>(fan_ends_[k])] = std::get<2>(fan_ends_[k]);
+      auto find = [&](std::int32_t x) {
+        while (fan_parent_[x] != x) x = fan_parent_[x] = fan_parent_[fan_parent_[x]];
+        return x;
+      };
+      for (std::size_t k = i + 1; k < j; ++k)
+        if (std::get<1>(fan_ends_[k]) == std::get<1>(fan_ends_[k - 1])) {
+          const std::int32_t a = find(std::get<2>(fan_ends_[k])), b = find(std::get<2>(fan_ends_[k - 1]));
+          if (a != b) fan_parent_[std::max(a, b)] = std::min(a, b);
+        }
+      int roots = 0;
+      for (std::size_t k = i; k < j; ++k) {
+        const std::int32_t t = std::get<2>(fan_ends_[k]);
+        if (fan_parent_[t] == t) {  // a root, not yet counted (a triangle has two entries per label)
+          ++roots;
+          fan_parent_[t] = -1;
+        }
+      }
+      out.push_back({l, roots});
+      i = j;
+    }
+    return out;
   }
 
   // Around v, every label's triangles on every edge pair up with opposite directions; at a
@@ -278,6 +362,7 @@ class Welder {
     for (std::size_t v = 0; v < n; ++v) {
       if (index[v] < 0) continue;
       index[v] = next;
+      report_.input_ids.push_back(static_cast<std::int32_t>(v));
       m_.points[next] = m_.points[v];
       if (companion_) (*companion_)[next] = (*companion_)[v];
       if (!m_.node_classes.empty()) m_.node_classes[next] = m_.node_classes[v];
@@ -298,6 +383,8 @@ class Welder {
 
   SurfaceMesh& m_;
   const double eps_, short_edge_;
+  const bool refuse_pinches_;
+  const std::vector<std::int32_t>& locked_;
   std::vector<Vec3>* companion_;
   LiveStars stars_;
   JunctionWeldReport report_;
@@ -305,6 +392,9 @@ class Welder {
   std::vector<std::int32_t> star_, affected_, members_, changed_, collapsed_corners_;
   std::vector<Triangle> saved_;
   std::vector<std::tuple<std::int32_t, Label, int>> ends_;
+  std::vector<std::tuple<Label, std::int32_t, std::int32_t>> fan_ends_;
+  std::vector<std::int32_t> fan_parent_;
+  std::map<Label, int> fans_before_;
 };
 
 }  // namespace
@@ -316,6 +406,7 @@ StatusOr<ShortEdgeCollapseReport> collapse_short_edges(SurfaceMesh& mesh, double
   const SurfaceMesh before = mesh;
   JunctionWeldOptions o;
   o.collapse_edges_shorter = max_length;
+  o.refuse_pinches = false;
   auto welded = weld_junction_curves(mesh, o);
   if (!welded.ok()) return welded.status();
   report.edges_found = welded->short_edges_found;
@@ -352,7 +443,9 @@ StatusOr<JunctionWeldReport> weld_junction_curves(SurfaceMesh& mesh, const Junct
   for (const Triangle& t : mesh.triangles)
     for (std::int32_t v : t)
       if (v < 0 || v >= n) return InvalidArgument("weld_junction_curves: a triangle references a missing vertex");
-  Welder welder(mesh, options.max_distance, options.collapse_edges_shorter, companion);
+  if (!std::is_sorted(options.locked_vertices.begin(), options.locked_vertices.end()))
+    return InvalidArgument("weld_junction_curves: locked_vertices must be ascending");
+  Welder welder(mesh, options, companion);
   return welder.run();
 }
 

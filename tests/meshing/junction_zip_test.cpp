@@ -210,6 +210,133 @@ TEST(JunctionWelding, CollapseShortEdgesIsOneTransaction) {
   EXPECT_EQ(collapse_short_edges(s.mesh, 0, 1).status().code(), StatusCode::kInvalidArgument);
 }
 
+TEST(JunctionWelding, LockedVerticesKeepTheirGroupAndIdsMapBack) {
+  ShortJunctionEdge s = two_voxels_with_a_short_junction_edge();
+  const SurfaceMesh before = s.mesh;
+  JunctionWeldOptions o;
+  o.collapse_edges_shorter = 1e-5;
+  // The short edge's two ends, as the weld finds them: locking either leaves the edge.
+  std::int32_t a = -1, b = -1;
+  for (const Triangle& t : before.triangles)
+    for (int c = 0; c < 3; ++c) {
+      const Vec3 &p = before.points[t[c]], &q = before.points[t[(c + 1) % 3]];
+      if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < 1e-5) a = t[c], b = t[(c + 1) % 3];
+    }
+  ASSERT_GE(a, 0);
+  for (std::int32_t locked : {a, b}) {
+    SurfaceMesh m = before;
+    o.locked_vertices = {locked};
+    auto r = weld_junction_curves(m, o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_EQ(r->short_edges_found, 1);
+    EXPECT_EQ(r->groups_locked, 1);
+    EXPECT_EQ(r->vertices_welded, 0);
+    EXPECT_EQ(m.triangles, before.triangles);
+    EXPECT_EQ(m.points, before.points);
+  }
+  o.locked_vertices = {std::max(a, b), std::min(a, b)};
+  SurfaceMesh m = before;
+  EXPECT_EQ(weld_junction_curves(m, o).status().code(), StatusCode::kInvalidArgument) << "not ascending";
+  // Unlocked, the edge collapses and input_ids names each remaining vertex's id before: every
+  // vertex but the welded one is where it was.
+  o.locked_vertices.clear();
+  auto r = weld_junction_curves(m, o);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->vertices_welded, 1);
+  ASSERT_EQ(r->input_ids.size(), m.points.size());
+  EXPECT_TRUE(std::is_sorted(r->input_ids.begin(), r->input_ids.end()));
+  int moved = 0;
+  for (std::size_t v = 0; v < m.points.size(); ++v) {
+    const std::int32_t was = r->input_ids[v];
+    ASSERT_TRUE(was >= 0 && was < static_cast<std::int32_t>(before.points.size()));
+    if (m.points[v] != before.points[was]) {
+      ++moved;
+      EXPECT_TRUE(was == a || was == b) << "only the kept end of the edge moves (to the mean)";
+    }
+  }
+  EXPECT_LE(moved, 1);
+}
+
+// A closed square tube of label 1 along z: rings A (z = 0), B (z = 1) and C (z = 2) of four
+// vertices, a flat cap under A and an apex over C. Ring B has radius `b_radius`; with
+// `one_short` only its edge b0-b1 is short (b2 and b3 stay on the unit circle). Outward-wound.
+SurfaceMesh tube_with_a_neck(double b_radius, bool one_short) {
+  constexpr int n = 4;
+  SurfaceMesh m;
+  auto ring = [&](double r, double z, bool neck) {
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n, ri = neck && one_short && i >= 2 ? 1.0 : r;
+      m.points.push_back({ri * std::cos(a), ri * std::sin(a), z});
+    }
+  };
+  ring(1, 0, false);
+  ring(b_radius, 1, true);
+  ring(1, 2, false);
+  m.points.push_back({0, 0, 3});  // apex, 3 n
+  m.triangles.push_back({0, 2, 1});  // bottom cap, facing -z
+  m.triangles.push_back({0, 3, 2});
+  for (int base : {0, n})
+    for (int i = 0; i < n; ++i) {
+      const std::int32_t a = base + i, b = base + (i + 1) % n, c = base + n + (i + 1) % n, d = base + n + i;
+      m.triangles.push_back({a, b, c});
+      m.triangles.push_back({a, c, d});
+    }
+  for (int i = 0; i < n; ++i) m.triangles.push_back({2 * n + i, 2 * n + (i + 1) % n, 3 * n});
+  m.labels.assign(m.triangles.size(), LabelPair{1, 0});
+  return m;
+}
+
+// Collapsing the neck ring to one point would leave two cones of label 1 touching at that
+// point: a pinch the weld must refuse, though every edge there keeps two triangles per label.
+TEST(JunctionWelding, RefusesACollapseThatPinchesARegionAtAVertex) {
+  SurfaceMesh m = tube_with_a_neck(1e-4, false);
+  ASSERT_TRUE(closed(m));
+  ASSERT_GT(core::enclosed_volume_per_label(m).at(1), 0);
+  const SurfaceMesh before = m;
+  JunctionWeldOptions o;
+  o.collapse_edges_shorter = 1e-3;
+  auto r = weld_junction_curves(m, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->short_edges_found, 4);
+  EXPECT_EQ(r->groups_pinching, 1);
+  EXPECT_EQ(r->groups_refused, 1);
+  EXPECT_EQ(r->vertices_welded, 0);
+  EXPECT_EQ(m.triangles, before.triangles);
+  EXPECT_EQ(m.points, before.points);
+  // Without the check (collapse_short_edges' setting) the neck collapses to one point.
+  SurfaceMesh unchecked = before;
+  JunctionWeldOptions lax = o;
+  lax.refuse_pinches = false;
+  auto u = weld_junction_curves(unchecked, lax);
+  ASSERT_TRUE(u.ok());
+  EXPECT_EQ(u->groups_pinching, 0);
+  EXPECT_EQ(u->vertices_welded, 3);
+  // A short edge a0-a1 beside the neck joins its group: the group is refused for the pinch, and
+  // the edge's own cluster is then collapsed alone.
+  SurfaceMesh both = tube_with_a_neck(1e-4, false);
+  both.points[1] = {both.points[0][0], both.points[0][1] + 1e-4, both.points[0][2]};
+  ASSERT_TRUE(closed(both));
+  auto g = weld_junction_curves(both, o);
+  ASSERT_TRUE(g.ok()) << g.status().message();
+  EXPECT_EQ(g->short_edges_found, 5);
+  EXPECT_EQ(g->groups_refused, 1);
+  EXPECT_EQ(g->groups_pinching, 2) << "the group, then the neck's cluster alone";
+  EXPECT_EQ(g->clusters_welded_alone, 1);
+  EXPECT_EQ(g->vertices_welded, 1);
+  EXPECT_EQ(both.triangles.size(), before.triangles.size() - 2);
+  EXPECT_TRUE(closed(both));
+  // One short edge of the ring: its collapse keeps the tube one region (no pinch), and closed.
+  SurfaceMesh one = tube_with_a_neck(1e-4, true);
+  ASSERT_TRUE(closed(one));
+  auto q = weld_junction_curves(one, o);
+  ASSERT_TRUE(q.ok()) << q.status().message();
+  EXPECT_EQ(q->short_edges_found, 1);
+  EXPECT_EQ(q->groups_pinching, 0) << q->groups_refused;
+  EXPECT_EQ(q->vertices_welded, 1);
+  EXPECT_EQ(one.triangles.size(), before.triangles.size() - 2);
+  EXPECT_TRUE(closed(one));
+}
+
 struct Smoothed {
   SurfaceMesh mesh;
   std::map<Label, double> volume;
@@ -288,6 +415,46 @@ TEST(JunctionZip, MendsTheFourLabelLinesOfTheSmoothedCutBall) {
   for (const Triangle& t : m.triangles)
     for (auto v : t) used[v] = 1;
   EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0);
+}
+
+// Triangles of m whose smallest angle is under `deg`.
+int thin_triangles(const SurfaceMesh& m, double deg) {
+  int n = 0;
+  for (const Triangle& t : m.triangles) {
+    const Vec3 &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+    if (std::min({angle_deg(a, b, c), angle_deg(b, c, a), angle_deg(c, a, b)}) < deg) ++n;
+  }
+  return n;
+}
+
+// Where the two curves' vertices nearly coincide but share an edge, the cap's apex lies next to
+// an end of its edge: neither the weld (joined vertices) nor the cap removal (an apex at an end)
+// applies, and the short edge must collapse. The pipeline's zip does both (zip_collapse_voxels).
+TEST(JunctionZip, CollapsingShortEdgesLeavesFewerThinTriangles) {
+  Smoothed plain = smoothed_cut_ball(40), collapsed = smoothed_cut_ball(40);
+  const auto before = validate_surface(plain.mesh);
+  JunctionWeldOptions o{0.05};
+  ASSERT_TRUE(weld_junction_curves(plain.mesh, o).ok());
+  ASSERT_TRUE(remove_caps(plain.mesh, {0.05}).ok());
+  o.collapse_edges_shorter = 0.1;
+  auto w = weld_junction_curves(collapsed.mesh, o);
+  ASSERT_TRUE(w.ok()) << w.status().message();
+  EXPECT_GT(w->short_edges_found, 0);
+  EXPECT_GT(w->triangles_collapsed, 0);
+  auto c = remove_caps(collapsed.mesh, {0.05});
+  ASSERT_TRUE(c.ok());
+  const int thin_plain = thin_triangles(plain.mesh, 5), thin_collapsed = thin_triangles(collapsed.mesh, 5);
+  EXPECT_LT(thin_collapsed, thin_plain * 2 / 3) << thin_collapsed << " against " << thin_plain;
+  EXPECT_GT(shortest_edge(collapsed.mesh), 0.05 - 1e-9) << "no edge under the collapse bound is left but where refused";
+  const auto after = validate_surface(collapsed.mesh);
+  EXPECT_TRUE(closed(collapsed.mesh));
+  EXPECT_LE(after.self_intersecting_pairs, before.self_intersecting_pairs);
+  EXPECT_EQ(after.degenerate_triangles, 0);
+  EXPECT_EQ(core::surface_labels(collapsed.mesh).size(), 8u);
+  for (const auto& [l, v] : collapsed.volume) {
+    if (l == 0) continue;
+    EXPECT_NEAR(core::enclosed_volume_per_label(collapsed.mesh).at(l), v, 1e-3 * v) << "label " << l;
+  }
 }
 
 TEST(JunctionZip, SameResultForAnyRun) {
