@@ -14,7 +14,7 @@ here=$(cd "$(dirname "$0")/.." && pwd)
 data=${1:-$here/tests/data}
 out=${2:-$here/out/quality}
 shift 2 2>/dev/null || shift $#
-bin=$here/build/pipelines/labelmesh
+bin=${LABELMESH:-$here/build/pipelines/labelmesh}  # LABELMESH=/path/to/labelmesh compares another build
 py=/usr/bin/python3
 mkdir -p "$out"
 row() {  # name outdir

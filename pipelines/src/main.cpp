@@ -139,6 +139,9 @@ void add_pipeline_options(CLI::App* app, CliSettings& s, pipelines::PipelineOpti
   app->add_option("--zip-voxels", o.zip_voxels,
                   "After smoothing, where four labels meet along a line: weld junction vertices closer than this many voxels and zip triangles whose apex lies that close to the opposite edge; 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app->add_option("--zip-collapse-voxels", o.zip_collapse_voxels,
+                  "With the junction zip: also collapse edges shorter than this many voxels (a cap's apex next to an end of its edge); 0 = off")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app->add_option("--min-vertex-gap-voxels", o.min_vertex_gap_voxels,
                   "Before TetGen, move apart vertices closer than this many voxels that share no edge (TetGen would merge them); 0 = off")
       ->capture_default_str()->check(CLI::NonNegativeNumber);

@@ -135,30 +135,55 @@ json validation_json(const meshing::ValidationReport& r, const std::string& how)
               {"wedge_violations", r.wedge_violations.size()}};
 }
 
-// Welds coincident junction vertices (when `weld`) and zips caps into their opposite edges
-// (meshing/junction_welding.h, meshing/cap_removal.h), then re-checks the triangles they touched
-// for intersections with exact predicates and undoes the whole step if it made any. Returns
-// the report.json section.
-StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, bool weld, int threads, StageRunner& stages) {
+// Attempts of the junction zip; each retry locks the spots where the last one made a crossing.
+constexpr int kZipAttempts = 4;
+
+// Welds coincident junction vertices and collapses edges shorter than `collapse` mm (when
+// `weld`), and zips caps into their opposite edges (meshing/junction_welding.h,
+// meshing/cap_removal.h), then re-checks the triangles they touched for intersections with exact
+// predicates. When there is one, it starts again from the input with the vertices around the
+// crossings locked (the weld and the cap removal leave them), up to kZipAttempts times, and
+// otherwise undoes the whole step. Returns the report.json section.
+StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, double collapse, bool weld, int threads,
+                             StageRunner& stages) {
   const SurfaceMesh before = surface;
   json out = {{"max_distance_mm", distance}};
-  meshing::CapRemovalOptions co{distance, {}};
+  if (weld) out["collapse_edges_shorter_mm"] = collapse;
+  // Vertices (ids of `before`) around the crossings earlier attempts made: the weld and the cap
+  // removal leave them as they are.
+  std::vector<std::int32_t> locked;
   std::int64_t made_first = -1;
-  // Up to three attempts: each retry keeps the caps around the intersections the last one made.
-  for (int attempt = 0; attempt < 3; ++attempt) {
+  for (int attempt = 0; attempt < kZipAttempts; ++attempt) {
     if (attempt > 0) surface = before;
     std::vector<std::int32_t> changed_vertices;
+    std::vector<std::int32_t> input_ids;  // per vertex of the zipped surface, its id in `before`
+    meshing::CapRemovalOptions co{distance, {}};
     if (weld) {
-      auto welded = stages.run("weld", [&](auto) {
-        return meshing::weld_junction_curves(surface, meshing::JunctionWeldOptions{distance});
-      });
+      meshing::JunctionWeldOptions wo{distance};
+      wo.collapse_edges_shorter = collapse;
+      wo.locked_vertices = locked;
+      auto welded = stages.run("weld", [&](auto) { return meshing::weld_junction_curves(surface, wo); });
       if (!welded.ok()) return welded.status();
       out["weld_pairs_found"] = welded->pairs_found;
       out["vertices_welded"] = welded->vertices_welded;
       out["triangles_cancelled"] = welded->triangles_cancelled;
       out["weld_groups"] = welded->groups_welded;
       out["weld_groups_refused"] = welded->groups_refused;
+      out["weld_groups_locked"] = welded->groups_locked;
+      out["weld_groups_pinching"] = welded->groups_pinching;
+      out["weld_clusters_welded_alone"] = welded->clusters_welded_alone;
+      out["short_edges_found"] = welded->short_edges_found;
+      out["triangles_collapsed"] = welded->triangles_collapsed;
       changed_vertices = std::move(welded->changed_vertices);
+      input_ids = std::move(welded->input_ids);
+    }
+    // The locks in the welded surface's ids (cap removal adds, moves and removes no vertex).
+    for (std::int32_t v : locked) {
+      if (input_ids.empty()) {
+        co.locked_vertices.push_back(v);
+      } else if (auto it = std::lower_bound(input_ids.begin(), input_ids.end(), v); it != input_ids.end() && *it == v) {
+        co.locked_vertices.push_back(static_cast<std::int32_t>(it - input_ids.begin()));
+      }
     }
     auto caps = stages.run("caps", [&](auto) { return meshing::remove_caps(surface, co); });
     if (!caps.ok()) return caps.status();
@@ -178,18 +203,29 @@ StatusOr<json> zip_junctions(SurfaceMesh& surface, double distance, bool weld, i
                                           : meshing::find_self_intersections_among(surface, subset, threads);
     if (made_first < 0) made_first = static_cast<std::int64_t>(crossings.size());
     out["attempts"] = attempt + 1;
+    out["locked_vertices"] = locked.size();
     if (crossings.empty()) {
       out["intersecting_pairs_made_first"] = made_first;
       out["undone"] = false;
       out["triangles_after"] = surface.triangles.size();
       return out;
     }
+    // Lock the crossing triangles' vertices, and from the second retry on their neighbours too
+    // (a weld group's other members, or the caps beside them, may make the crossing again).
+    std::vector<std::uint8_t> lock(surface.points.size(), 0);
     for (const auto& pr : crossings)
       for (std::int32_t t : pr)
-        for (std::int32_t v : surface.triangles[t]) co.locked_vertices.push_back(v);
-    std::sort(co.locked_vertices.begin(), co.locked_vertices.end());
-    co.locked_vertices.erase(std::unique(co.locked_vertices.begin(), co.locked_vertices.end()),
-                             co.locked_vertices.end());
+        for (std::int32_t v : surface.triangles[t]) lock[v] = 1;
+    if (attempt > 0) {
+      const std::vector<std::uint8_t> core = lock;
+      for (const Triangle& tr : surface.triangles)
+        if (core[tr[0]] || core[tr[1]] || core[tr[2]])
+          for (std::int32_t v : tr) lock[v] = 1;
+    }
+    for (std::size_t v = 0; v < lock.size(); ++v)
+      if (lock[v]) locked.push_back(input_ids.empty() ? static_cast<std::int32_t>(v) : input_ids[v]);
+    std::sort(locked.begin(), locked.end());
+    locked.erase(std::unique(locked.begin(), locked.end()), locked.end());
   }
   surface = before;
   out["intersecting_pairs_made_first"] = made_first;
@@ -514,7 +550,8 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
   json zip_json;
   const double zip_distance = options.zip_voxels * min_spacing;
   if (smoothed && options.zip_voxels > 0) {
-    auto z = zip_junctions(surface, zip_distance, /*weld=*/true, options.threads, stages);
+    auto z = zip_junctions(surface, zip_distance, options.zip_collapse_voxels * min_spacing, /*weld=*/true,
+                           options.threads, stages);
     if (!z.ok()) return fail(z.status());
     zip_json = *z;
   }
@@ -603,7 +640,7 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
     // The simplifier's angle guard is relative (a collapse may keep a small angle it found), so
     // caps can survive it or come out of it: zip those too.
     if (smoothed && options.zip_voxels > 0) {
-      auto z = zip_junctions(surface, zip_distance, /*weld=*/false, options.threads, stages);
+      auto z = zip_junctions(surface, zip_distance, 0, /*weld=*/false, options.threads, stages);
       if (!z.ok()) return fail(z.status());
       report["simplification"]["caps"] = *z;
     }

@@ -55,6 +55,13 @@ struct PipelineOptions {
   // (meshing::remove_caps) whose apex lies on the opposite edge, both within this many voxels
   // (times the smallest spacing). 0 = off.
   double zip_voxels = 0.05;
+  // The zip also collapses edges shorter than this many voxels (times the smallest spacing),
+  // whatever their vertices' classes, under the weld's checks: where the two curves' vertices
+  // nearly coincide but are joined by an edge, a cap's apex lies next to an end of its edge and
+  // neither the weld nor the cap removal applies. On the 128^3 cut ball, 0 / 0.05 / 0.1 gave
+  // surface triangles under 5 degrees 30 / 1 / 0 and tets outside 10-165 degrees 117 / 17 / 8
+  // (README "Four-label lines"). 0 = off; used only with zip_voxels > 0.
+  double zip_collapse_voxels = 0.1;
   // Before tetrahedralisation, vertices closer than this many voxels (times the smallest
   // spacing) that share no edge are moved apart (meshing::separate_close_vertices): TetGen
   // merges such points and then refuses the surface. 0 = off.
