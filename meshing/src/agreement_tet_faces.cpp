@@ -1,16 +1,18 @@
 // Face matching of a tet mesh: the interface surface (faces between tets of different labels,
 // and boundary faces) and the connected tet regions per label. Every tet contributes its four
 // faces as sorted vertex triples; one sort brings equal faces together (two for an inner face,
-// one for a boundary face). Tets of one label sharing a face are joined in a union-find. The sort
-// runs on the calling task arena's threads.
+// one for a boundary face). Tets of one label sharing a face are joined in a union-find. The
+// gathering of each pass' faces and the sort run on the calling task arena's threads.
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <vector>
 
 #include <tbb/parallel_sort.h>
 
+#include "labelmesh/core/parallel.h"
 #include "labelmesh/meshing/agreement.h"
 
 namespace labelmesh::meshing {
@@ -44,6 +46,21 @@ Triangle outward_face(const Tet& t, int f) {
   return {t[kFaces[f][0]], t[kFaces[f][1]], t[kFaces[f][2]]};
 }
 
+// Where a tet's smallest vertex id sits (0-3), and its second smallest id.
+struct Smallest {
+  int first;
+  std::int32_t second;
+};
+Smallest smallest_two(const Tet& t) {
+  int a = 0;
+  for (int i = 1; i < 4; ++i)
+    if (t[i] < t[a]) a = i;
+  std::int32_t b = std::numeric_limits<std::int32_t>::max();
+  for (int i = 0; i < 4; ++i)
+    if (i != a) b = std::min(b, t[i]);
+  return {a, b};
+}
+
 double orient(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -69,11 +86,14 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
   // visit them in the order of one sort of all of them, and hold only their range: the 28 M
   // faces of the atlas phantom's 7 M tets were 560 MB in one array, the peak of the whole run.
   if (faces_per_pass <= 0) faces_per_pass = std::int64_t{1} << 22;  // 80 MB
+  // A face's smallest vertex is the tet's smallest (the three faces holding it) or, for the face
+  // opposite it, the tet's second smallest: two minima per tet say which passes see its faces.
   std::vector<std::int64_t> per_vertex(np + 1, 0);
   for (std::int32_t t = 0; t < nt; ++t) {
     if (tets.labels[t] == 0) continue;
-    const Tet& tet = tets.tets[t];
-    for (int f = 0; f < 4; ++f) ++per_vertex[static_cast<std::size_t>(face_key(tet, f)[0])];
+    const Smallest s = smallest_two(tets.tets[t]);
+    per_vertex[static_cast<std::size_t>(tets.tets[t][s.first])] += 3;
+    ++per_vertex[static_cast<std::size_t>(s.second)];
   }
   std::vector<std::int32_t> pass_end;  // passes: smallest vertex in [pass_end[i-1], pass_end[i])
   {
@@ -120,17 +140,36 @@ SurfaceMesh tet_interface_surface(const TetMesh& tets, std::vector<std::pair<Lab
     }
     out.triangles.push_back(tri);
   };
+  // Each pass gathers its faces in fixed chunks of tets, on the arena's threads: counted per
+  // chunk, then written at the chunk's offset. The sort below orders them totally.
+  constexpr std::int64_t kTetChunk = 1 << 16;
+  const std::int64_t chunks = (static_cast<std::int64_t>(nt) + kTetChunk - 1) / kTetChunk;
+  std::vector<std::int64_t> offset(static_cast<std::size_t>(chunks) + 1);
   std::int32_t pass_begin = 0;
   for (const std::int32_t pass_stop : pass_end) {
-    faces.clear();
-    for (std::int32_t t = 0; t < nt; ++t) {
-      if (tets.labels[t] == 0) continue;
-      const Tet& tet = tets.tets[t];
-      for (int f = 0; f < 4; ++f) {
-        const auto k = face_key(tet, f);
-        if (k[0] >= pass_begin && k[0] < pass_stop) faces.push_back({k, t, static_cast<std::int8_t>(f)});
+    // Calls add(tet, face) for each face of tets [b, e) whose smallest vertex is in this pass.
+    auto visit = [&](std::int64_t b, std::int64_t e, auto&& add) {
+      auto in_pass = [&](std::int32_t v) { return v >= pass_begin && v < pass_stop; };
+      for (auto t = static_cast<std::int32_t>(b); t < e; ++t) {
+        if (tets.labels[t] == 0) continue;
+        const Smallest s = smallest_two(tets.tets[t]);
+        const bool first = in_pass(tets.tets[t][s.first]), second = in_pass(s.second);
+        if (!first && !second) continue;
+        for (int f = 0; f < 4; ++f)
+          if (f == s.first ? second : first) add(t, f);
       }
-    }
+    };
+    core::parallel_for_chunks(0, nt, kTetChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+      std::int64_t n = 0;
+      visit(b, e, [&](std::int32_t, int) { ++n; });
+      offset[static_cast<std::size_t>(c) + 1] = n;
+    });
+    for (std::size_t c = 0; c + 1 < offset.size(); ++c) offset[c + 1] += offset[c];
+    faces.resize(static_cast<std::size_t>(offset.back()));
+    core::parallel_for_chunks(0, nt, kTetChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+      FaceRef* out = faces.data() + offset[static_cast<std::size_t>(c)];
+      visit(b, e, [&](std::int32_t t, int f) { *out++ = {face_key(tets.tets[t], f), t, static_cast<std::int8_t>(f)}; });
+    });
     pass_begin = pass_stop;
     // (key, tet) is unique, so the order is total and the same for any thread count.
     tbb::parallel_sort(faces.begin(), faces.end());

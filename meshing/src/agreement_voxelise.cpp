@@ -86,6 +86,39 @@ int orient3d(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return sign_of(CGAL::orientation(P3(a[0], a[1], a[2]), P3(b[0], b[1], b[2]), P3(c[0], c[1], c[2]), P3(d[0], d[1], d[2])));
 }
 
+// orient3d(a, b, c, p) for one face (a, b, c) and many points p: the face's 2x2 minors and their
+// absolute values are computed once. The sign of w . ((b - a) x (c - a)), w = p - a, is the
+// same determinant expanded along w instead of b - a: the same form (a difference times a minor
+// of two differences, three terms), so the same error bound holds; CGAL's exact predicate
+// decides where it is not conclusive.
+struct FacePlane {
+  const Vec3 *a, *b, *c;
+  double n[3], nabs[3];
+  void set(const Vec3* pa, const Vec3* pb, const Vec3* pc) {
+    a = pa;
+    b = pb;
+    c = pc;
+    const double ux = (*b)[0] - (*a)[0], uy = (*b)[1] - (*a)[1], uz = (*b)[2] - (*a)[2];
+    const double vx = (*c)[0] - (*a)[0], vy = (*c)[1] - (*a)[1], vz = (*c)[2] - (*a)[2];
+    n[0] = uy * vz - uz * vy;
+    n[1] = uz * vx - ux * vz;
+    n[2] = ux * vy - uy * vx;
+    nabs[0] = std::abs(uy * vz) + std::abs(uz * vy);
+    nabs[1] = std::abs(uz * vx) + std::abs(ux * vz);
+    nabs[2] = std::abs(ux * vy) + std::abs(uy * vx);
+  }
+  int orient(const Vec3& p) const {
+    const double wx = p[0] - (*a)[0], wy = p[1] - (*a)[1], wz = p[2] - (*a)[2];
+    const double det = wx * n[0] + wy * n[1] + wz * n[2];
+    const double permanent = std::abs(wx) * nabs[0] + std::abs(wy) * nabs[1] + std::abs(wz) * nabs[2];
+    const double bound = 7.7715611723761027e-16 * permanent;
+    if (det > bound) return 1;
+    if (det < -bound) return -1;
+    return sign_of(CGAL::orientation(P3((*a)[0], (*a)[1], (*a)[2]), P3((*b)[0], (*b)[1], (*b)[2]),
+                                     P3((*c)[0], (*c)[1], (*c)[2]), P3(p[0], p[1], p[2])));
+  }
+};
+
 // Where a centre exactly on the plane of (a, b, c) goes: +1 to the positive side when the
 // plane's normal (b - a) x (c - a) is lexicographically positive. Its x, y, z signs are exact 2D
 // orientations in the (y, z), (z, x) and (x, y) planes.
@@ -125,10 +158,11 @@ std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, i
       // Face f: the three other vertices, ordered so that the opposite vertex is on the
       // positive side (the table is for positive tets; a negative one swaps two of them).
       static constexpr int kFaces[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
-      std::array<std::array<const Vec3*, 3>, 4> face;
+      std::array<FacePlane, 4> face;
       for (int f = 0; f < 4; ++f) {
-        face[f] = {v[kFaces[f][0]], v[kFaces[f][1]], v[kFaces[f][2]]};
-        if (orientation < 0) std::swap(face[f][1], face[f][2]);
+        const Vec3* q[3] = {v[kFaces[f][0]], v[kFaces[f][1]], v[kFaces[f][2]]};
+        if (orientation < 0) std::swap(q[1], q[2]);
+        face[f].set(q[0], q[1], q[2]);
       }
       Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
       for (int i = 0; i < 4; ++i) {
@@ -152,8 +186,8 @@ std::vector<Label> voxelise_tets(const LabelVolume& grid, const TetMesh& tets, i
             const Vec3 c = grid.index_to_physical(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
             bool inside = true;
             for (int f = 0; f < 4 && inside; ++f) {
-              const int s = orient3d(*face[f][0], *face[f][1], *face[f][2], c);
-              inside = s > 0 || (s == 0 && tie_side(*face[f][0], *face[f][1], *face[f][2]) > 0);
+              const int s = face[f].orient(c);
+              inside = s > 0 || (s == 0 && tie_side(*face[f].a, *face[f].b, *face[f].c) > 0);
             }
             if (!inside) continue;
             std::atomic_ref<std::int32_t> slot(claim[grid.index(i, j, k)]);
