@@ -62,7 +62,8 @@ BENCHMARK(BM_FindSelfIntersections)
     ->UseRealTime();
 
 // A local re-check as the flips, the relaxation, the repair and the vertex separation make one
-// per round: `state.range(1)` triangles spread over the whole smoothed surface.
+// per round: `state.range(1)` triangles spread over the whole smoothed surface, on
+// `state.range(2)` threads.
 void BM_FindSelfIntersectionsAmong(benchmark::State& state) {
   const SurfaceMesh& mesh = phantom_surface(static_cast<int>(state.range(0)), true);
   const auto n = static_cast<std::int64_t>(mesh.triangles.size());
@@ -71,14 +72,14 @@ void BM_FindSelfIntersectionsAmong(benchmark::State& state) {
   for (std::int64_t i = 0; i < k; ++i) subset.push_back(static_cast<std::int32_t>(i * n / k));
   std::size_t pairs = 0;
   for (auto _ : state) {
-    pairs = meshing::find_self_intersections_among(mesh, subset, 1).size();
+    pairs = meshing::find_self_intersections_among(mesh, subset, static_cast<int>(state.range(2))).size();
     benchmark::DoNotOptimize(pairs);
   }
   state.counters["triangles"] = static_cast<double>(n);
   state.counters["pairs"] = static_cast<double>(pairs);
 }
-// Args: phantom size, subset size.
-BENCHMARK(BM_FindSelfIntersectionsAmong)->Args({256, 2000})->Args({256, 50000})->Unit(benchmark::kMillisecond)->UseRealTime();
+// Args: phantom size, subset size, threads.
+BENCHMARK(BM_FindSelfIntersectionsAmong)->Args({256, 2000, 1})->Args({256, 2000, 2})->Args({256, 50000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ValidateSurface(benchmark::State& state) {
   const SurfaceMesh& mesh = phantom_surface(static_cast<int>(state.range(0)), true);

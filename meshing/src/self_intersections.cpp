@@ -390,27 +390,41 @@ class QueryCells {
 // query cell. The cheap tests come first and nothing is stored for the triangles they drop (a
 // local re-check on a 1.3 M-triangle surface built 37 MB of boxes and ran the exact degeneracy
 // test on every triangle before filtering: 360 ms a call).
-std::vector<TriBox> near_boxes(const SurfaceMesh& mesh, const TriBox& clip, const QueryCells& near) {
+// The boxes of the triangles that may meet a query: overlapping `clip` and, when `near` is
+// usable, one of its cells; in ascending triangle order. Scanned in fixed chunks on up to
+// `threads` threads (a local re-check of the atlas phantom's 13.7 M raw triangles scanned them
+// all on one), each chunk's boxes appended in chunk order.
+std::vector<TriBox> near_boxes(const SurfaceMesh& mesh, const TriBox& clip, const QueryCells& near, int threads) {
   struct Exact {  // the triangle's box in doubles, for the filters (no rounding to floats yet)
     double lo[3], hi[3];
   };
-  std::vector<TriBox> boxes;
-  for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
-    const auto t = static_cast<std::int32_t>(k);
-    const Triangle& tr = mesh.triangles[t];
-    if (!ids_valid(tr, mesh.points.size())) continue;
-    Exact e;
-    bool overlap = true;
-    for (int d = 0; d < 3 && overlap; ++d) {
-      const double a = mesh.points[tr[0]][d], b = mesh.points[tr[1]][d], c = mesh.points[tr[2]][d];
-      e.lo[d] = std::min({a, b, c});
-      e.hi[d] = std::max({a, b, c});
-      overlap = e.lo[d] <= clip.hi[d] && e.hi[d] >= clip.lo[d];
+  constexpr std::int64_t kScanChunk = 1 << 18;
+  const auto n = static_cast<std::int64_t>(mesh.triangles.size());
+  std::vector<std::vector<TriBox>> found(static_cast<std::size_t>((n + kScanChunk - 1) / kScanChunk));
+  core::parallel_for_chunks(0, n, kScanChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+    std::vector<TriBox>& mine = found[static_cast<std::size_t>(c)];
+    for (std::int64_t k = b; k < e; ++k) {
+      const auto t = static_cast<std::int32_t>(k);
+      const Triangle& tr = mesh.triangles[t];
+      if (!ids_valid(tr, mesh.points.size())) continue;
+      Exact ex;
+      bool overlap = true;
+      for (int d = 0; d < 3 && overlap; ++d) {
+        const double x = mesh.points[tr[0]][d], y = mesh.points[tr[1]][d], z = mesh.points[tr[2]][d];
+        ex.lo[d] = std::min({x, y, z});
+        ex.hi[d] = std::max({x, y, z});
+        overlap = ex.lo[d] <= clip.hi[d] && ex.hi[d] >= clip.lo[d];
+      }
+      if (!overlap || (near.usable() && !near.hit(ex))) continue;
+      if (is_degenerate(mesh, tr)) continue;
+      mine.push_back(make_box(mesh, t));
     }
-    if (!overlap || (near.usable() && !near.hit(e))) continue;
-    if (is_degenerate(mesh, tr)) continue;
-    boxes.push_back(make_box(mesh, t));
-  }
+  });
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  std::vector<TriBox> boxes;
+  boxes.reserve(total);
+  for (const auto& f : found) boxes.insert(boxes.end(), f.begin(), f.end());
   return boxes;
 }
 
@@ -673,7 +687,7 @@ std::vector<std::array<std::int32_t, 2>> find_self_intersections_among(
   }
   // Query cells pay off for a few queries spread over the surface; for many, the clip alone.
   const bool many = queries.size() * 8 >= mesh.triangles.size();
-  const std::vector<TriBox> targets = near_boxes(mesh, clip, many ? QueryCells() : QueryCells(queries, clip));
+  const std::vector<TriBox> targets = near_boxes(mesh, clip, many ? QueryCells() : QueryCells(queries, clip), threads);
   return pairs_with_queries(mesh, queries, targets, threads);
 }
 
