@@ -297,7 +297,7 @@ TetScore score_tets(const TetMesh& tets, double min_deg, double max_deg) {
   TetScore s;
   s.min_deg = 180;
   for (const Tet& v : tets.tets) {
-    const tetra::TetShape t = tetra::tet_shape(tets.points[v[0]], tets.points[v[1]], tets.points[v[2]], tets.points[v[3]]);
+    const tetra::TetRange t = tetra::tet_range(tets.points[v[0]], tets.points[v[1]], tets.points[v[2]], tets.points[v[3]]);
     s.bad += t.min_dihedral_deg < min_deg || t.max_dihedral_deg > max_deg;
     s.min_deg = std::min(s.min_deg, t.min_dihedral_deg);
     s.max_deg = std::max(s.max_deg, t.max_dihedral_deg);

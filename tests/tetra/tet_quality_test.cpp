@@ -112,6 +112,34 @@ TEST(TetQuality, MeasureTetsOverManyChunksIsTheSerialPassForAnyThreadCount) {
   }
 }
 
+// tet_range's figures are tet_shape's, bit for bit: on random tets of either orientation, on
+// slivers (a fourth point near the plane of three) and on needles (two points nearly coincident).
+TEST(TetQuality, RangeGivesTheShapesExtremesAndRatio) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto point = [&] { return Vec3{u(rng), u(rng), u(rng)}; };
+  int positive = 0, slivers = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Vec3 p[4] = {point(), point(), point(), point()};
+    if (i % 3 == 1) {  // a sliver: the fourth point near the plane through the first three
+      const double w = 0.5 + 0.25 * u(rng);
+      for (int a = 0; a < 3; ++a) p[3][a] = w * p[0][a] + 0.3 * p[1][a] + (0.7 - w) * p[2][a] + 1e-4 * u(rng);
+    } else if (i % 3 == 2) {  // a needle
+      for (int a = 0; a < 3; ++a) p[1][a] = p[0][a] + 1e-6 * u(rng);
+    }
+    const TetShape s = tet_shape(p[0], p[1], p[2], p[3]);
+    const TetRange r = tet_range(p[0], p[1], p[2], p[3]);
+    ASSERT_EQ(r.volume, s.volume) << i;
+    ASSERT_EQ(r.min_dihedral_deg, s.min_dihedral_deg) << i;
+    ASSERT_EQ(r.max_dihedral_deg, s.max_dihedral_deg) << i;
+    ASSERT_EQ(r.radius_edge, s.radius_edge) << i;
+    positive += s.volume > 0;
+    slivers += s.volume > 0 && s.min_dihedral_deg < 1;
+  }
+  EXPECT_GT(positive, 5000);
+  EXPECT_GT(slivers, 1000);
+}
+
 TEST(TetQuality, EmptyMesh) {
   const TetMeasures q = measure_tets(TetMesh{});
   EXPECT_EQ(q.tets, 0);

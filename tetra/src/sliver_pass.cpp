@@ -105,7 +105,7 @@ TetScan scan_tets(const TetMesh& m, const std::vector<Label>& labels, const Sliv
     out.volume.assign(labels.size(), 0.0);
     for (std::int64_t i = b; i < e; ++i) {
       const Tet& t = m.tets[static_cast<std::size_t>(i)];
-      const TetShape sh = tet_shape(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]);
+      const TetRange sh = tet_range(m.points[t[0]], m.points[t[1]], m.points[t[2]], m.points[t[3]]);
       const std::ptrdiff_t l = index_of(labels, m.labels[static_cast<std::size_t>(i)]);
       if (l < 0) {
         out.unknown = i;

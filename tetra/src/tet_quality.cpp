@@ -76,7 +76,7 @@ TetMeasures measure_tets(const TetMesh& mesh) {
     for (std::int64_t t = b; t < e; ++t) {
       const Tet& tet = mesh.tets[static_cast<std::size_t>(t)];
       const Label label = static_cast<std::size_t>(t) < mesh.labels.size() ? mesh.labels[static_cast<std::size_t>(t)] : 0;
-      const TetShape s = tet_shape(mesh.points[tet[0]], mesh.points[tet[1]], mesh.points[tet[2]], mesh.points[tet[3]]);
+      const TetRange s = tet_range(mesh.points[tet[0]], mesh.points[tet[1]], mesh.points[tet[2]], mesh.points[tet[3]]);
       if (!count || label != run_label) {
         run_label = label;
         count = &part.count[label];
@@ -172,6 +172,44 @@ TetShape tet_shape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p
   s.radius_edge = std::sqrt(dot(r, r)) / (2.0 * det) / lmin;
   const double inradius = 3.0 * s.volume / area_sum;
   s.aspect_ratio = lmax / (2.0 * std::sqrt(6.0) * inradius);
+  return s;
+}
+
+TetRange tet_range(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3) {
+  TetRange s;
+  const Vec3 p[4] = {p0, p1, p2, p3};
+  const Vec3 a = sub(p1, p0), b = sub(p2, p0), c = sub(p3, p0);
+  const double det = dot(a, cross(b, c));
+  s.volume = det / 6.0;
+  if (!(det > 0)) {
+    s.min_dihedral_deg = 0;
+    s.max_dihedral_deg = 180;
+    s.radius_edge = std::numeric_limits<double>::infinity();
+    return s;
+  }
+  Vec3 n[4];
+  for (int f = 0; f < 4; ++f) n[f] = unit_face_normal(p, f);
+  // dihedral_deg is non-decreasing in the clamped cosine: its extremes are those of the cosines.
+  double lo = 1, hi = -1;
+  for (int f = 0; f < 4; ++f)
+    for (int g = f + 1; g < 4; ++g) {
+      const double x = std::clamp(dot(n[f], n[g]), -1.0, 1.0);
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+  s.min_dihedral_deg = 180.0 - std::acos(lo) * 180.0 / kPi;
+  s.max_dihedral_deg = 180.0 - std::acos(hi) * 180.0 / kPi;
+  double l2min = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 4; ++i)
+    for (int j = i + 1; j < 4; ++j) {
+      const Vec3 e = sub(p[i], p[j]);
+      l2min = std::min(l2min, dot(e, e));
+    }
+  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
+  const Vec3 bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
+  const Vec3 r{la * bc[0] + lb * ca[0] + lc * ab[0], la * bc[1] + lb * ca[1] + lc * ab[1],
+               la * bc[2] + lb * ca[2] + lc * ab[2]};
+  s.radius_edge = std::sqrt(dot(r, r)) / (2.0 * det) / std::sqrt(l2min);
   return s;
 }
 

@@ -45,6 +45,16 @@ struct TetShape {
 };
 TetShape tet_shape(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
 
+// What the passes over every tet need (volume, the extreme dihedral angles, the radius-edge
+// ratio), with the same values as tet_shape's, at a third of its cost: two arc cosines instead
+// of six (the angle grows with the cosine of the normals), one square root for the edges.
+struct TetRange {
+  double volume = 0;
+  double min_dihedral_deg = 0, max_dihedral_deg = 0;
+  double radius_edge = 0;
+};
+TetRange tet_range(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
 // The FE quality report (report.json "quality"), per label and for the surface.
 struct QualityOptions {
   // Targets: a tet is listed in bad_tets when a dihedral angle is below min_dihedral_deg or
