@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "labelmesh/core/mesh_measures.h"
+#include "labelmesh/core/parallel.h"
 #include "live_stars.h"
 
 namespace labelmesh::meshing {
@@ -151,66 +152,81 @@ bool edge_wedges_consistent(const SurfaceMesh& mesh, std::int32_t a, std::int32_
 
 namespace {
 
-// Calls fn(a, b, triangles on a-b) for every edge a < b with at least `min_triangles` triangles.
-template <typename Fn>
-void for_each_edge_fan(const SurfaceMesh& mesh, std::size_t min_triangles, Fn&& fn) {
+// Calls fn(a, b, triangles on a-b, out) for every edge a < b with at least `min_triangles`
+// triangles, and returns what the calls appended to `out`, in ascending (a, b) as one pass would:
+// the vertices a are taken in fixed chunks on the arena's threads, each chunk with its own list,
+// and the lists are joined in chunk order. fn must be safe to call from several threads.
+template <typename Result, typename Fn>
+std::vector<Result> gather_edge_fans(const SurfaceMesh& mesh, std::size_t min_triangles, Fn&& fn) {
   const core::Csr vt = core::vertex_triangles(mesh);
-  std::vector<std::int32_t> on_edge;
-  std::vector<std::int32_t> others;
-  for (std::size_t a = 0; a < vt.size(); ++a) {
-    // Neighbours b > a through the triangles of a, each edge once.
-    others.clear();
-    for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
-      for (std::int32_t v : mesh.triangles[vt.ids[k]])
-        if (v > static_cast<std::int32_t>(a)) others.push_back(v);
-    }
-    std::sort(others.begin(), others.end());
-    for (std::size_t i = 0; i < others.size();) {
-      std::size_t j = i;
-      while (j < others.size() && others[j] == others[i]) ++j;
-      if (j - i >= min_triangles) {
-        const std::int32_t b = others[i];
-        on_edge.clear();
-        for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
-          const Triangle& t = mesh.triangles[vt.ids[k]];
-          if (t[0] == b || t[1] == b || t[2] == b) on_edge.push_back(vt.ids[k]);
-        }
-        fn(static_cast<std::int32_t>(a), b, on_edge);
+  const auto n = static_cast<std::int64_t>(vt.size());
+  constexpr std::int64_t kChunk = 1 << 14;
+  std::vector<std::vector<Result>> found(static_cast<std::size_t>((n + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, n, kChunk, 0, [&](std::int64_t begin, std::int64_t end, std::int64_t c) {
+    std::vector<Result>& out = found[static_cast<std::size_t>(c)];
+    std::vector<std::int32_t> on_edge;
+    std::vector<std::int32_t> others;
+    for (std::int64_t a = begin; a < end; ++a) {
+      // Neighbours b > a through the triangles of a, each edge once.
+      others.clear();
+      for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
+        for (std::int32_t v : mesh.triangles[vt.ids[k]])
+          if (v > static_cast<std::int32_t>(a)) others.push_back(v);
       }
-      i = j;
+      std::sort(others.begin(), others.end());
+      for (std::size_t i = 0; i < others.size();) {
+        std::size_t j = i;
+        while (j < others.size() && others[j] == others[i]) ++j;
+        if (j - i >= min_triangles) {
+          const std::int32_t b = others[i];
+          on_edge.clear();
+          for (std::int64_t k = vt.offsets[a]; k < vt.offsets[a + 1]; ++k) {
+            const Triangle& t = mesh.triangles[vt.ids[k]];
+            if (t[0] == b || t[1] == b || t[2] == b) on_edge.push_back(vt.ids[k]);
+          }
+          fn(static_cast<std::int32_t>(a), b, std::span<const std::int32_t>(on_edge), out);
+        }
+        i = j;
+      }
     }
-  }
+  });
+  std::size_t total = 0;
+  for (const auto& f : found) total += f.size();
+  std::vector<Result> all;
+  all.reserve(total);
+  for (const auto& f : found) all.insert(all.end(), f.begin(), f.end());
+  return all;
 }
 
 }  // namespace
 
 std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh& mesh) {
-  std::vector<std::array<std::int32_t, 2>> bad;
-  for_each_edge_fan(mesh, 3, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris) {
+  using Edge = std::array<std::int32_t, 2>;
+  return gather_edge_fans<Edge>(mesh, 3, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris,
+                                             std::vector<Edge>& bad) {
     if (!edge_wedges_consistent(mesh, a, b, tris)) bad.push_back({a, b});
   });
-  return bad;
 }
 
 std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg) {
-  std::vector<Wedge> out;
-  std::vector<EdgeFanEntry> fan;
-  std::vector<FanItem> items;
   const double max_rad = max_deg * kTwoPi / 360;
-  for_each_edge_fan(mesh, 2, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris) {
-    fan.clear();
-    for (std::int32_t t : tris) {
-      const Triangle& tr = mesh.triangles[t];
-      fan.push_back({mesh.points[third(tr, a, b)], runs(tr, a, b), mesh.labels[t]});
-    }
-    if (!sort_fan(mesh.points[a], mesh.points[b], fan, items)) return;
-    for (std::size_t i = 0; i < items.size(); ++i) {
-      const double w = wedge_after(items, i);
-      const EdgeFanEntry& e0 = fan[items[i].i];
-      const Label label = e0.labels[e0.forward ? 1 : 0];
-      if (w < max_rad && label != 0) out.push_back({a, b, label, w * 360 / kTwoPi});
-    }
-  });
+  std::vector<Wedge> out = gather_edge_fans<Wedge>(
+      mesh, 2, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris, std::vector<Wedge>& found) {
+        thread_local std::vector<EdgeFanEntry> fan;
+        thread_local std::vector<FanItem> items;
+        fan.clear();
+        for (std::int32_t t : tris) {
+          const Triangle& tr = mesh.triangles[t];
+          fan.push_back({mesh.points[third(tr, a, b)], runs(tr, a, b), mesh.labels[t]});
+        }
+        if (!sort_fan(mesh.points[a], mesh.points[b], fan, items)) return;
+        for (std::size_t i = 0; i < items.size(); ++i) {
+          const double w = wedge_after(items, i);
+          const EdgeFanEntry& e0 = fan[items[i].i];
+          const Label label = e0.labels[e0.forward ? 1 : 0];
+          if (w < max_rad && label != 0) found.push_back({a, b, label, w * 360 / kTwoPi});
+        }
+      });
   std::sort(out.begin(), out.end(), [](const Wedge& p, const Wedge& q) {
     return p.angle_deg < q.angle_deg || (p.angle_deg == q.angle_deg && std::tie(p.a, p.b, p.label) < std::tie(q.a, q.b, q.label));
   });
