@@ -24,7 +24,7 @@ constexpr double kPi = 3.14159265358979323846;
 K::Point_3 point(const Vec3& p) { return {p[0], p[1], p[2]}; }
 
 // The worst of (smallest dihedral angle, 180 - largest), degrees; what a move must raise.
-double worst(const TetShape& s) { return std::min(s.min_dihedral_deg, 180.0 - s.max_dihedral_deg); }
+double worst(const TetRange& s) { return std::min(s.min_dihedral_deg, 180.0 - s.max_dihedral_deg); }
 
 double smallest_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
   const Vec3* p[3] = {&a, &b, &c};
@@ -41,7 +41,7 @@ double smallest_angle_deg(const Vec3& a, const Vec3& b, const Vec3& c) {
   return best;
 }
 
-bool is_bad(const TetShape& s, const SurfaceMoveOptions& o) {
+bool is_bad(const TetRange& s, const SurfaceMoveOptions& o) {
   return s.min_dihedral_deg < o.min_dihedral_deg || s.max_dihedral_deg > o.max_dihedral_deg;
 }
 
@@ -63,14 +63,14 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
   const auto nt = static_cast<std::int64_t>(tets.tets.size());
   auto shape = [&](std::int64_t t) {
     const Tet& q = tets.tets[static_cast<std::size_t>(t)];
-    return tet_shape(tets.points[q[0]], tets.points[q[1]], tets.points[q[2]], tets.points[q[3]]);
+    return tet_range(tets.points[q[0]], tets.points[q[1]], tets.points[q[2]], tets.points[q[3]]);
   };
   // Each tet's smallest and largest dihedral angle and volume, computed once and updated around
   // each move: the rounds' scans for bad tets and the figures read these, not new shapes.
   std::vector<double> lo_deg(static_cast<std::size_t>(nt)), hi_deg(static_cast<std::size_t>(nt)),
       volume(static_cast<std::size_t>(nt));
   auto store = [&](std::int64_t t) {
-    const TetShape sh = shape(t);
+    const TetRange sh = shape(t);
     lo_deg[static_cast<std::size_t>(t)] = sh.min_dihedral_deg;
     hi_deg[static_cast<std::size_t>(t)] = sh.max_dihedral_deg;
     volume[static_cast<std::size_t>(t)] = sh.volume;
@@ -245,7 +245,7 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
             ok = CGAL::orientation(point(tets.points[q[0]]), point(tets.points[q[1]]), point(tets.points[q[2]]),
                                    point(tets.points[q[3]])) == sign[static_cast<std::size_t>(k - b0)];
             if (!ok) break;
-            const TetShape sh = shape(star[k]);
+            const TetRange sh = shape(star[k]);
             score = std::min(score, worst(sh));
             bad_new += is_bad(sh, options) ? 1 : 0;
             const Label l = tets.labels[static_cast<std::size_t>(star[k])];
