@@ -95,11 +95,22 @@ namespace {
 // The stars of the marked points only, as (point, triangle) pairs gathered in one pass and sorted
 // (a triangle listed once per corner, as core::vertex_triangles does): no table of the size of
 // the points for a local re-check of a few triangles.
-void separated_few(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& only, std::vector<std::uint8_t>& out) {
-  std::vector<std::pair<std::int32_t, std::int32_t>> star;  // (point, triangle), point marked
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-    for (std::int32_t a : mesh.triangles[t])
-      if (only[a]) star.push_back({a, static_cast<std::int32_t>(t)});
+// The triangles are scanned in fixed chunks on the arena's threads (the sort orders the pairs
+// totally, so the chunks' order does not matter).
+void separated_few(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& only, int threads,
+                   std::vector<std::uint8_t>& out) {
+  using Ref = std::pair<std::int32_t, std::int32_t>;  // (point, triangle), point marked
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  constexpr std::int64_t kChunk = 1 << 18;
+  std::vector<std::vector<Ref>> found(static_cast<std::size_t>((nt + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, nt, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+    std::vector<Ref>& mine = found[static_cast<std::size_t>(c)];
+    for (std::int64_t t = b; t < e; ++t)
+      for (std::int32_t a : mesh.triangles[static_cast<std::size_t>(t)])
+        if (only[a]) mine.push_back({a, static_cast<std::int32_t>(t)});
+  });
+  std::vector<Ref> star;
+  for (const auto& f : found) star.insert(star.end(), f.begin(), f.end());
   std::sort(star.begin(), star.end());
   std::vector<std::int32_t> refs;
   for (std::size_t i = 0; i < star.size();) {
@@ -122,14 +133,23 @@ std::vector<std::uint8_t> separated_stars(const SurfaceMesh& mesh, int threads,
   // every pair then takes the exact test. A triangle with a repeated corner needs no such care:
   // one of its points projects onto the centre or repeats in the ring, and the orientation test
   // of that triangle fails.
-  for (const Triangle& t : mesh.triangles)
-    for (std::int32_t a : t)
-      if (a < 0 || a >= np) return out;
+  {
+    const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+    constexpr std::int64_t kChunk = 1 << 18;
+    std::vector<std::uint8_t> bad(static_cast<std::size_t>((nt + kChunk - 1) / kChunk), 0);
+    core::parallel_for_chunks(0, nt, kChunk, threads, [&](std::int64_t b, std::int64_t e, std::int64_t c) {
+      for (std::int64_t t = b; t < e; ++t)
+        for (std::int32_t a : mesh.triangles[static_cast<std::size_t>(t)])
+          if (a < 0 || a >= np) bad[static_cast<std::size_t>(c)] = 1;
+    });
+    for (std::uint8_t x : bad)
+      if (x) return out;
+  }
   if (only) {
     std::int64_t marked = 0;
     for (std::uint8_t m : *only) marked += m;
     if (marked * 16 < np) {
-      separated_few(mesh, *only, out);
+      separated_few(mesh, *only, threads, out);
       return out;
     }
   }
