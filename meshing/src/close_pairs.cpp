@@ -5,6 +5,8 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "labelmesh/core/parallel.h"
+
 namespace labelmesh::meshing::detail {
 namespace {
 
@@ -56,13 +58,32 @@ std::vector<std::pair<std::int32_t, std::int32_t>> close_vertex_pairs(
 }
 
 std::vector<std::pair<std::int32_t, std::int32_t>> short_edges(const SurfaceMesh& mesh, double length) {
-  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
-  for (const Triangle& t : mesh.triangles)
-    for (int c = 0; c < 3; ++c) {
-      const std::int32_t a = t[c], b = t[(c + 1) % 3];
-      const Vec3 &p = mesh.points[a], &q = mesh.points[b];
-      if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < length) edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
+  using Edge = std::pair<std::int32_t, std::int32_t>;
+  if (!(length > 0)) return {};  // no length is below 0 (or NaN)
+  // The test is hypot(d) < length, as before; the squared length decides it first wherever it
+  // is 1e-9 relative away from the bound (both are within a few ulps of the true length), and
+  // hypot (three-argument, slow) only near it. Triangles in fixed chunks on the arena's threads;
+  // the sort makes the result independent of them.
+  const double below = length * (1 - 1e-9), above = length * (1 + 1e-9);
+  const double below2 = below * below, above2 = above * above;
+  const auto nt = static_cast<std::int64_t>(mesh.triangles.size());
+  constexpr std::int64_t kChunk = 1 << 18;
+  std::vector<std::vector<Edge>> found(static_cast<std::size_t>((nt + kChunk - 1) / kChunk));
+  core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t ci) {
+    std::vector<Edge>& mine = found[static_cast<std::size_t>(ci)];
+    for (std::int64_t t = b; t < e; ++t)
+      for (int c = 0; c < 3; ++c) {
+        const Triangle& tr = mesh.triangles[static_cast<std::size_t>(t)];
+        const std::int32_t x = tr[c], y = tr[(c + 1) % 3];
+        const Vec3 &p = mesh.points[x], &q = mesh.points[y];
+        const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const bool short_edge = d2 < below2 ? true : d2 > above2 ? false : std::hypot(dx, dy, dz) < length;
+        if (short_edge) mine.emplace_back(std::min(x, y), std::max(x, y));
+      }
+  });
+  std::vector<Edge> edges;
+  for (const auto& f : found) edges.insert(edges.end(), f.begin(), f.end());
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   return edges;

@@ -184,6 +184,16 @@ TEST(JunctionWelding, CollapsesEdgesShorterThanTheBound) {
   ASSERT_TRUE(none.ok());
   EXPECT_EQ(none->short_edges_found, 0);
   EXPECT_EQ(again.mesh.triangles.size(), triangles);
+  // A bound at the edge's own length is decided near the bound (by the length itself, not its
+  // square): not shorter; the next double above it: shorter.
+  for (const bool above : {false, true}) {
+    ShortJunctionEdge at = two_voxels_with_a_short_junction_edge();
+    const double length = shortest_edge(at.mesh);
+    o.collapse_edges_shorter = above ? std::nextafter(length, 1.0) : length;
+    auto r_at = weld_junction_curves(at.mesh, o);
+    ASSERT_TRUE(r_at.ok()) << r_at.status().message();
+    EXPECT_EQ(r_at->short_edges_found, above ? 1 : 0) << above;
+  }
   o.collapse_edges_shorter = -1;
   EXPECT_EQ(weld_junction_curves(again.mesh, o).status().code(), StatusCode::kInvalidArgument);
 }
