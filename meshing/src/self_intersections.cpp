@@ -389,11 +389,10 @@ class QueryCells {
 // Boxes of the non-degenerate triangles that overlap `clip` and, when `near` is usable, a
 // query cell. The cheap tests come first and nothing is stored for the triangles they drop (a
 // local re-check on a 1.3 M-triangle surface built 37 MB of boxes and ran the exact degeneracy
-// test on every triangle before filtering: 360 ms a call).
-// The boxes of the triangles that may meet a query: overlapping `clip` and, when `near` is
-// usable, one of its cells; in ascending triangle order. Scanned in fixed chunks on up to
-// `threads` threads (a local re-check of the atlas phantom's 13.7 M raw triangles scanned them
-// all on one), each chunk's boxes appended in chunk order.
+// test on every triangle before filtering: 360 ms a call). In ascending triangle order: the
+// triangles are scanned in fixed chunks on up to `threads` threads (a local re-check of the
+// atlas phantom's 13.7 M raw triangles scanned them all on one), each chunk's boxes appended in
+// chunk order.
 std::vector<TriBox> near_boxes(const SurfaceMesh& mesh, const TriBox& clip, const QueryCells& near, int threads) {
   struct Exact {  // the triangle's box in doubles, for the filters (no rounding to floats yet)
     double lo[3], hi[3];
