@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev  # tests and benchmarks
   python3 python3-vtk9 python3-meshio gmsh  # independent readers used by the tests
   chromium                 # headless browser test of report.html
+  xvfb                     # xvfb-run: offscreen VTK renders of a surface for a look at it
   snakemake                # cohort workflow (pipelines/workflow) behind `labelmesh batch`
   calculix-ccx  # the FE solver the tests run on tets.inp (tests/pipelines/ccx_static.py)
   clang-14 libclang-rt-14-dev  # libFuzzer harnesses (scripts/run-fuzzers.sh)
