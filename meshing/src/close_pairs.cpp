@@ -82,8 +82,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> short_edges(const SurfaceMesh
         if (short_edge) mine.emplace_back(std::min(x, y), std::max(x, y));
       }
   });
-  std::vector<Edge> edges;
-  for (const auto& f : found) edges.insert(edges.end(), f.begin(), f.end());
+  std::vector<Edge> edges = core::join_chunks(found);
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   return edges;

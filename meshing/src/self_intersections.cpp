@@ -419,12 +419,7 @@ std::vector<TriBox> near_boxes(const SurfaceMesh& mesh, const TriBox& clip, cons
       mine.push_back(make_box(mesh, t));
     }
   });
-  std::size_t total = 0;
-  for (const auto& f : found) total += f.size();
-  std::vector<TriBox> boxes;
-  boxes.reserve(total);
-  for (const auto& f : found) boxes.insert(boxes.end(), f.begin(), f.end());
-  return boxes;
+  return core::join_chunks(found);
 }
 
 // The pairs found per chunk, in one sorted list without repeats.

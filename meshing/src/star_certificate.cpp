@@ -109,8 +109,7 @@ void separated_few(const SurfaceMesh& mesh, const std::vector<std::uint8_t>& onl
       for (std::int32_t a : mesh.triangles[static_cast<std::size_t>(t)])
         if (only[a]) mine.push_back({a, static_cast<std::int32_t>(t)});
   });
-  std::vector<Ref> star;
-  for (const auto& f : found) star.insert(star.end(), f.begin(), f.end());
+  std::vector<Ref> star = core::join_chunks(found);
   std::sort(star.begin(), star.end());
   std::vector<std::int32_t> refs;
   for (std::size_t i = 0; i < star.size();) {

@@ -190,12 +190,7 @@ std::vector<Result> gather_edge_fans(const SurfaceMesh& mesh, std::size_t min_tr
       }
     }
   });
-  std::size_t total = 0;
-  for (const auto& f : found) total += f.size();
-  std::vector<Result> all;
-  all.reserve(total);
-  for (const auto& f : found) all.insert(all.end(), f.begin(), f.end());
-  return all;
+  return core::join_chunks(found);
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <functional>
+#include <utility>
+#include <vector>
 
 namespace labelmesh::core {
 
@@ -20,6 +22,21 @@ int resolve_threads(int requested);
 // body throws is rethrown here after the other chunks are cancelled.
 void parallel_for_chunks(std::int64_t begin, std::int64_t end, std::int64_t chunk, int threads,
                          const std::function<void(std::int64_t, std::int64_t, std::int64_t)>& body);
+
+// The lists a parallel_for_chunks loop filled per chunk, joined in chunk order: what one pass in
+// order would have appended. Each chunk's list is freed as it is taken.
+template <class T>
+std::vector<T> join_chunks(std::vector<std::vector<T>>& parts) {
+  std::size_t total = 0;
+  for (const auto& p : parts) total += p.size();
+  std::vector<T> all;
+  all.reserve(total);
+  for (auto& p : parts) {
+    all.insert(all.end(), p.begin(), p.end());
+    std::vector<T>().swap(p);
+  }
+  return all;
+}
 
 // Runs `f` inside a TBB task arena of `threads` threads (0 = all hardware threads), so every
 // parallel loop in it (ours and TBB's) uses at most that many. Counts above the hardware
