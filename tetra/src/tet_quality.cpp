@@ -46,9 +46,20 @@ Vec3 unit_face_normal(const Vec3 (&p)[4], int f, double* length = nullptr) {
   return n;
 }
 
+// The dihedral angle (degrees) at an edge whose faces' unit normals have cosine x, clamped to
+// [-1, 1]; non-decreasing in x.
+double dihedral_of_cosine(double x) { return 180.0 - std::acos(x) * 180.0 / kPi; }
+
 // The dihedral angle at the edge between faces with unit normals n and m (degrees).
-double dihedral_deg(const Vec3& n, const Vec3& m) {
-  return 180.0 - std::acos(std::clamp(dot(n, m), -1.0, 1.0)) * 180.0 / kPi;
+double dihedral_deg(const Vec3& n, const Vec3& m) { return dihedral_of_cosine(std::clamp(dot(n, m), -1.0, 1.0)); }
+
+// Circumradius of the tet on edge vectors a, b, c from one vertex, with det = a . (b x c) > 0.
+double circumradius(const Vec3& a, const Vec3& b, const Vec3& c, double det) {
+  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
+  const Vec3 bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
+  const Vec3 r{la * bc[0] + lb * ca[0] + lc * ab[0], la * bc[1] + lb * ca[1] + lc * ab[1],
+               la * bc[2] + lb * ca[2] + lc * ab[2]};
+  return std::sqrt(dot(r, r)) / (2.0 * det);
 }
 
 }  // namespace
@@ -165,11 +176,7 @@ TetShape tet_shape(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p
       s.min_dihedral_deg = std::min(s.min_dihedral_deg, d);
       s.max_dihedral_deg = std::max(s.max_dihedral_deg, d);
     }
-  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
-  const Vec3 bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
-  const Vec3 r{la * bc[0] + lb * ca[0] + lc * ab[0], la * bc[1] + lb * ca[1] + lc * ab[1],
-               la * bc[2] + lb * ca[2] + lc * ab[2]};
-  s.radius_edge = std::sqrt(dot(r, r)) / (2.0 * det) / lmin;
+  s.radius_edge = circumradius(a, b, c, det) / lmin;
   const double inradius = 3.0 * s.volume / area_sum;
   s.aspect_ratio = lmax / (2.0 * std::sqrt(6.0) * inradius);
   return s;
@@ -197,19 +204,15 @@ TetRange tet_range(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p
       lo = std::min(lo, x);
       hi = std::max(hi, x);
     }
-  s.min_dihedral_deg = 180.0 - std::acos(lo) * 180.0 / kPi;
-  s.max_dihedral_deg = 180.0 - std::acos(hi) * 180.0 / kPi;
+  s.min_dihedral_deg = dihedral_of_cosine(lo);
+  s.max_dihedral_deg = dihedral_of_cosine(hi);
   double l2min = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
       const Vec3 e = sub(p[i], p[j]);
       l2min = std::min(l2min, dot(e, e));
     }
-  const double la = dot(a, a), lb = dot(b, b), lc = dot(c, c);
-  const Vec3 bc = cross(b, c), ca = cross(c, a), ab = cross(a, b);
-  const Vec3 r{la * bc[0] + lb * ca[0] + lc * ab[0], la * bc[1] + lb * ca[1] + lc * ab[1],
-               la * bc[2] + lb * ca[2] + lc * ab[2]};
-  s.radius_edge = std::sqrt(dot(r, r)) / (2.0 * det) / std::sqrt(l2min);
+  s.radius_edge = circumradius(a, b, c, det) / std::sqrt(l2min);
   return s;
 }
 
