@@ -3,6 +3,9 @@
 // self-intersection check (0/1), the blocks' second pass (0/1; SimplifyOptions::second_pass).
 // Size 320 gives a raw surface of about 2 million triangles. Counters: input triangles, output
 // triangles, input triangles per second, and the symmetric Hausdorff distance to the input (mm).
+// BM_SimplifyLiverGuarded: the smoothed surface with the pipeline's deviation guard as well
+// (max_deviation 0.35 voxel, the default --max-deviation-voxels), repeated for a median: the
+// figure to compare builds by, on a shared machine.
 // BM_HausdorffLiver: meshing::hausdorff_distance between that surface and its 10 % simplification
 // (arguments: phantom size, threads; 0 = hardware concurrency).
 // BM_HausdorffLiverReusedIndex: the figure as the pipeline takes it (the smoothed surface against
@@ -68,6 +71,30 @@ void BM_SimplifyLiver(benchmark::State& state) {
       benchmark::Counter(n * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+void BM_SimplifyLiverGuarded(benchmark::State& state) {
+  const int size = static_cast<int>(state.range(0));
+  const SurfaceMesh& input = phantom_surface(size, true);
+  labelmesh::meshing::SimplifyOptions options;
+  options.target_ratio = 0.1;
+  options.max_deviation = 0.35 * 200.0 / size;  // the phantom spans 200 mm: spacing 200 / size
+  std::int64_t after = 0;
+  SurfaceMesh mesh;
+  for (auto _ : state) {
+    state.PauseTiming();
+    mesh = input;
+    state.ResumeTiming();
+    auto report = labelmesh::meshing::simplify_surface(mesh, options);
+    if (!report.ok()) {
+      state.SkipWithError(report.status().message().c_str());
+      return;
+    }
+    after = report->triangles_after;
+    benchmark::DoNotOptimize(mesh.points.data());
+  }
+  state.counters["tris_in"] = static_cast<double>(input.triangles.size());
+  state.counters["tris_out"] = static_cast<double>(after);
+}
+
 // `input` simplified to 10 % with the default options (empty when that fails).
 SurfaceMesh simplified_tenth(const SurfaceMesh& input) {
   SurfaceMesh simplified = input;
@@ -124,6 +151,13 @@ BENCHMARK(BM_SimplifyLiver)
     ->Args({320, 0, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+BENCHMARK(BM_SimplifyLiverGuarded)
+    ->Arg(320)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
 BENCHMARK(BM_HausdorffLiver)
     ->Args({128, 0})
     ->Args({320, 1})

@@ -37,45 +37,41 @@ void Simplifier::init_deviation() {
   deviation_ = o_.max_deviation > 0;
   if (!deviation_) return;
   const std::size_t n = P_.size();
-  orig_head_.assign(n, -1);
-  orig_tail_.assign(n, -1);
-  dev_.assign(n, 0.0f);
-  if (carry_ && carry_->original_points) {
-    orig_src_ = carry_->original_points;
-  } else {
-    orig_copy_ = P_;
-    orig_src_ = &orig_copy_;
-  }
+  dv_.assign(n, DevVertex{});
+  // Where the ids point: the carry's original points, or this run's own (unchanged until the
+  // first collapse, which comes after this).
+  const std::vector<Vec3>& src = carry_ && carry_->original_points ? *carry_->original_points : P_;
   if (carry_ && !carry_->originals_offsets_in.empty()) {
-    orig_id_ = std::move(carry_->originals_in);
-    orig_next_.assign(orig_id_.size(), -1);
+    const auto& ids = carry_->originals_in;
+    orig_.resize(ids.size());
+    for (std::size_t i = 0; i < ids.size(); ++i) orig_[i] = {src[static_cast<std::size_t>(ids[i])], -1, ids[i]};
     const auto& off = carry_->originals_offsets_in;
     for (std::size_t v = 0; v < n; ++v)
       for (std::int64_t i = off[v]; i < off[v + 1]; ++i) {
         const auto id = static_cast<std::int32_t>(i);
-        if (orig_head_[v] < 0) {
-          orig_head_[v] = id;
+        if (dv_[v].head < 0) {
+          dv_[v].head = id;
         } else {
-          orig_next_[orig_tail_[v]] = id;
+          orig_[static_cast<std::size_t>(dv_[v].tail)].next = id;
         }
-        orig_tail_[v] = id;
+        dv_[v].tail = id;
       }
-    if (carry_->deviation_in.size() == n) dev_ = std::move(carry_->deviation_in);
-    head_pos_.resize(n);
+    if (carry_->deviation_in.size() == n)
+      for (std::size_t v = 0; v < n; ++v) dv_[v].bound = carry_->deviation_in[v];
     for (std::size_t v = 0; v < n; ++v)
-      if (orig_head_[v] >= 0) head_pos_[v] = orig_pos(orig_head_[v]);
+      if (dv_[v].head >= 0) dv_[v].head_pos = orig_pos(dv_[v].head);
     carry_->originals_offsets_in = {};
     carry_->originals_in = {};
     carry_->deviation_in = {};
   } else {
     const bool ids = carry_ && carry_->original_points && !carry_->point_ids.empty();
-    orig_id_.resize(n);
-    orig_next_.assign(n, -1);
+    orig_.resize(n);
     for (std::size_t v = 0; v < n; ++v) {
-      orig_id_[v] = ids ? carry_->point_ids[v] : static_cast<std::int32_t>(v);
-      orig_head_[v] = orig_tail_[v] = static_cast<std::int32_t>(v);
+      const std::int32_t id = ids ? carry_->point_ids[v] : static_cast<std::int32_t>(v);
+      orig_[v] = {src[static_cast<std::size_t>(id)], -1, id};
+      dv_[v].head = dv_[v].tail = static_cast<std::int32_t>(v);
+      dv_[v].head_pos = P_[v];  // each point its own original: a block's points are copies of theirs
     }
-    head_pos_ = P_;  // each point its own original: a block's points are copies of theirs
   }
 }
 
@@ -97,15 +93,15 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   // a cache miss per point), then the rest of both lists.
   if (pl.p != P_[k] && pl.p != P_[r]) {
     auto near_head = [&](std::int32_t v) {
-      if (orig_head_[v] < 0) return false;
-      const Vec3 d = sub(pl.p, head_pos_[v]);
+      if (dv_[v].head < 0) return false;
+      const Vec3 d = sub(pl.p, dv_[v].head_pos);
       return dot(d, d) <= limit2;
     };
     if (!near_head(k) && !near_head(r)) {
       double best = kInf;
       for (const std::int32_t v : {k, r}) {
-        if (orig_head_[v] < 0) continue;
-        for (std::int32_t o = orig_next_[orig_head_[v]]; o >= 0 && best > limit2; o = orig_next_[o]) {
+        if (dv_[v].head < 0) continue;
+        for (std::int32_t o = orig_[dv_[v].head].next; o >= 0 && best > limit2; o = orig_[o].next) {
           const Vec3 d = sub(pl.p, orig_pos(o));
           best = std::min(best, dot(d, d));
         }
@@ -161,7 +157,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     // it is usually near enough for the break. The result does not depend on the order.
     std::size_t first = 0;
     for (std::int32_t h : heads)
-      for (std::int32_t o = h; o >= 0; o = orig_next_[o]) {
+      for (std::int32_t o = h; o >= 0; o = orig_[o].next) {
         const Vec3& x = orig_pos(o);
         double best = kInf;
         std::size_t nearest = first;
@@ -188,12 +184,12 @@ bool Simplifier::deviation_ok(const Placement& pl) {
   };
 
   // k: the points of r and of k.
-  const double bound_k = std::max(dev_[r], dev_[k]) + all_shift;
+  const double bound_k = std::max(dv_[r].bound, dv_[k].bound) + all_shift;
   if (bound_k <= limit) {
     dev_new_.push_back({k, up(bound_k)});
   } else {
     double worst2 = 0;
-    if (!measure({orig_head_[r], orig_head_[k]}, new_pos_, worst2)) return false;
+    if (!measure({dv_[r].head, dv_[k].head}, new_pos_, worst2)) return false;
     dev_new_.push_back({k, up(std::sqrt(worst2))});
   }
   // The other vertices of the new star, each with the largest shift of its changed triangles.
@@ -223,7 +219,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
     const std::int32_t a = dev_star_[ai];
     const double shift = dev_shift_[ai];
     if (shift == 0) continue;
-    const double bound = dev_[a] + shift;
+    const double bound = dv_[a].bound + shift;
     if (bound <= limit) {
       dev_new_.push_back({a, up(bound)});
       continue;
@@ -239,7 +235,7 @@ bool Simplifier::deviation_ok(const Placement& pl) {
       dev_q_.push_back(q);
     }
     double worst2 = 0;
-    if (!measure({orig_head_[a]}, dev_q_, worst2)) return false;
+    if (!measure({dv_[a].head}, dev_q_, worst2)) return false;
     dev_new_.push_back({a, up(std::sqrt(worst2))});
   }
   return true;
@@ -247,18 +243,18 @@ bool Simplifier::deviation_ok(const Placement& pl) {
 
 void Simplifier::apply_deviation(const Placement& pl) {
   if (!deviation_) return;
-  for (const auto& [v, b] : dev_new_) dev_[v] = b;
+  for (const auto& [v, b] : dev_new_) dv_[v].bound = b;
   dev_new_.clear();
   const std::int32_t r = pl.remove, k = pl.keep;
-  if (orig_head_[r] < 0) return;
-  if (orig_head_[k] < 0) {
-    orig_head_[k] = orig_head_[r];
-    head_pos_[k] = head_pos_[r];
+  if (dv_[r].head < 0) return;
+  if (dv_[k].head < 0) {
+    dv_[k].head = dv_[r].head;
+    dv_[k].head_pos = dv_[r].head_pos;
   } else {
-    orig_next_[orig_tail_[k]] = orig_head_[r];
+    orig_[dv_[k].tail].next = dv_[r].head;
   }
-  orig_tail_[k] = orig_tail_[r];
-  orig_head_[r] = orig_tail_[r] = -1;
+  dv_[k].tail = dv_[r].tail;
+  dv_[r].head = dv_[r].tail = -1;
 }
 
 void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std::int32_t points) {
@@ -273,16 +269,16 @@ void Simplifier::carry_deviation_out(const std::vector<std::int32_t>& remap, std
   for (std::size_t v = 0; v < remap.size(); ++v) {
     if (remap[v] < 0) continue;
     std::int64_t n = 0;
-    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) ++n;
+    for (std::int32_t o = dv_[v].head; o >= 0; o = orig_[o].next) ++n;
     off[static_cast<std::size_t>(remap[v]) + 1] = n;
-    carry_->deviation_out[static_cast<std::size_t>(remap[v])] = dev_[v];
+    carry_->deviation_out[static_cast<std::size_t>(remap[v])] = dv_[v].bound;
   }
   for (std::size_t i = 0; i + 1 < off.size(); ++i) off[i + 1] += off[i];
   ids.resize(static_cast<std::size_t>(off.back()));
   for (std::size_t v = 0; v < remap.size(); ++v) {
     if (remap[v] < 0) continue;
     std::int64_t at = off[static_cast<std::size_t>(remap[v])];
-    for (std::int32_t o = orig_head_[v]; o >= 0; o = orig_next_[o]) ids[static_cast<std::size_t>(at++)] = orig_id_[o];
+    for (std::int32_t o = dv_[v].head; o >= 0; o = orig_[o].next) ids[static_cast<std::size_t>(at++)] = orig_[o].id;
   }
 }
 

@@ -131,18 +131,30 @@ class Simplifier {
   // Deviation guard: every original point (the input's vertices, or what a carried run was
   // given) belongs to one vertex, at first its own; a removed vertex's go to the vertex it
   // collapses into. A collapse is made only when every original point stays within
-  // max_deviation of the star of its vertex. dev_ bounds each vertex's distance from above; it
+  // max_deviation of the star of its vertex. dv_[v].bound bounds its distance from above; it
   // grows by how far the changed triangles of its star moved, and is measured exactly (and
   // reset) only when that bound would pass the limit.
   bool deviation_ = false;
-  const std::vector<Vec3>* orig_src_ = nullptr;  // the carry's original_points, or orig_copy_
-  std::vector<Vec3> orig_copy_;
-  std::vector<std::int32_t> orig_id_;             // per original point, its index in *orig_src_
-  const Vec3& orig_pos(std::int32_t o) const { return (*orig_src_)[static_cast<std::size_t>(orig_id_[o])]; }
-  std::vector<std::int32_t> orig_next_;               // next in the same vertex's list; -1 at the end
-  std::vector<std::int32_t> orig_head_, orig_tail_;   // per vertex
-  std::vector<Vec3> head_pos_;                        // per vertex with a list: its head's position
-  std::vector<float> dev_;                            // per vertex, mm
+  // Per original point of this run: its position, the next point in the same vertex's list (-1 at
+  // the end) and its index in the carry's original_points (or its own point id). Side by side, so
+  // that walking a list costs one cache miss per point, not three (index, position, link): the
+  // walks of measure() were a third of the liver's simplification. 32 bytes per point where the
+  // ids alone took 8; a run without a carry no longer copies its points apart (24 bytes).
+  struct Original {
+    Vec3 p;
+    std::int32_t next = -1;
+    std::int32_t id = -1;
+  };
+  std::vector<Original> orig_;
+  const Vec3& orig_pos(std::int32_t o) const { return orig_[static_cast<std::size_t>(o)].p; }
+  // Per vertex: its list's first and last point, the first one's position (a contiguous copy,
+  // for the new position's check) and the bound (mm); one cache miss where four arrays took four.
+  struct DevVertex {
+    Vec3 head_pos{0, 0, 0};
+    float bound = 0;
+    std::int32_t head = -1, tail = -1;
+  };
+  std::vector<DevVertex> dv_;
   std::vector<double> shift_;                         // per new_tris_: how far its old triangle was from it
   std::vector<std::pair<std::int32_t, float>> dev_new_;  // check() -> apply(): new bounds
   std::vector<std::int32_t> dev_star_, dev_tris_;
