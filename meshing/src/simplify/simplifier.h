@@ -138,8 +138,9 @@ class Simplifier {
   // Per original point of this run: its position, the next point in the same vertex's list (-1 at
   // the end) and its index in the carry's original_points (or its own point id). Side by side, so
   // that walking a list costs one cache miss per point, not three (index, position, link): the
-  // walks of measure() were a third of the liver's simplification. 32 bytes per point where the
-  // ids alone took 8; a run without a carry no longer copies its points apart (24 bytes).
+  // guard was a third of cgal_liver's simplification, and its walks mostly waited on those loads.
+  // 32 bytes per point where the ids and links took 8; a run without a carry no longer copies its
+  // points apart (24 bytes).
   struct Original {
     Vec3 p;
     std::int32_t next = -1;
@@ -148,7 +149,8 @@ class Simplifier {
   std::vector<Original> orig_;
   const Vec3& orig_pos(std::int32_t o) const { return orig_[static_cast<std::size_t>(o)].p; }
   // Per vertex: its list's first and last point, the first one's position (a contiguous copy,
-  // for the new position's check) and the bound (mm); one cache miss where four arrays took four.
+  // for the new position's check) and the bound (mm): one cache miss where four arrays took up
+  // to four.
   struct DevVertex {
     Vec3 head_pos{0, 0, 0};
     float bound = 0;
