@@ -38,6 +38,26 @@ const SurfaceMesh& phantom_surface(int size, bool smooth) {
   return cache.emplace(std::make_tuple(size, smooth), std::move(mesh)).first->second;
 }
 
+// The timed loop of both simplify benchmarks: each iteration simplifies a copy of `input` (the
+// copy untimed); `result` holds the last one. False (and the benchmark skipped) when it fails.
+bool time_simplify(benchmark::State& state, const SurfaceMesh& input,
+                   const labelmesh::meshing::SimplifyOptions& options, SurfaceMesh& result) {
+  for (auto _ : state) {
+    state.PauseTiming();
+    result = input;
+    state.ResumeTiming();
+    auto report = labelmesh::meshing::simplify_surface(result, options);
+    if (!report.ok()) {
+      state.SkipWithError(report.status().message().c_str());
+      return false;
+    }
+    benchmark::DoNotOptimize(result.points.data());
+  }
+  state.counters["tris_in"] = static_cast<double>(input.triangles.size());
+  state.counters["tris_out"] = static_cast<double>(result.triangles.size());
+  return true;
+}
+
 void BM_SimplifyLiver(benchmark::State& state) {
   const int size = static_cast<int>(state.range(0));
   const bool smooth = state.range(1) != 0;
@@ -46,53 +66,21 @@ void BM_SimplifyLiver(benchmark::State& state) {
   options.target_ratio = 0.1;
   options.check_self_intersections = state.range(2) != 0;
   options.second_pass = state.range(3) != 0;
-  std::int64_t after = 0;
   SurfaceMesh result;
-  for (auto _ : state) {
-    state.PauseTiming();
-    SurfaceMesh mesh = input;
-    state.ResumeTiming();
-    auto report = labelmesh::meshing::simplify_surface(mesh, options);
-    if (!report.ok()) {
-      state.SkipWithError(report.status().message().c_str());
-      return;
-    }
-    after = report->triangles_after;
-    benchmark::DoNotOptimize(mesh.points.data());
-    state.PauseTiming();
-    result = std::move(mesh);
-    state.ResumeTiming();
-  }
+  if (!time_simplify(state, input, options, result)) return;
   state.counters["hausdorff"] = labelmesh::meshing::hausdorff_distance(input, result).symmetric;
   const double n = static_cast<double>(input.triangles.size());
-  state.counters["tris_in"] = n;
-  state.counters["tris_out"] = static_cast<double>(after);
   state.counters["tris_per_s"] =
       benchmark::Counter(n * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_SimplifyLiverGuarded(benchmark::State& state) {
   const int size = static_cast<int>(state.range(0));
-  const SurfaceMesh& input = phantom_surface(size, true);
   labelmesh::meshing::SimplifyOptions options;
   options.target_ratio = 0.1;
   options.max_deviation = 0.35 * 200.0 / size;  // the phantom spans 200 mm: spacing 200 / size
-  std::int64_t after = 0;
-  SurfaceMesh mesh;
-  for (auto _ : state) {
-    state.PauseTiming();
-    mesh = input;
-    state.ResumeTiming();
-    auto report = labelmesh::meshing::simplify_surface(mesh, options);
-    if (!report.ok()) {
-      state.SkipWithError(report.status().message().c_str());
-      return;
-    }
-    after = report->triangles_after;
-    benchmark::DoNotOptimize(mesh.points.data());
-  }
-  state.counters["tris_in"] = static_cast<double>(input.triangles.size());
-  state.counters["tris_out"] = static_cast<double>(after);
+  SurfaceMesh result;
+  time_simplify(state, phantom_surface(size, true), options, result);
 }
 
 // `input` simplified to 10 % with the default options (empty when that fails).
