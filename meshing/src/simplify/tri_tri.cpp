@@ -1,8 +1,10 @@
-// The simplifier's triangle-triangle test (declared in tri_tri.h).
+// The simplifier's triangle-triangle test (declared in tri_tri.h): double filters in front of
+// the exact predicate every stage uses (triangle_intersection.h).
 #include "tri_tri.h"
 
+#include "../triangle_intersection.h"
+
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/intersections.h>
 
 #include <algorithm>
 #include <cmath>
@@ -62,23 +64,15 @@ static inline bool edge_plane_separates(const TriGeo& g, int e, const Vec3& s, c
   return true;
 }
 
-// True when triangles a and b (vertex ids and geometry) intersect other than in the vertices or
-// the edge they share. Both must be non-degenerate.
 bool improper_intersection(const Triangle& ia, const TriGeo& ga, const Triangle& ib,
                            const TriGeo& gb) {
-  int sa[3], sb[3], shared = 0;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      if (ia[i] == ib[j]) {
-        sa[shared] = i;
-        sb[shared] = j;
-        ++shared;
-      }
-    }
-  }
-  if (shared >= 3) return true;  // duplicate triangle
   const std::array<Vec3, 3>& pa = ga.p;
   const std::array<Vec3, 3>& pb = gb.p;
+  const detail::SharedCorners shared_corners = detail::shared_corners(ia, pa, ib, pb);
+  const int shared = shared_corners.count;
+  const int* sa = shared_corners.a;
+  const int* sb = shared_corners.b;
+  if (shared >= 3) return true;  // duplicate triangle
   // Cheap conservative separations in doubles with a margin far above round-off; the exact
   // predicates below only run when none applies. The scale, the L1 diagonal of both boxes,
   // bounds every distance between their points.
@@ -118,28 +112,8 @@ bool improper_intersection(const Triangle& ia, const TriGeo& ga, const Triangle&
     const int e = (sa[0] + 1) % 3 == sa[1] ? sa[0] : sa[1];
     if (edge_plane_separates(ga, e, pa[sa[0]], qb, 1, scale)) return false;
   }
-  const Point3 A[3] = {pt(pa[0]), pt(pa[1]), pt(pa[2])};
-  const Point3 B[3] = {pt(pb[0]), pt(pb[1]), pt(pb[2])};
-  if (shared == 0) {
-    return CGAL::do_intersect(K::Triangle_3(A[0], A[1], A[2]), K::Triangle_3(B[0], B[1], B[2]));
-  }
-  if (shared == 1) {
-    // The intersection is convex and contains the shared vertex; it is more than that vertex
-    // exactly when the edge opposite the shared vertex in one triangle meets the other triangle.
-    const int i = sa[0], j = sb[0];
-    const K::Segment_3 ea(A[(i + 1) % 3], A[(i + 2) % 3]);
-    const K::Segment_3 eb(B[(j + 1) % 3], B[(j + 2) % 3]);
-    return CGAL::do_intersect(ea, K::Triangle_3(B[0], B[1], B[2])) ||
-           CGAL::do_intersect(eb, K::Triangle_3(A[0], A[1], A[2]));
-  }
-  // Shared edge (p, q): improper only when both triangles lie in one plane on the same side.
-  const int ai = 3 - sa[0] - sa[1], bi = 3 - sb[0] - sb[1];
-  const Point3& p = A[sa[0]];
-  const Point3& q = A[sa[1]];
-  if (CGAL::orientation(p, q, A[ai], B[bi]) != CGAL::COPLANAR) return false;
-  return CGAL::coplanar_orientation(p, q, A[ai], B[bi]) == CGAL::POSITIVE;
+  return detail::triangles_intersect(pa, pb, shared_corners);
 }
-
 
 bool exactly_collinear(const Vec3& a, const Vec3& b, const Vec3& c) { return CGAL::collinear(pt(a), pt(b), pt(c)); }
 

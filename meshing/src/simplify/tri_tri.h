@@ -1,5 +1,6 @@
 // The simplifier's triangle-triangle test: cheap double-precision separation filters in front of
-// exact predicates (CGAL EPICK). "Shared" means shared vertex ids here.
+// the exact predicate that validation uses too (../triangle_intersection.h), with its meaning of
+// "shared": the same vertex id or the same position.
 #pragma once
 
 #include <array>
@@ -25,8 +26,8 @@ struct TriGeo {
 // Fills g for the triangle with positions p.
 void make_geo(const std::array<Vec3, 3>& p, TriGeo& g);
 
-// True when triangles a and b (vertex ids and geometry) intersect other than in the vertices or
-// the edge they share. Both must be non-degenerate.
+// True when triangles a and b (vertex ids and geometry) intersect other than in the corners or
+// the edge they share (same id or same position). Both must be non-degenerate.
 bool improper_intersection(const Triangle& ia, const TriGeo& ga, const Triangle& ib, const TriGeo& gb);
 
 // Exactly collinear points (CGAL::collinear).
