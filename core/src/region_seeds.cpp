@@ -39,6 +39,7 @@
 #include <string>
 
 #include "labelmesh/core/side_components.h"
+#include "labelmesh/core/uniform_grid.h"
 
 namespace labelmesh::core {
 
@@ -101,7 +102,8 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
   return add(a, add(mul(ab, vb * denom), mul(ac, vc * denom)));
 }
 
-// A uniform grid of triangle bounding boxes, for point-neighbourhood queries and ray casting.
+// The triangles in a uniform grid (core/uniform_grid.h) over their bounding box, padded, for
+// point-neighbourhood queries and ray casting.
 class TriangleGrid {
  public:
   TriangleGrid(const SurfaceMesh& mesh) : mesh_(mesh) {
@@ -123,43 +125,20 @@ class TriangleGrid {
     diag_ = norm(e);
     stamp_.assign(mesh.triangles.size(), 0u);
     const double t = static_cast<double>(std::max<std::size_t>(mesh.triangles.size(), 1));
-    // About 2 cells per triangle over the bounding box, never more than 4 per triangle + 64.
-    double cell = std::cbrt(e[0] * e[1] * e[2] / (2.0 * t));
-    cell = std::max(cell, diag / 2048.0);
-    for (;;) {
-      double cells = 1;
-      for (int a = 0; a < 3; ++a) {
-        n_[a] = std::max<Index>(1, static_cast<Index>(std::ceil(e[a] / cell)));
-        cells *= static_cast<double>(n_[a]);
-      }
-      if (cells <= 4.0 * t + 64.0) break;
-      cell *= 1.25;
-    }
-    for (int a = 0; a < 3; ++a) size_[a] = e[a] / static_cast<double>(n_[a]);
-    const Index cells = n_[0] * n_[1] * n_[2];
-    offsets_.assign(static_cast<std::size_t>(cells) + 1, 0);
-    // Two passes: count, then fill.
-    for (int pass = 0; pass < 2; ++pass) {
-      std::vector<Index> fill;
-      if (pass == 1) {
-        for (Index c = 0; c < cells; ++c) offsets_[c + 1] += offsets_[c];
-        ids_.resize(static_cast<std::size_t>(offsets_[cells]));
-        fill.assign(offsets_.begin(), offsets_.end() - 1);
-      }
-      for (std::size_t tri = 0; tri < mesh.triangles.size(); ++tri) {
-        std::array<Index, 3> a0, a1;
-        triangle_cells(tri, a0, a1);
-        for (Index k = a0[2]; k <= a1[2]; ++k)
-          for (Index j = a0[1]; j <= a1[1]; ++j)
-            for (Index i = a0[0]; i <= a1[0]; ++i) {
-              const Index c = i + n_[0] * (j + n_[1] * k);
-              if (pass == 0)
-                ++offsets_[c + 1];
-              else
-                ids_[fill[c]++] = static_cast<std::int32_t>(tri);
-            }
-      }
-    }
+    // About 2 cells per triangle over the padded box. Boxes are widened by a hair so that a
+    // triangle on a cell face is found from both cells.
+    const double widen = 1e-12 * diag_;
+    grid_.build(static_cast<std::int64_t>(mesh.triangles.size()), lo_, hi_, std::cbrt(e[0] * e[1] * e[2] / (2.0 * t)),
+                [&](std::int64_t tri) {
+                  const auto& v = mesh_.triangles[static_cast<std::size_t>(tri)];
+                  Box3 b;
+                  for (int a = 0; a < 3; ++a) {
+                    b.lo[a] = std::min({mesh_.points[v[0]][a], mesh_.points[v[1]][a], mesh_.points[v[2]][a]}) - widen;
+                    b.hi[a] = std::max({mesh_.points[v[0]][a], mesh_.points[v[1]][a], mesh_.points[v[2]][a]}) + widen;
+                  }
+                  return b;
+                },
+                0);
   }
 
   const Vec3& lo() const { return lo_; }
@@ -169,26 +148,16 @@ class TriangleGrid {
   // (a triangle may be reported more than once).
   template <class F>
   void for_each_near(const Vec3& a, const Vec3& b, F&& f) const {
-    std::array<Index, 3> c0, c1;
-    for (int k = 0; k < 3; ++k) {
-      c0[k] = clamp_cell(a[k], k);
-      c1[k] = clamp_cell(b[k], k);
-    }
-    for (Index k = c0[2]; k <= c1[2]; ++k)
-      for (Index j = c0[1]; j <= c1[1]; ++j)
-        for (Index i = c0[0]; i <= c1[0]; ++i) {
-          const Index c = i + n_[0] * (j + n_[1] * k);
-          for (Index q = offsets_[c]; q < offsets_[c + 1]; ++q) f(ids_[q]);
-        }
+    grid_.for_each_in_box(a, b, f);
   }
 
   enum class Walk { kEscaped, kStopped, kAmbiguous };
 
-  // Visits the triangles crossed by the ray origin + t * dir, t > 0, in order of t (grid
-  // traversal after Amanatides & Woo), calling on_hit(triangle, front) where front tells that
-  // the ray arrives on the triangle's front side; on_hit returns false to stop the walk.
-  // Returns kAmbiguous (and stops) at a crossing near a triangle's edge or two crossings at
-  // nearly the same t, where the order of sides is not reliable; kEscaped after the last crossing.
+  // Visits the triangles crossed by the ray origin + t * dir, t > 0, in order of t (the grid's
+  // walk), calling on_hit(triangle, front) where front tells that the ray arrives on the
+  // triangle's front side; on_hit returns false to stop the walk. Returns kAmbiguous (and stops)
+  // at a crossing near a triangle's edge or two crossings at nearly the same t, where the order
+  // of sides is not reliable; kEscaped after the last crossing.
   template <class F>
   Walk walk(const Vec3& origin, const Vec3& dir, F&& on_hit) const {
     struct Crossing {
@@ -202,95 +171,55 @@ class TriangleGrid {
       std::fill(stamp_.begin(), stamp_.end(), 0u);
       stamp_counter_ = 1;
     }
-    std::array<Index, 3> cell, step;
-    std::array<double, 3> t_max, t_delta;
-    for (int a = 0; a < 3; ++a) {
-      cell[a] = clamp_cell(origin[a], a);
-      if (dir[a] > 0) {
-        step[a] = 1;
-        t_max[a] = (lo_[a] + static_cast<double>(cell[a] + 1) * size_[a] - origin[a]) / dir[a];
-        t_delta[a] = size_[a] / dir[a];
-      } else if (dir[a] < 0) {
-        step[a] = -1;
-        t_max[a] = (lo_[a] + static_cast<double>(cell[a]) * size_[a] - origin[a]) / dir[a];
-        t_delta[a] = -size_[a] / dir[a];
-      } else {
-        step[a] = 0;
-        t_max[a] = t_delta[a] = std::numeric_limits<double>::infinity();
-      }
-    }
     const double edge_tol = 1e-9;
     const double t_tol = 1e-10 * diag_;
     double last_t = -std::numeric_limits<double>::infinity();
-    for (bool inside = true;;) {
-      if (inside) {
-        const Index c = cell[0] + n_[0] * (cell[1] + n_[1] * cell[2]);
-        for (Index q = offsets_[c]; q < offsets_[c + 1]; ++q) {
-          const std::int32_t tri = ids_[q];
-          if (stamp_[tri] == stamp_counter_) continue;
-          stamp_[tri] = stamp_counter_;
-          const auto& v = mesh_.triangles[tri];
-          const Vec3& p0 = mesh_.points[v[0]];
-          const Vec3 e1 = sub(mesh_.points[v[1]], p0), e2 = sub(mesh_.points[v[2]], p0);
-          const Vec3 pv = cross(dir, e2);
-          const double det = dot(e1, pv);
-          if (std::abs(det) <= 1e-14 * norm(e1) * norm(e2)) continue;  // parallel to the plane
-          const double inv = 1.0 / det;
-          const Vec3 tv = sub(origin, p0);
-          const double u = dot(tv, pv) * inv;
-          if (u < -edge_tol || u > 1 + edge_tol) continue;
-          const Vec3 qv = cross(tv, e1);
-          const double w = dot(dir, qv) * inv;
-          if (w < -edge_tol || u + w > 1 + edge_tol) continue;
-          const double t = dot(e2, qv) * inv;
-          if (t <= 0) continue;
-          // det = dir . (e2 x e1) = -dir . normal: positive when arriving on the front side.
-          pending.push({t, tri, det > 0, u < edge_tol || w < edge_tol || u + w > 1 - edge_tol});
-        }
+    Walk result = Walk::kEscaped;
+    grid_.walk(origin, dir, [&](const std::int32_t* first, const std::int32_t* last, double t_exit) {
+      for (const std::int32_t* q = first; q != last; ++q) {
+        const std::int32_t tri = *q;
+        if (stamp_[tri] == stamp_counter_) continue;
+        stamp_[tri] = stamp_counter_;
+        const auto& v = mesh_.triangles[tri];
+        const Vec3& p0 = mesh_.points[v[0]];
+        const Vec3 e1 = sub(mesh_.points[v[1]], p0), e2 = sub(mesh_.points[v[2]], p0);
+        const Vec3 pv = cross(dir, e2);
+        const double det = dot(e1, pv);
+        if (std::abs(det) <= 1e-14 * norm(e1) * norm(e2)) continue;  // parallel to the plane
+        const double inv = 1.0 / det;
+        const Vec3 tv = sub(origin, p0);
+        const double u = dot(tv, pv) * inv;
+        if (u < -edge_tol || u > 1 + edge_tol) continue;
+        const Vec3 qv = cross(tv, e1);
+        const double w = dot(dir, qv) * inv;
+        if (w < -edge_tol || u + w > 1 + edge_tol) continue;
+        const double t = dot(e2, qv) * inv;
+        if (t <= 0) continue;
+        // det = dir . (e2 x e1) = -dir . normal: positive when arriving on the front side.
+        pending.push({t, tri, det > 0, u < edge_tol || w < edge_tol || u + w > 1 - edge_tol});
       }
-      const double t_exit =
-          inside ? std::min({t_max[0], t_max[1], t_max[2]}) : std::numeric_limits<double>::infinity();
       while (!pending.empty() && pending.top().t <= t_exit) {
         const Crossing x = pending.top();
         pending.pop();
-        if (x.near_edge || x.t - last_t <= t_tol ||
-            (!pending.empty() && pending.top().t - x.t <= t_tol))
-          return Walk::kAmbiguous;
+        if (x.near_edge || x.t - last_t <= t_tol || (!pending.empty() && pending.top().t - x.t <= t_tol)) {
+          result = Walk::kAmbiguous;
+          return false;
+        }
         last_t = x.t;
-        if (!on_hit(x.triangle, x.front)) return Walk::kStopped;
+        if (!on_hit(x.triangle, x.front)) {
+          result = Walk::kStopped;
+          return false;
+        }
       }
-      if (!inside) return Walk::kEscaped;
-      int axis = 0;
-      if (t_max[1] < t_max[axis]) axis = 1;
-      if (t_max[2] < t_max[axis]) axis = 2;
-      cell[axis] += step[axis];
-      t_max[axis] += t_delta[axis];
-      if (cell[axis] < 0 || cell[axis] >= n_[axis]) inside = false;
-    }
+      return true;
+    });
+    return result;
   }
 
  private:
-  Index clamp_cell(double x, int a) const {
-    const Index c = static_cast<Index>(std::floor((x - lo_[a]) / size_[a]));
-    return std::clamp<Index>(c, 0, n_[a] - 1);
-  }
-  void triangle_cells(std::size_t tri, std::array<Index, 3>& a0, std::array<Index, 3>& a1) const {
-    const auto& v = mesh_.triangles[tri];
-    for (int a = 0; a < 3; ++a) {
-      const double mn = std::min({mesh_.points[v[0]][a], mesh_.points[v[1]][a], mesh_.points[v[2]][a]});
-      const double mx = std::max({mesh_.points[v[0]][a], mesh_.points[v[1]][a], mesh_.points[v[2]][a]});
-      // Widen by a hair so that a triangle on a cell face is found from both cells.
-      a0[a] = clamp_cell(mn - 1e-9 * size_[a], a);
-      a1[a] = clamp_cell(mx + 1e-9 * size_[a], a);
-    }
-  }
-
   const SurfaceMesh& mesh_;
   Vec3 lo_, hi_;
-  std::array<Index, 3> n_{1, 1, 1};
-  Vec3 size_{1, 1, 1};
-  std::vector<Index> offsets_;
-  std::vector<std::int32_t> ids_;
+  UniformGrid grid_;
   double diag_ = 1;
   mutable std::vector<std::uint32_t> stamp_;  // per triangle: last walk that tested it
   mutable std::uint32_t stamp_counter_ = 0;

@@ -6,8 +6,9 @@
 // Mesh -> voxels: every vertex used by the label's triangles (once) and every triangle's
 // centroid is a sample; its distance to the nearest boundary face (closest point on the
 // rectangle: exact for orthogonal image axes, the usual case) is found through a uniform grid
-// (closest_grid.h). Voxels -> mesh: every face centre to the nearest triangle of the label
-// (closest point on a triangle, Ericson, Real-Time Collision Detection, 5.1.5).
+// (core/uniform_grid.h, the grid of the Hausdorff distance too). Voxels -> mesh: every face
+// centre to the nearest triangle of the label (closest point on a triangle, Ericson, Real-Time
+// Collision Detection, 5.1.5).
 // Queries run in fixed chunks through core::parallel_for_chunks and are stored per sample, so the
 // statistics do not depend on the thread count.
 #include <algorithm>
@@ -16,16 +17,51 @@
 #include <numeric>
 
 #include "agreement_internal.h"
-#include "closest_grid.h"
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/core/uniform_grid.h"
 #include "triangle_distance.h"
 
 namespace labelmesh::meshing::detail {
 
 namespace {
 
+using core::Box3;
+using core::box_distance2;
+using core::UniformGrid;
+
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// A grid over `boxes` (not empty), cells about `cell_size`, and the squared distance from p to
+// the nearest of its items: sq_dist(item, p) gives an item's, measured only where its box is
+// nearer than the best so far.
+struct BoxesGrid {
+  const std::vector<Box3>& boxes;
+  UniformGrid grid;
+  BoxesGrid(const std::vector<Box3>& b, double cell_size, int threads) : boxes(b) {
+    Vec3 lo = boxes[0].lo, hi = boxes[0].hi;
+    for (const Box3& r : boxes) {
+      for (int i = 0; i < 3; ++i) {
+        lo[i] = std::min(lo[i], r.lo[i]);
+        hi[i] = std::max(hi[i], r.hi[i]);
+      }
+    }
+    grid.build(static_cast<std::int64_t>(boxes.size()), lo, hi, cell_size,
+               [&](std::int64_t k) { return boxes[static_cast<std::size_t>(k)]; }, threads);
+  }
+  template <class SqDist>
+  double closest(const Vec3& p, SqDist&& sq_dist) const {
+    std::int32_t nearest = -1;
+    return grid.closest(
+        p, std::numeric_limits<double>::infinity(),
+        [&](std::int32_t t, double best) {
+          const Box3& r = boxes[static_cast<std::size_t>(t)];
+          if (box_distance2(p, r.lo, r.hi) >= best) return std::numeric_limits<double>::infinity();
+          return sq_dist(t, p);
+        },
+        &nearest);
+  }
+};
 
 
 // Nearest-rank percentile of values (reordered).
@@ -119,8 +155,7 @@ void label_distances(const LabelVolume& volume, const std::vector<VoxelFace>& fa
   std::vector<double> m2v, v2m;
   if (!faces.empty() && samples > 0) {
     const double spacing = std::max({volume.spacing[0], volume.spacing[1], volume.spacing[2]});
-    ClosestGrid face_grid;
-    face_grid.build(face_box, 1.5 * spacing);
+    const BoxesGrid face_grid(face_box, 1.5 * spacing, threads);
     m2v = run_queries(samples, threads, [&](std::int64_t i) {
       Vec3 p;
       if (i < nv) {
@@ -140,8 +175,7 @@ void label_distances(const LabelVolume& volume, const std::vector<VoxelFace>& fa
         return dot(e, e);
       });
     });
-    ClosestGrid tri_grid;
-    tri_grid.build(tri_box, 1.5 * edge_sum / static_cast<double>(triangles.size()));
+    const BoxesGrid tri_grid(tri_box, 1.5 * edge_sum / static_cast<double>(triangles.size()), threads);
     v2m = run_queries(static_cast<std::int64_t>(faces.size()), threads, [&](std::int64_t i) {
       return tri_grid.closest(face_centre[static_cast<std::size_t>(i)], [&](std::int32_t t, const Vec3& q) {
         const Triangle& tri = mesh.triangles[static_cast<std::size_t>(triangles[static_cast<std::size_t>(t)])];

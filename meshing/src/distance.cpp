@@ -38,6 +38,7 @@
 
 #include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/parallel.h"
+#include "labelmesh/core/uniform_grid.h"
 #include "simplify/geometry.h"
 #include "triangle_distance.h"
 
@@ -54,25 +55,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-// Squared distance from p to the nearest point of the axis-aligned box [lo, hi] (0 inside).
-inline double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
-  double d2 = 0;
-  for (int i = 0; i < 3; ++i) {
-    const double d = p[i] < lo[i] ? lo[i] - p[i] : (p[i] > hi[i] ? p[i] - hi[i] : 0.0);
-    d2 += d * d;
-  }
-  return d2;
-}
-
 using simplify_detail::Box;
 using simplify_detail::tri_box;
+using core::box_distance2;
 inline double box_distance2(const Vec3& p, const Box& b) { return box_distance2(p, b.lo, b.hi); }
 
-
-// Uniform grid over the target's triangles, cells in one CSR array. The grid keeps only the ids
-// of the target's non-degenerate triangles and reads corners from the target's points: copying
-// corners and boxes (120 bytes a triangle) made the build page-fault bound (1.0 s of 1.6 s on a
-// 2 M-triangle surface).
+// The target's non-degenerate triangles in a uniform grid (core/uniform_grid.h). The grid keeps
+// only their ids and reads corners from the target's points: copying corners and boxes (120
+// bytes a triangle) made the build page-fault bound (1.0 s of 1.6 s on a 2 M-triangle surface).
 class DistanceGrid {
  public:
   // False when `to` has no non-degenerate triangle. Built in parallel on `threads`; the grid is
@@ -80,8 +70,8 @@ class DistanceGrid {
   bool build(const SurfaceMesh& to, int threads) {
     to_ = &to;
     tris_.clear();
-    // Pass 1, per chunk of triangles: the non-degenerate ones, their bounding box and edge sum,
-    // combined in chunk order.
+    // Per chunk of triangles: the non-degenerate ones, their bounding box and edge sum, combined
+    // in chunk order.
     constexpr std::int64_t kBuildChunk = 1 << 16;
     const auto nt = static_cast<std::int64_t>(to.triangles.size());
     const std::int64_t build_chunks = (nt + kBuildChunk - 1) / kBuildChunk;
@@ -116,14 +106,13 @@ class DistanceGrid {
       }
     });
     double edge_sum = 0;
-    Vec3 hi{-kInf, -kInf, -kInf};
-    lo_ = {kInf, kInf, kInf};
+    Vec3 lo{kInf, kInf, kInf}, hi{-kInf, -kInf, -kInf};
     std::size_t kept = 0;
     for (const Part& part : parts) kept += part.tris.size();
     tris_.reserve(kept);
     for (Part& part : parts) {
       for (int i = 0; i < 3; ++i) {
-        lo_[i] = std::min(lo_[i], part.lo[i]);
+        lo[i] = std::min(lo[i], part.lo[i]);
         hi[i] = std::max(hi[i], part.hi[i]);
       }
       edge_sum += part.edge_sum;
@@ -131,73 +120,18 @@ class DistanceGrid {
       std::vector<std::int32_t>().swap(part.tris);
     }
     if (tris_.empty()) return false;
-    // Cells about 1.5 mean edges, but at most about 4 cells per triangle.
+    // Cells about 1.5 mean edges, but at most about 4 cells per triangle (a flat surface's
+    // degenerate extents are covered by the grid's own bounds).
     const double n = static_cast<double>(tris_.size());
-    const Vec3 ext = sub(hi, lo_);
+    const Vec3 ext = sub(hi, lo);
     const double volume = std::max(ext[0], 1e-300) * std::max(ext[1], 1e-300) * std::max(ext[2], 1e-300);
-    double h = 1.5 * edge_sum / n;
-    const double extent = std::max({ext[0], ext[1], ext[2]});
-    h = std::max({h, std::cbrt(volume / (4 * n)), extent / 1024, 1e-300});
-    for (int i = 0; i < 3; ++i) {
-      dims_[i] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(ext[i] / h)) + 1);
-    }
-    // Degenerate extents (a flat surface) are covered by the extent / 1024 and 4n bounds.
-    while (dims_[0] * dims_[1] * dims_[2] > 8 * static_cast<std::int64_t>(n) + 64) {
-      h *= 1.25;
-      for (int i = 0; i < 3; ++i) {
-        dims_[i] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor(ext[i] / h)) + 1);
-      }
-    }
-    h_ = h;
-    inv_ = 1.0 / h;
-    const std::int64_t cells = dims_[0] * dims_[1] * dims_[2];
-    begin_.assign(static_cast<std::size_t>(cells + 1), 0);
-    auto for_cells = [&](std::int32_t t, auto&& f) {
-      const Box r = box(t);
-      std::int64_t c0[3], c1[3];
-      for (int i = 0; i < 3; ++i) {
-        c0[i] = cell(r.lo[i], i);
-        c1[i] = cell(r.hi[i], i);
-      }
-      for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
-        for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
-          for (std::int64_t x = c0[0]; x <= c1[0]; ++x) f((z * dims_[1] + y) * dims_[0] + x);
-    };
-    // Counts (atomic: triangles of different chunks share cells), exclusive prefix sums, a fill
-    // that advances each cell's start to its end, and a shift back, so no second offsets array
-    // (the offsets are the grid's largest fresh allocation). The fill's order within a cell
-    // depends on the threads' timing; sorting each cell's list makes the grid deterministic.
-    const auto nk = static_cast<std::int64_t>(tris_.size());
-    core::parallel_for_chunks(0, nk, kBuildChunk, threads, [&](std::int64_t k0, std::int64_t k1, std::int64_t) {
-      for (std::int64_t k = k0; k < k1; ++k) {
-        for_cells(tris_[static_cast<std::size_t>(k)], [&](std::int64_t c) {
-          std::atomic_ref<std::int64_t>(begin_[static_cast<std::size_t>(c)]).fetch_add(1, std::memory_order_relaxed);
-        });
-      }
-    });
-    std::int64_t sum = 0;
-    for (std::int64_t c = 0; c < cells; ++c) {
-      const std::int64_t n_c = begin_[c];
-      begin_[c] = sum;
-      sum += n_c;
-    }
-    refs_.resize(static_cast<std::size_t>(sum));
-    core::parallel_for_chunks(0, nk, kBuildChunk, threads, [&](std::int64_t k0, std::int64_t k1, std::int64_t) {
-      for (std::int64_t k = k0; k < k1; ++k) {
-        for_cells(tris_[static_cast<std::size_t>(k)], [&](std::int64_t c) {
-          const std::int64_t at =
-              std::atomic_ref<std::int64_t>(begin_[static_cast<std::size_t>(c)]).fetch_add(1, std::memory_order_relaxed);
-          refs_[static_cast<std::size_t>(at)] = static_cast<std::int32_t>(k);
-        });
-      }
-    });
-    std::copy_backward(begin_.begin(), begin_.end() - 1, begin_.end());
-    begin_[0] = 0;
-    core::parallel_for_chunks(0, cells, kBuildChunk, threads, [&](std::int64_t c0, std::int64_t c1, std::int64_t) {
-      for (std::int64_t c = c0; c < c1; ++c) {
-        if (begin_[c + 1] - begin_[c] > 1) std::sort(refs_.begin() + begin_[c], refs_.begin() + begin_[c + 1]);
-      }
-    });
+    const double h = std::max(1.5 * edge_sum / n, std::cbrt(volume / (4 * n)));
+    grid_.build(static_cast<std::int64_t>(tris_.size()), lo, hi, h,
+                [&](std::int64_t k) {
+                  const Box b = box(tris_[static_cast<std::size_t>(k)]);
+                  return core::Box3{b.lo, b.hi};
+                },
+                threads);
     return true;
   }
   std::size_t triangles() const { return tris_.size(); }
@@ -213,41 +147,16 @@ class DistanceGrid {
   // triangle. False also when the cells to search would be more than 125: the caller then
   // measures the distance, so the answer is only ever a true "within".
   bool any_within(const Vec3& p, double cut2, std::int32_t* hit, double* hit_d2) const {
-    if (!(cut2 > 0)) return false;
-    const double r = std::sqrt(cut2);
-    std::int64_t pc[3], c0[3], c1[3], box_cells = 1;
-    for (int i = 0; i < 3; ++i) {
-      pc[i] = cell(p[i], i);
-      c0[i] = cell(p[i] - r, i);
-      c1[i] = cell(p[i] + r, i);
-      box_cells *= c1[i] - c0[i] + 1;
-    }
-    if (box_cells > 125) return false;
-    auto search_cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      const double d2 = cell_distance2(p, x, y, z);
-      if (d2 > cut2) return false;
-      const std::int64_t c = (z * dims_[1] + y) * dims_[0] + x;
-      for (std::int64_t k = begin_[c]; k < begin_[c + 1]; ++k) {
-        const std::int32_t t = refs_[k];
-        const auto& tri = to_->triangles[tris_[t]];
-        const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
-        if (box_distance2(p, tri_box(ta, tb, tc)) > cut2) continue;
-        const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
-        if (d2t <= cut2) {
-          *hit = t;
-          *hit_d2 = d2t;
-          return true;
-        }
-      }
-      return false;
-    };
-    if (search_cell(pc[0], pc[1], pc[2])) return true;
-    for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
-      for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
-        for (std::int64_t x = c0[0]; x <= c1[0]; ++x) {
-          if ((x != pc[0] || y != pc[1] || z != pc[2]) && search_cell(x, y, z)) return true;
-        }
-    return false;
+    return grid_.any_within(p, cut2, [&](std::int32_t t) {
+      const auto& tri = to_->triangles[tris_[t]];
+      const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
+      if (box_distance2(p, tri_box(ta, tb, tc)) > cut2) return false;
+      const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
+      if (d2t > cut2) return false;
+      *hit = t;
+      *hit_d2 = d2t;
+      return true;
+    });
   }
 
   // Squared distance from p to the surface, given an upper bound `bound2` on it (kInf if none).
@@ -259,104 +168,28 @@ class DistanceGrid {
       std::fill(seen.begin(), seen.end(), 0);
       stamp = 1;
     }
-    double best = bound2;
-    std::int64_t pc[3];
-    for (int i = 0; i < 3; ++i) pc[i] = cell(p[i], i);
-    auto visit_cell = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      const double d2 = cell_distance2(p, x, y, z);
-      // A triangle nearer than best has its nearest point in a cell nearer than best (the
-      // grid covers every triangle), where it is listed: farther cells can be skipped.
-      if (d2 >= best) return;
-      const std::int64_t c = (z * dims_[1] + y) * dims_[0] + x;
-      for (std::int64_t k = begin_[c]; k < begin_[c + 1]; ++k) {
-        const std::int32_t t = refs_[k];
-        if (seen[t] == stamp) continue;
-        seen[t] = stamp;
-        const auto& tri = to_->triangles[tris_[t]];
-        const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
-        if (box_distance2(p, tri_box(ta, tb, tc)) >= best) continue;
-        const double d2t = detail::squared_distance_to_triangle(p, ta, tb, tc);
-        if (d2t < best) {
-          best = d2t;
-          *nearest = t;
-        }
-      }
-    };
-    visit_cell(pc[0], pc[1], pc[2]);
-    std::int64_t c0[3], c1[3], box_cells = 0;
-    if (std::isfinite(best)) {
-      // Every triangle nearer than sqrt(best) has its nearest point within that radius of p.
-      const double r = std::sqrt(best);
-      box_cells = 1;
-      for (int i = 0; i < 3; ++i) {
-        c0[i] = cell(p[i] - r, i);
-        c1[i] = cell(p[i] + r, i);
-        box_cells *= c1[i] - c0[i] + 1;
-      }
-    }
-    if (box_cells > 0 && box_cells <= 125) {
-      for (std::int64_t z = c0[2]; z <= c1[2]; ++z)
-        for (std::int64_t y = c0[1]; y <= c1[1]; ++y)
-          for (std::int64_t x = c0[0]; x <= c1[0]; ++x) {
-            if (x != pc[0] || y != pc[1] || z != pc[2]) visit_cell(x, y, z);
-          }
-      return best;
-    }
-    // No bound, or a loose one: rings of cells around p's cell until none left can be nearer.
-    const std::int64_t max_ring = std::max({dims_[0], dims_[1], dims_[2]});
-    for (std::int64_t ring = 1; ring <= max_ring; ++ring) {
-      for (std::int64_t z = pc[2] - ring; z <= pc[2] + ring; ++z) {
-        if (z < 0 || z >= dims_[2]) continue;
-        for (std::int64_t y = pc[1] - ring; y <= pc[1] + ring; ++y) {
-          if (y < 0 || y >= dims_[1]) continue;
-          const bool yz_face = std::abs(z - pc[2]) == ring || std::abs(y - pc[1]) == ring;
-          for (std::int64_t x = pc[0] - ring; x <= pc[0] + ring; x += (yz_face ? 1 : 2 * ring)) {
-            if (x >= 0 && x < dims_[0]) visit_cell(x, y, z);
-          }
-        }
-      }
-      if (std::isfinite(best)) {
-        // Unvisited cells are at least this far from p (p's cell clamped into the grid).
-        double gap = kInf;
-        for (int i = 0; i < 3; ++i) {
-          const double clo = lo_[i] + h_ * static_cast<double>(pc[i] - ring);
-          const double chi = lo_[i] + h_ * static_cast<double>(pc[i] + ring + 1);
-          if (pc[i] - ring > 0) gap = std::min(gap, p[i] - clo);
-          if (pc[i] + ring < dims_[i] - 1) gap = std::min(gap, chi - p[i]);
-        }
-        if (gap == kInf || (gap > 0 && gap * gap >= best)) break;
-      }
-    }
-    return best;
+    return grid_.closest(
+        p, bound2,
+        [&](std::int32_t t, double best) {
+          if (seen[t] == stamp) return kInf;
+          seen[t] = stamp;
+          const auto& tri = to_->triangles[tris_[t]];
+          const Vec3 &ta = to_->points[tri[0]], &tb = to_->points[tri[1]], &tc = to_->points[tri[2]];
+          if (box_distance2(p, tri_box(ta, tb, tc)) >= best) return kInf;
+          return detail::squared_distance_to_triangle(p, ta, tb, tc);
+        },
+        nearest);
   }
 
  private:
-  // Squared distance from p to cell (x, y, z) of the grid.
-  double cell_distance2(const Vec3& p, std::int64_t x, std::int64_t y, std::int64_t z) const {
-    const std::int64_t c3[3] = {x, y, z};
-    Vec3 clo, chi;
-    for (int i = 0; i < 3; ++i) {
-      clo[i] = lo_[i] + h_ * static_cast<double>(c3[i]);
-      chi[i] = clo[i] + h_;
-    }
-    return box_distance2(p, clo, chi);
-  }
   Box box(std::int32_t t) const {
     const auto& tri = to_->triangles[t];
     return tri_box(to_->points[tri[0]], to_->points[tri[1]], to_->points[tri[2]]);
   }
-  std::int64_t cell(double x, int i) const {
-    const double c = std::floor((x - lo_[i]) * inv_);
-    return static_cast<std::int64_t>(std::clamp(c, 0.0, static_cast<double>(dims_[i] - 1)));
-  }
 
   const SurfaceMesh* to_ = nullptr;
   std::vector<std::int32_t> tris_;  // ids of the target's non-degenerate triangles
-  Vec3 lo_{0, 0, 0};
-  double h_ = 1, inv_ = 1;
-  std::int64_t dims_[3] = {1, 1, 1};
-  std::vector<std::int64_t> begin_;
-  std::vector<std::int32_t> refs_;
+  core::UniformGrid grid_;
 };
 
 // Recently useful target triangles (nearest or within the cut), most recent first.
