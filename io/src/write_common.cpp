@@ -17,7 +17,6 @@
 #include <set>
 
 #include "labelmesh/core/parallel.h"
-#include "labelmesh/core/tet_faces.h"
 
 namespace labelmesh::io::detail {
 
@@ -136,7 +135,15 @@ std::vector<Label> labels_of_pairs(const std::vector<LabelPair>& pairs) {
   return {s.begin(), s.end()};
 }
 
-Triangle tet_face(const Tet& t, int f) { return core::outward_tet_face(t, f); }
+Triangle tet_face(const Tet& t, int f) {
+  // For a positive tet, (a, b, c) faces d; the outward faces are these.
+  switch (f) {
+    case 0: return {t[1], t[2], t[3]};
+    case 1: return {t[0], t[3], t[2]};
+    case 2: return {t[0], t[1], t[3]};
+    default: return {t[0], t[2], t[1]};
+  }
+}
 
 Status check_surface(const std::string& path, const SurfaceMesh& mesh) {
   if (mesh.labels.size() != mesh.triangles.size()) {
@@ -225,42 +232,97 @@ StatusOr<TetInterfaces> find_tet_interfaces(const TetMesh& tets) {
       if (t == 0 || tets.labels[t] != tets.labels[t - 1]) distinct.insert(tets.labels[t]);
     out.labels.assign(distinct.begin(), distinct.end());
   }
-  // The matched faces come in ascending order of their vertex triple, so the faces of a pair
-  // come in that order too. Runs of one pair are the rule: the last list is kept at hand.
-  std::map<LabelPair, std::vector<Triangle>> by_pair;
-  LabelPair last_pair{-1, -1};
-  std::vector<Triangle>* last_list = nullptr;
-  auto add = [&](const LabelPair& pair, const Triangle& face) {
-    if (pair != last_pair) {
-      last_pair = pair;
-      last_list = &by_pair[pair];
-    }
-    last_list->push_back(face);
+  const std::size_t n_points = tets.points.size();
+  const std::size_t n_faces = tets.tets.size() * 4;
+
+  // Bucket faces by their smallest vertex, in parallel (the order inside a bucket is then
+  // arbitrary, and the sort below, on a total order, makes it the same for any thread count).
+  struct Entry {
+    std::int32_t b, c;  // the two larger vertex ids, b < c
+    std::int32_t id;    // tet * 4 + face
   };
-  std::string error;
-  core::for_each_tet_face(
-      tets.tets, tets.points.size(), nullptr,
-      [&](const core::TetFace* first, const core::TetFace* last) {
-        if (!error.empty()) return;
-        const auto run = last - first;
-        if (run > 2) {
-          error = "tet mesh: face (" + std::to_string(first->key[0]) + ", " + std::to_string(first->key[1]) + ", " +
-                  std::to_string(first->key[2]) + ") is shared by " + std::to_string(run) + " tets";
-          return;
+  auto sorted_key = [&](std::size_t t, int f) {
+    Triangle tri = tet_face(tets.tets[t], f);
+    std::sort(tri.begin(), tri.end());
+    return tri;
+  };
+  constexpr std::int64_t kChunk = 1 << 15;
+  const auto nt = static_cast<std::int64_t>(tets.tets.size());
+  std::vector<std::int64_t> start(n_points + 1, 0);
+  std::vector<Entry> entries(n_faces);
+  {
+    std::vector<std::atomic<std::int64_t>> count(n_points);
+    core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t)
+        for (int f = 0; f < 4; ++f)
+          count[static_cast<std::size_t>(sorted_key(static_cast<std::size_t>(t), f)[0])].fetch_add(1, std::memory_order_relaxed);
+    });
+    for (std::size_t v = 0; v < n_points; ++v) start[v + 1] = start[v] + count[v].load(std::memory_order_relaxed);
+    for (std::size_t v = 0; v < n_points; ++v) count[v].store(start[v], std::memory_order_relaxed);
+    core::parallel_for_chunks(0, nt, kChunk, 0, [&](std::int64_t b, std::int64_t e, std::int64_t) {
+      for (std::int64_t t = b; t < e; ++t)
+        for (int f = 0; f < 4; ++f) {
+          const Triangle k = sorted_key(static_cast<std::size_t>(t), f);
+          const std::int64_t at = count[static_cast<std::size_t>(k[0])].fetch_add(1, std::memory_order_relaxed);
+          entries[static_cast<std::size_t>(at)] = {k[1], k[2], static_cast<std::int32_t>(t * 4 + f)};
         }
-        const Label l0 = tets.labels[static_cast<std::size_t>(first->tet)];
-        if (run == 1) {
-          add({l0, 0}, tet_face(tets.tets[static_cast<std::size_t>(first->tet)], first->face));
-          return;
-        }
-        const Label l1 = tets.labels[static_cast<std::size_t>(first[1].tet)];
-        if (l0 < l1) {
-          add({l0, l1}, tet_face(tets.tets[static_cast<std::size_t>(first->tet)], first->face));
-        } else if (l1 < l0) {
-          add({l1, l0}, tet_face(tets.tets[static_cast<std::size_t>(first[1].tet)], first[1].face));
-        }
+    });
+  }
+
+  // Vertex by vertex in parallel chunks, each with its own lists per label pair, appended in
+  // chunk order: the faces of a pair come in vertex order, as from one serial pass.
+  constexpr std::int64_t kVertexChunk = 1 << 14;
+  const auto np = static_cast<std::int64_t>(n_points);
+  struct Found {
+    std::map<LabelPair, std::vector<Triangle>> by_pair;
+    std::string error;
+  };
+  std::vector<Found> found(static_cast<std::size_t>((np + kVertexChunk - 1) / kVertexChunk));
+  core::parallel_for_chunks(0, np, kVertexChunk, 0, [&](std::int64_t v0, std::int64_t v1, std::int64_t chunk) {
+    Found& mine = found[static_cast<std::size_t>(chunk)];
+    auto& by_pair = mine.by_pair;
+    for (std::int64_t v = v0; v < v1; ++v) {
+      auto first = entries.begin() + start[static_cast<std::size_t>(v)], last = entries.begin() + start[static_cast<std::size_t>(v) + 1];
+      std::sort(first, last, [](const Entry& x, const Entry& y) {
+        return x.b != y.b ? x.b < y.b : (x.c != y.c ? x.c < y.c : x.id < y.id);
       });
-  if (!error.empty()) return InvalidInput(error);
+      for (auto it = first; it != last;) {
+        auto run_end = it + 1;
+        while (run_end != last && run_end->b == it->b && run_end->c == it->c) ++run_end;
+        const auto run = run_end - it;
+        if (run > 2) {
+          mine.error = "tet mesh: face (" + std::to_string(v) + ", " + std::to_string(it->b) + ", " +
+                       std::to_string(it->c) + ") is shared by " + std::to_string(run) + " tets";
+          return;
+        }
+        const std::size_t t0 = static_cast<std::size_t>(it->id / 4);
+        const int f0 = it->id % 4;
+        const Label l0 = tets.labels[t0];
+        if (run == 1) {
+          by_pair[{l0, 0}].push_back(tet_face(tets.tets[t0], f0));
+        } else {
+          const std::size_t t1 = static_cast<std::size_t>((it + 1)->id / 4);
+          const int f1 = (it + 1)->id % 4;
+          const Label l1 = tets.labels[t1];
+          if (l0 < l1) {
+            by_pair[{l0, l1}].push_back(tet_face(tets.tets[t0], f0));
+          } else if (l1 < l0) {
+            by_pair[{l1, l0}].push_back(tet_face(tets.tets[t1], f1));
+          }
+        }
+        it = run_end;
+      }
+    }
+  });
+  std::map<LabelPair, std::vector<Triangle>> by_pair;
+  for (Found& f : found) {
+    if (!f.error.empty()) return InvalidInput(f.error);
+    for (auto& [pair, faces] : f.by_pair) {
+      auto& all = by_pair[pair];
+      all.insert(all.end(), faces.begin(), faces.end());
+    }
+    f = Found{};
+  }
 
   out.offsets.push_back(0);
   std::size_t total = 0;
