@@ -73,7 +73,12 @@ class Opener {
       report.rounds = round + 1;
       report.moves_undone += detail::undo_crossing_moves(m_, stars_, moved, locked, o_.threads);
       report.moves += static_cast<std::int64_t>(moved.size());
-      narrow = narrow_wedges(m_, o_.target_deg);
+      // Moves change no triangle's corners: only the wedges around the moved vertices change.
+      if (vertex_tris_.size() == 0) vertex_tris_ = core::vertex_triangles(m_);
+      std::vector<std::int32_t> moved_ids;
+      moved_ids.reserve(moved.size());
+      for (const auto& [c, before] : moved) moved_ids.push_back(c);
+      narrow = narrow_wedges_after_moves(m_, o_.target_deg, narrow, moved_ids, vertex_tris_);
     }
     report.narrow_after = static_cast<std::int64_t>(narrow.size());
     if (!narrow.empty()) report.min_wedge_deg_after = narrow.front().angle_deg;
@@ -180,6 +185,7 @@ class Opener {
   std::vector<std::int32_t> star_, ids_;
   std::vector<EdgeFanEntry> fan_;
   std::vector<FanWedge> wedges_;
+  core::Csr vertex_tris_;  // built at the first round: the moves keep every triangle
   std::vector<std::array<std::int32_t, 2>> edges_;
   std::vector<Vec3> old_normals_;
   std::vector<double> old_angles_;

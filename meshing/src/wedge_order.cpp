@@ -203,28 +203,79 @@ std::vector<std::array<std::int32_t, 2>> find_wedge_violations(const SurfaceMesh
   });
 }
 
+namespace {
+
+// The wedges of non-background labels narrower than max_rad around edge a-b (a < b), whose
+// triangles are `tris`, appended to `found`.
+void edge_narrow_wedges(const SurfaceMesh& mesh, std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris,
+                        double max_rad, std::vector<Wedge>& found) {
+  thread_local std::vector<EdgeFanEntry> fan;
+  thread_local std::vector<FanItem> items;
+  fan.clear();
+  for (std::int32_t t : tris) {
+    const Triangle& tr = mesh.triangles[t];
+    fan.push_back({mesh.points[third(tr, a, b)], runs(tr, a, b), mesh.labels[t]});
+  }
+  if (!sort_fan(mesh.points[a], mesh.points[b], fan, items)) return;
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const double w = wedge_after(items, i);
+    const EdgeFanEntry& e0 = fan[items[i].i];
+    const Label label = e0.labels[e0.forward ? 1 : 0];
+    if (w < max_rad && label != 0) found.push_back({a, b, label, w * 360 / kTwoPi});
+  }
+}
+
+void sort_narrowest_first(std::vector<Wedge>& wedges) {
+  std::sort(wedges.begin(), wedges.end(), [](const Wedge& p, const Wedge& q) {
+    return p.angle_deg < q.angle_deg || (p.angle_deg == q.angle_deg && std::tie(p.a, p.b, p.label) < std::tie(q.a, q.b, q.label));
+  });
+}
+
+}  // namespace
+
 std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg) {
   const double max_rad = max_deg * kTwoPi / 360;
   std::vector<Wedge> out = gather_edge_fans<Wedge>(
       mesh, 2, [&](std::int32_t a, std::int32_t b, std::span<const std::int32_t> tris, std::vector<Wedge>& found) {
-        thread_local std::vector<EdgeFanEntry> fan;
-        thread_local std::vector<FanItem> items;
-        fan.clear();
-        for (std::int32_t t : tris) {
-          const Triangle& tr = mesh.triangles[t];
-          fan.push_back({mesh.points[third(tr, a, b)], runs(tr, a, b), mesh.labels[t]});
-        }
-        if (!sort_fan(mesh.points[a], mesh.points[b], fan, items)) return;
-        for (std::size_t i = 0; i < items.size(); ++i) {
-          const double w = wedge_after(items, i);
-          const EdgeFanEntry& e0 = fan[items[i].i];
-          const Label label = e0.labels[e0.forward ? 1 : 0];
-          if (w < max_rad && label != 0) found.push_back({a, b, label, w * 360 / kTwoPi});
-        }
+        edge_narrow_wedges(mesh, a, b, tris, max_rad, found);
       });
-  std::sort(out.begin(), out.end(), [](const Wedge& p, const Wedge& q) {
-    return p.angle_deg < q.angle_deg || (p.angle_deg == q.angle_deg && std::tie(p.a, p.b, p.label) < std::tie(q.a, q.b, q.label));
-  });
+  sort_narrowest_first(out);
+  return out;
+}
+
+std::vector<Wedge> narrow_wedges_after_moves(const SurfaceMesh& mesh, double max_deg, const std::vector<Wedge>& before,
+                                             const std::vector<std::int32_t>& moved, const core::Csr& vertex_tris) {
+  using Edge = std::array<std::int32_t, 2>;
+  // A wedge on edge a-b depends on the positions of a, b and the third corners of the triangles
+  // on it: the edges whose fans a moved vertex is in are the edges of the triangles around it.
+  std::vector<Edge> changed;
+  for (const std::int32_t c : moved) {
+    for (std::int64_t k = vertex_tris.offsets[c]; k < vertex_tris.offsets[c + 1]; ++k) {
+      const Triangle& tr = mesh.triangles[vertex_tris.ids[k]];
+      for (int e = 0; e < 3; ++e) {
+        const std::int32_t p = tr[e], q = tr[(e + 1) % 3];
+        changed.push_back({std::min(p, q), std::max(p, q)});
+      }
+    }
+  }
+  std::sort(changed.begin(), changed.end());
+  changed.erase(std::unique(changed.begin(), changed.end()), changed.end());
+  std::vector<Wedge> out;
+  out.reserve(before.size());
+  for (const Wedge& w : before) {
+    if (!std::binary_search(changed.begin(), changed.end(), Edge{w.a, w.b})) out.push_back(w);
+  }
+  const double max_rad = max_deg * kTwoPi / 360;
+  std::vector<std::int32_t> on_edge;
+  for (const auto& [a, b] : changed) {
+    on_edge.clear();
+    for (std::int64_t k = vertex_tris.offsets[a]; k < vertex_tris.offsets[a + 1]; ++k) {
+      const Triangle& t = mesh.triangles[vertex_tris.ids[k]];
+      if (t[0] == b || t[1] == b || t[2] == b) on_edge.push_back(vertex_tris.ids[k]);
+    }
+    if (on_edge.size() >= 2) edge_narrow_wedges(mesh, a, b, std::span<const std::int32_t>(on_edge), max_rad, out);
+  }
+  sort_narrowest_first(out);
   return out;
 }
 

@@ -181,5 +181,47 @@ TEST(WedgeOrder, ValidationReportsAFold) {
   EXPECT_FALSE(report.ok());
 }
 
+// The local update after moves gives exactly what a full recount gives: on the smoothed liver
+// phantom (many narrow wedges at its junctions), rounds of random small moves of a few
+// hundred vertices each.
+TEST(WedgeOrder, NarrowWedgesAfterMovesMatchesAFullRecount) {
+  SurfaceMesh m = core::extract_surface(core::make_liver_phantom(40)).value();
+  ASSERT_TRUE(core::smooth_surface(m, core::SmoothOptions{}).ok());
+  const core::Csr vt = core::vertex_triangles(m);
+  std::vector<Wedge> narrow = narrow_wedges(m, 45);
+  ASSERT_GT(narrow.size(), 100u);
+  std::uint32_t state = 12345;
+  auto next = [&] {
+    state = state * 1664525u + 1013904223u;
+    return state;
+  };
+  std::size_t changed_total = 0;
+  for (int round = 0; round < 5; ++round) {
+    std::vector<std::int32_t> moved;
+    // Half of them at vertices of narrow wedges, where the list must change.
+    for (int k = 0; k < 300; ++k) {
+      const std::int32_t v = k % 2 == 0 ? narrow[next() % narrow.size()].a
+                                        : static_cast<std::int32_t>(next() % m.points.size());
+      for (double& x : m.points[v]) x += (static_cast<double>(next() % 2001) / 1000.0 - 1.0) * 0.3;
+      moved.push_back(v);
+    }
+    const std::vector<Wedge> updated = narrow_wedges_after_moves(m, 45, narrow, moved, vt);
+    const std::vector<Wedge> full = narrow_wedges(m, 45);
+    ASSERT_EQ(updated.size(), full.size()) << "round " << round;
+    for (std::size_t i = 0; i < full.size(); ++i) {
+      EXPECT_EQ(updated[i].a, full[i].a);
+      EXPECT_EQ(updated[i].b, full[i].b);
+      EXPECT_EQ(updated[i].label, full[i].label);
+      EXPECT_EQ(updated[i].angle_deg, full[i].angle_deg);
+    }
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < std::min(full.size(), narrow.size()); ++i)
+      same += full[i].a == narrow[i].a && full[i].b == narrow[i].b && full[i].angle_deg == narrow[i].angle_deg;
+    changed_total += full.size() - same;
+    narrow = full;
+  }
+  EXPECT_GT(changed_total, 50u);  // the moves did change the list
+}
+
 }  // namespace
 }  // namespace labelmesh::meshing

@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "labelmesh/core/mesh_measures.h"
 #include "labelmesh/core/types.h"
 
 namespace labelmesh::meshing {
@@ -67,5 +68,11 @@ bool fan_wedges(const Vec3& pa, const Vec3& pb, std::span<const EdgeFanEntry> fa
 // The wedges of non-background labels narrower than max_deg around every edge with two or more
 // triangles, narrowest first. Assumes consistent wedge order (find_wedge_violations empty).
 std::vector<Wedge> narrow_wedges(const SurfaceMesh& mesh, double max_deg);
+
+// What narrow_wedges(mesh, max_deg) gives, from its result `before` on the same triangles with
+// only the vertices `moved` at other positions since: the wedges on the edges of the triangles
+// around them are measured again, the others kept. vertex_tris: core::vertex_triangles(mesh).
+std::vector<Wedge> narrow_wedges_after_moves(const SurfaceMesh& mesh, double max_deg, const std::vector<Wedge>& before,
+                                             const std::vector<std::int32_t>& moved, const core::Csr& vertex_tris);
 
 }  // namespace labelmesh::meshing
