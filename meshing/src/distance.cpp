@@ -453,17 +453,56 @@ std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<st
     return out;
   }
   const double c2 = tolerance * tolerance;
-  const std::int64_t chunk = kChunk / 4;
-  const std::int64_t chunks = (items + chunk - 1) / chunk;
   struct Scratch {
     std::vector<std::uint32_t> seen;
     std::uint32_t stamp = 0;
   };
   tbb::enumerable_thread_specific<Scratch> scratch;
-  std::vector<std::vector<FarSample>> found(static_cast<std::size_t>(chunks));
-  core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
+  auto local_scratch = [&]() -> Scratch& {
     Scratch& local = scratch.local();
     if (local.seen.size() != grid.triangles()) local.seen.assign(grid.triangles(), 0);
+    return local;
+  };
+  // The corners first, each vertex once (a vertex is a corner of about six triangles): hint[v]
+  // is a target triangle within the tolerance of vertex v, -1 when there is none (a far vertex,
+  // measured again with each of its triangles below). The last two triangles that bounded a
+  // vertex are tried before the grid (consecutive vertices are near each other).
+  std::vector<std::int32_t> corners;
+  {
+    std::vector<char> used(from.points.size(), 0);
+    for (std::int64_t i = 0; i < items; ++i)
+      for (const std::int32_t v : from.triangles[static_cast<std::size_t>(triangle_of(i))]) used[v] = 1;
+    for (std::size_t v = 0; v < used.size(); ++v)
+      if (used[v]) corners.push_back(static_cast<std::int32_t>(v));
+  }
+  std::vector<std::int32_t> hint(from.points.size(), -1);
+  core::parallel_for_chunks(0, static_cast<std::int64_t>(corners.size()), kChunk, options.threads,
+                            [&](std::int64_t v_begin, std::int64_t v_end, std::int64_t) {
+                              Scratch& local = local_scratch();
+                              Recent recent;
+                              for (std::int64_t i = v_begin; i < v_end; ++i) {
+                                const std::int32_t v = corners[static_cast<std::size_t>(i)];
+                                const Vec3& q = from.points[v];
+                                std::int32_t hit = -1;
+                                for (const std::int32_t r : recent)
+                                  if (grid.squared_distance_to(r, q) <= c2) {
+                                    hit = r;
+                                    break;
+                                  }
+                                double hit_d2 = kInf;
+                                if (hit < 0 && grid.any_within(q, c2, &hit, &hit_d2)) recent.note(hit);
+                                if (hit < 0) {
+                                  std::int32_t nearest = -1;
+                                  if (grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest) <= c2) hit = nearest;
+                                }
+                                hint[v] = hit;
+                              }
+                            });
+  const std::int64_t chunk = kChunk / 4;
+  const std::int64_t chunks = (items + chunk - 1) / chunk;
+  std::vector<std::vector<FarSample>> found(static_cast<std::size_t>(chunks));
+  core::parallel_for_chunks(0, chunks, 1, options.threads, [&](std::int64_t c_begin, std::int64_t c_end, std::int64_t) {
+    Scratch& local = local_scratch();
     for (std::int64_t ch = c_begin; ch < c_end; ++ch) {
       Recent recent;
       std::vector<FarSample>& mine = found[static_cast<std::size_t>(ch)];
@@ -472,8 +511,26 @@ std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<st
         const std::int32_t t = triangle_of(i);
         const Triangle& tr = from.triangles[static_cast<std::size_t>(t)];
         const Vec3 &a = from.points[tr[0]], &b = from.points[tr[1]], &c = from.points[tr[2]];
-        if (covered_by_recent(grid, recent, a, b, c, c2)) continue;
-        for (const Vec3& q : triangle_samples(a, b, c)) {
+        const std::int32_t h[3] = {hint[tr[0]], hint[tr[1]], hint[tr[2]]};
+        // One target triangle within the tolerance of all three corners is within it of every
+        // point of this triangle (the distance to one triangle is convex): nothing is far.
+        if (h[0] >= 0 && h[0] == h[1] && h[1] == h[2]) continue;
+        const Vec3* corner[3] = {&a, &b, &c};
+        bool covered = false;
+        for (int k = 0; k < 3 && !covered; ++k) {
+          if (h[k] < 0 || (k > 0 && h[k] == h[0]) || (k > 1 && h[k] == h[1])) continue;
+          covered = true;
+          for (int j = 0; j < 3 && covered; ++j)
+            covered = h[j] == h[k] || grid.squared_distance_to(h[k], *corner[j]) <= c2;
+        }
+        if (covered || covered_by_recent(grid, recent, a, b, c, c2)) continue;
+        const auto samples = triangle_samples(a, b, c);
+        for (int s = 0; s < 7; ++s) {
+          // A corner with a hint is within the tolerance; so is an edge mid-point whose two ends
+          // share one (convexity again).
+          if (s < 3 && h[s] >= 0) continue;
+          if (s >= 4 && h[s - 4] >= 0 && h[s - 4] == h[(s - 3) % 3]) continue;
+          const Vec3& q = samples[static_cast<std::size_t>(s)];
           std::int32_t hit = -1;
           double hit_d2 = kInf;
           if (grid.any_within(q, c2, &hit, &hit_d2)) {
