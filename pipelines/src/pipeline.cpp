@@ -1046,6 +1046,9 @@ StatusOr<PipelineResult> run_stages(const LabelVolume& volume, const LabelTable&
       if (options.move_surface_vertices) {
         tetra::SurfaceMoveReport mr;
         tetra::SurfaceMoveOptions mo = options.surface_move_options;
+        // The sliver pass checked these tets' conformity; the split of encroached edges, when it
+        // ran, changed them.
+        if (options.split_encroached_rounds == 0 && !sr.surface_faces.empty()) mo.surface_faces = &sr.surface_faces;
         mo.min_dihedral_deg = options.quality_options.min_dihedral_deg;
         mo.max_dihedral_deg = options.quality_options.max_dihedral_deg;
         if (!options.surface_moves_interior_only) {

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "conformity.h"
+
 #include "labelmesh/core/parallel.h"
 
 #include <algorithm>
@@ -117,6 +119,10 @@ TEST_P(SliverPass, KeepsSurfaceLabelsAndVolumesOnSyntheticCases) {
     EXPECT_GE(std::min(ma.min_dihedral_deg, 180 - ma.max_dihedral_deg) + 1e-12,
               std::min(mb.min_dihedral_deg, 180 - mb.max_dihedral_deg));
     EXPECT_EQ(r.tets_after, static_cast<std::int64_t>(after->tets.size()));
+    // The faces it reports are the returned tets' (what the surface moves then take as checked).
+    std::vector<std::array<std::int32_t, 3>> faces;
+    ASSERT_EQ(internal::check_conformity(s, *after, &faces), "");
+    EXPECT_EQ(r.surface_faces, faces);
   }
 }
 
@@ -188,6 +194,7 @@ TEST(SliverPass, LeavesTetsThatDoNotConformAsTheyAre) {
   EXPECT_NE(report.note.find("do not conform"), std::string::npos) << report.note;
   EXPECT_EQ(r->tets, t.tets);  // left as it was
   EXPECT_EQ(r->labels, t.labels);
+  EXPECT_TRUE(report.surface_faces.empty());  // nothing checked to hand on
 }
 
 TEST(TetShape, RegularAndFlatTets) {

@@ -210,5 +210,39 @@ TEST(SurfaceMoves, RefusesTetsThatDoNotConform) {
   EXPECT_EQ(tets.points, points);
 }
 
+// The conformity a caller has checked (the sliver pass's SliverPassReport::surface_faces) is
+// taken instead of a check of its own: the same moves as with the check. Faces of another
+// surface are refused.
+TEST(SurfaceMoves, TakeTheCallersCheckedFacesAndRefuseFacesThatDoNotMatch) {
+  const SurfaceMesh& s = phantom_tets().surface;
+  const TetMesh& before = phantom_tets().tets;
+  std::vector<std::array<std::int32_t, 3>> faces;
+  ASSERT_EQ(internal::check_conformity(s, before, &faces), "");
+  SurfaceMoveOptions o;
+  o.min_dihedral_deg = 15;
+  o.max_dihedral_deg = 160;
+  SurfaceMesh checked_surface = s, given_surface = s;
+  TetMesh checked = before, given = before;
+  SurfaceMoveReport rc, rg;
+  ASSERT_TRUE(move_surface_vertices(checked_surface, checked, o, &rc).ok());
+  o.surface_faces = &faces;
+  ASSERT_TRUE(move_surface_vertices(given_surface, given, o, &rg).ok());
+  ASSERT_GT(rg.vertices_moved, 0);
+  EXPECT_EQ(given.points, checked.points);
+  EXPECT_EQ(given_surface.points, checked_surface.points);
+  EXPECT_EQ(rg.moves, rc.moves);
+
+  // One triangle's corners rotated: they no longer name its points.
+  std::vector<std::array<std::int32_t, 3>> wrong = faces;
+  std::rotate(wrong[7].begin(), wrong[7].begin() + 1, wrong[7].end());
+  o.surface_faces = &wrong;
+  TetMesh untouched = before;
+  SurfaceMesh untouched_surface = s;
+  EXPECT_FALSE(move_surface_vertices(untouched_surface, untouched, o).ok());
+  EXPECT_EQ(untouched.points, before.points);
+  wrong.pop_back();
+  EXPECT_FALSE(move_surface_vertices(untouched_surface, untouched, o).ok());
+}
+
 }  // namespace
 }  // namespace labelmesh::tetra

@@ -200,6 +200,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   if (bad_centroids.empty()) {
     r.kept_input = true;
     r.note = "no bad tets";
+    r.surface_faces = std::move(surface_faces);
     return tets;
   }
   double target = options.target_edge_length;
@@ -301,13 +302,16 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   auto keep_input = [&](std::string why) -> StatusOr<TetMesh> {
     r.kept_input = true;
     r.note = std::move(why);
+    r.surface_faces = std::move(surface_faces);  // the input's, checked above
     r.tets_after = r.tets_before;
     r.bad_after = r.bad_before;
     r.min_dihedral_after = min_before;
     r.max_dihedral_after = max_before;
     return tets;
   };
-  if (std::string bad = internal::check_conformity(surface, result); !bad.empty()) return keep_input("remeshed tets rejected: " + bad);
+  std::vector<std::array<std::int32_t, 3>> result_faces;
+  if (std::string bad = internal::check_conformity(surface, result, &result_faces); !bad.empty())
+    return keep_input("remeshed tets rejected: " + bad);
   // One pass over the result: volume per label, worst angles (over positive tets, as
   // measure_tets), and the bad count.
   const TetScan after = scan_tets(result, labels, options, /*keep_bad=*/false, /*keep_lengths=*/false);
@@ -330,6 +334,7 @@ StatusOr<TetMesh> remove_slivers(const SurfaceMesh& surface, const TetMesh& tets
   r.bad_after = bad_after;
   r.min_dihedral_after = min_after;
   r.max_dihedral_after = max_after;
+  r.surface_faces = std::move(result_faces);
   return result;
 }
 

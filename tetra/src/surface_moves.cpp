@@ -99,8 +99,24 @@ Status move_surface_vertices(SurfaceMesh& surface, TetMesh& tets, const SurfaceM
   if (nt == 0 || surface.triangles.empty() || options.rounds == 0 || r.bad_before == 0) return Status::Ok();
 
   std::vector<std::array<std::int32_t, 3>> ids;
-  const std::string problem = internal::check_conformity(surface, tets, &ids);
-  if (!problem.empty()) return InvalidArgument("move_surface_vertices: the tets do not conform to the surface: " + problem);
+  if (options.surface_faces) {
+    // The caller's check of these tets: only that it covers this surface is checked here.
+    if (options.surface_faces->size() != surface.triangles.size())
+      return InvalidArgument("move_surface_vertices: surface_faces has " + std::to_string(options.surface_faces->size()) +
+                             " triangles, the surface " + std::to_string(surface.triangles.size()));
+    for (std::size_t s = 0; s < surface.triangles.size(); ++s)
+      for (int k = 0; k < 3; ++k) {
+        const std::int32_t id = (*options.surface_faces)[s][k];
+        if (id < 0 || static_cast<std::size_t>(id) >= tets.points.size() ||
+            tets.points[static_cast<std::size_t>(id)] != surface.points[static_cast<std::size_t>(surface.triangles[s][k])])
+          return InvalidArgument("move_surface_vertices: surface_faces do not match the tets at surface triangle " +
+                                 std::to_string(s));
+      }
+    ids = *options.surface_faces;
+  } else {
+    const std::string problem = internal::check_conformity(surface, tets, &ids);
+    if (!problem.empty()) return InvalidArgument("move_surface_vertices: the tets do not conform to the surface: " + problem);
+  }
   const auto ns = surface.points.size();
   std::vector<std::int32_t> tet_point(ns, -1);    // surface point -> tet point
   std::vector<std::int32_t> surface_point(tets.points.size(), -1);

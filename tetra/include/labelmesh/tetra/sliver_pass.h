@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <array>
 #include <string>
 
 #include "labelmesh/core/status.h"
@@ -51,6 +52,11 @@ struct SliverPassReport {
   // changed, an inverted tet) or was not better; the input is then returned unchanged.
   bool kept_input = false;
   std::string note;  // why the input was kept, or empty
+  // When the returned tets were checked to conform to the surface (always, unless the input did
+  // not conform): every surface triangle as the ids of its corners among the returned tets'
+  // points, what a later stage on the same tets (SurfaceMoveOptions::surface_faces) need not
+  // find again. Empty otherwise.
+  std::vector<std::array<std::int32_t, 3>> surface_faces;
 };
 
 // Improves the worst dihedral angles of `tets`, the tetrahedralization of the regions bounded by

@@ -58,6 +58,10 @@ struct SurfaceMoveOptions {
   // given triangles of `surface` (a moved vertex's, at their new positions) meet no other
   // triangle of it except along shared edges and corners.
   std::function<bool(const SurfaceMesh& surface, std::span<const std::int32_t> triangles)> crossing_free;
+  // When the caller has checked that `tets` conform to `surface` (SliverPassReport::surface_faces
+  // of the same tets): each surface triangle as the ids of its corners among the tets' points.
+  // The conformity check is then not run again; null: it is run.
+  const std::vector<std::array<std::int32_t, 3>>* surface_faces = nullptr;
 };
 
 struct SurfaceMoveReport {
