@@ -4,9 +4,10 @@
 // Boubekeur 2016, "Multi-material adaptive volume remesher") over the cells near bad tets.
 #pragma once
 
-#include <cstdint>
 #include <array>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "labelmesh/core/status.h"
 #include "labelmesh/core/types.h"

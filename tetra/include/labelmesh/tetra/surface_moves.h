@@ -36,9 +36,11 @@
 // that found no move is visited again only once a vertex sharing a tet with it has moved.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <span>
+#include <vector>
 
 #include "labelmesh/core/status.h"
 #include "labelmesh/core/types.h"
