@@ -463,19 +463,32 @@ std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<st
     if (local.seen.size() != grid.triangles()) local.seen.assign(grid.triangles(), 0);
     return local;
   };
-  // The corners first, each vertex once (a vertex is a corner of about six triangles): hint[v]
+  // The corners first, each vertex once (a vertex is a corner of about six triangles); its hint
   // is a target triangle within the tolerance of vertex v, -1 when there is none (a far vertex,
   // measured again with each of its triangles below). The last two triangles that bounded a
   // vertex are tried before the grid (consecutive vertices are near each other).
+  // For a few listed triangles (the restore's rounds) the corners are sorted ids and their hints
+  // are found by binary search, so no array of the whole surface's size is filled.
   std::vector<std::int32_t> corners;
-  {
+  if (only) {
+    for (std::int64_t i = 0; i < items; ++i)
+      for (const std::int32_t v : from.triangles[static_cast<std::size_t>(triangle_of(i))]) corners.push_back(v);
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+  } else {
     std::vector<char> used(from.points.size(), 0);
     for (std::int64_t i = 0; i < items; ++i)
       for (const std::int32_t v : from.triangles[static_cast<std::size_t>(triangle_of(i))]) used[v] = 1;
     for (std::size_t v = 0; v < used.size(); ++v)
       if (used[v]) corners.push_back(static_cast<std::int32_t>(v));
   }
-  std::vector<std::int32_t> hint(from.points.size(), -1);
+  // corner_hint[i]: the hint of vertex corners[i].
+  std::vector<std::int32_t> corner_hint(corners.size(), -1);
+  std::vector<std::int32_t> dense_hint;  // by vertex id, for a whole surface
+  auto hint_of = [&](std::int32_t v) {
+    if (!only) return dense_hint[static_cast<std::size_t>(v)];
+    return corner_hint[static_cast<std::size_t>(std::lower_bound(corners.begin(), corners.end(), v) - corners.begin())];
+  };
   core::parallel_for_chunks(0, static_cast<std::int64_t>(corners.size()), kChunk, options.threads,
                             [&](std::int64_t v_begin, std::int64_t v_end, std::int64_t) {
                               Scratch& local = local_scratch();
@@ -495,9 +508,14 @@ std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<st
                                   std::int32_t nearest = -1;
                                   if (grid.squared_distance(q, kInf, local.seen, local.stamp, &nearest) <= c2) hit = nearest;
                                 }
-                                hint[v] = hit;
+                                corner_hint[static_cast<std::size_t>(i)] = hit;
                               }
                             });
+  if (!only) {
+    dense_hint.assign(from.points.size(), -1);
+    for (std::size_t i = 0; i < corners.size(); ++i) dense_hint[static_cast<std::size_t>(corners[i])] = corner_hint[i];
+    std::vector<std::int32_t>().swap(corner_hint);
+  }
   const std::int64_t chunk = kChunk / 4;
   const std::int64_t chunks = (items + chunk - 1) / chunk;
   std::vector<std::vector<FarSample>> found(static_cast<std::size_t>(chunks));
@@ -511,7 +529,7 @@ std::vector<FarSample> far_samples(const SurfaceMesh& from, const std::vector<st
         const std::int32_t t = triangle_of(i);
         const Triangle& tr = from.triangles[static_cast<std::size_t>(t)];
         const Vec3 &a = from.points[tr[0]], &b = from.points[tr[1]], &c = from.points[tr[2]];
-        const std::int32_t h[3] = {hint[tr[0]], hint[tr[1]], hint[tr[2]]};
+        const std::int32_t h[3] = {hint_of(tr[0]), hint_of(tr[1]), hint_of(tr[2])};
         // One target triangle within the tolerance of all three corners is within it of every
         // point of this triangle (the distance to one triangle is convex): nothing is far.
         if (h[0] >= 0 && h[0] == h[1] && h[1] == h[2]) continue;
